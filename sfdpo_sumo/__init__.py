@@ -1,0 +1,20 @@
+"""sfdpo-sumo: socially friendly autonomous driving, trained on Eclipse SUMO."""
+
+from __future__ import annotations
+
+from typing import Any
+
+__version__ = "0.1.0"
+
+
+def make_env(scenario: str, seed: int | None = None, **options: Any):
+    """Return the PettingZoo ParallelEnv for a scenario (a name under networks/ or a path).
+
+    Imported lazily so that `import sfdpo_sumo` never starts SUMO or loads libsumo.
+    """
+    from sfdpo_sumo.env.driving_env import SumoDrivingEnv
+
+    return SumoDrivingEnv(scenario, seed=seed, **options)
+
+
+__all__ = ["make_env", "__version__"]

@@ -1,0 +1,355 @@
+"""The multi-agent driving environment: every AV in SUMO is an agent (PettingZoo Parallel API).
+
+One `step` = one decision: apply the agents' actions, advance SUMO `decision_interval` seconds,
+read every vehicle once, then compute observations, reward features, outcomes and metrics for all
+agents at once with numpy. Agents appear when SUMO inserts their AV and leave when it arrives,
+collides or times out; HVs are never agents.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from sfdpo_sumo.env.features import driving_features, terminal_features
+from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
+from sfdpo_sumo.env.observations import build_observations, observation_size
+from sfdpo_sumo.env.traffic import Traffic, TrafficView
+from sfdpo_sumo.metrics.episode import episode_metrics
+from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
+from sfdpo_sumo.sim.deadlock import DeadlockDetector
+from sfdpo_sumo.sim.kernel import SumoKernel, VehicleState
+
+LANE_INTENT = 0.5  # |a[1]| above this requests a lane change (left positive)
+
+
+class SumoDrivingEnv(ParallelEnv):
+    metadata = {"name": "sfdpo_sumo_driving", "render_modes": []}
+
+    def __init__(self, scenario: str | Scenario, seed: int | None = None, backend: str = "libsumo",
+                 gui: bool = False, output_dir: str | None = None, **options: Any) -> None:
+        self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, **options)
+        self.settings = self.scenario.settings
+        self.network = self.scenario.network
+        s = self.settings
+        self.kernel = SumoKernel(
+            self.scenario.net_file, self.scenario.route_files, s.step_length, backend=backend, gui=gui,
+            output_dir=output_dir, extra_args=["--scale", f"{s.demand_scale}"],
+        )
+        self.traffic = Traffic(self.network)
+        self.deadlocks = DeadlockDetector(len(self.network.junction_ids), s.deadlock_time, s.deadlock_radius)
+        self._persona_weights = np.array([p.weights for p in self.scenario.personas])
+        probabilities = np.array([p.probability for p in self.scenario.personas])
+        self._persona_probabilities = probabilities / probabilities.sum()
+        self._free_speed = max(self.network.edge_speed.values())
+        self.obs_size = observation_size(s.neighbours, len(FEATURES))
+        self._observation_space = spaces.Box(-1.0, 1.0, (self.obs_size,), np.float32)
+        self._action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self._next_seed = 0 if seed is None else int(seed)
+        self.episode_seed: int | None = None
+        self.possible_agents: list[str] = []
+        self.agents: list[str] = []
+        self._done = True
+
+    # -- PettingZoo API ---------------------------------------------------------------------
+    @functools.lru_cache(maxsize=None)
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self._observation_space
+
+    @functools.lru_cache(maxsize=None)
+    def action_space(self, agent: str) -> spaces.Box:
+        return self._action_space
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        """Start an episode with traffic seed `seed` (default: the previous episode's seed + 1)."""
+        self.episode_seed = self._next_seed if seed is None else int(seed)
+        self._next_seed = self.episode_seed + 1
+        self.kernel.reset(self.episode_seed)
+        self.traffic.reset()
+        self.deadlocks.reset(self.kernel.time)
+        self._schedule_avs(np.random.default_rng(self.episode_seed))
+        self.agents = []
+        self._collisions: list[tuple[str, str, str, float]] = []
+        self._pending = set(self.possible_agents)
+        self._last_obs: dict[str, np.ndarray] = {}
+        self._done = False
+        events_new = self._advance_until_agents()
+        obs, infos = self._observe_new(events_new)
+        return obs, infos
+
+    def step(self, actions: dict[str, np.ndarray]):
+        if self._done:
+            raise RuntimeError("step() called after the episode ended; call reset() first")
+        live = list(self.agents)
+        action = self._action_array(actions, live)
+        if self.settings.av_control == "learner" and live:
+            self._actuate(live, action)
+        newcomers = self._advance(self.settings.steps_per_decision)
+        state, view = self._read()
+
+        now = self.kernel.time
+        rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
+        horizon_reached = now >= self.settings.horizon - 1e-9
+        outcome: dict[str, str] = {}
+        for agent in live:
+            slot = self.traffic.slot_of[agent]
+            recorded = self.traffic.outcome[slot]
+            if recorded in ("arrived", "collision"):
+                outcome[agent] = recorded
+            elif horizon_reached or now - self.traffic.depart[slot] >= self.settings.max_time_in_network:
+                outcome[agent] = "timeout"
+                self.traffic.finish(agent, "timeout", now)
+        features = self._features(live, outcome, state, view, rows)
+
+        continuing = [a for a in live if a not in outcome] + newcomers
+        obs_rows = np.array([rows[a] for a in continuing], dtype=np.int64)
+        obs_now, near = self._observations(state, view, obs_rows)
+        group_info = self._groups(continuing, obs_rows, view, near)
+
+        observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
+        for i, agent in enumerate(continuing):
+            observations[agent] = obs_now[i]
+            self._last_obs[agent] = obs_now[i]
+        for agent in live:
+            if agent in outcome:
+                observations[agent] = self._last_obs[agent]
+        weights = self._agent_weights
+        for agent in live + newcomers:
+            f = features.get(agent, np.zeros(len(FEATURES)))
+            w = weights[agent]
+            rewards[agent] = float(w @ f)
+            terminations[agent] = outcome.get(agent) in ("arrived", "collision")
+            truncations[agent] = outcome.get(agent) == "timeout"
+            info = {"features": dict(zip(FEATURES, f.tolist())), "feature_vector": f,
+                    "free_flow": self._free_flow(f), "weights": w,
+                    "persona": self._agent_persona[agent]}
+            info.update(group_info.get(agent, {"neighbours": [], "group": [agent]}))
+            if agent in outcome:
+                info["outcome"] = outcome[agent]
+            infos[agent] = info
+
+        # Vehicles that crashed leave the traffic (as SUMO's collision.action=remove would do);
+        # AVs that timed out too. Removal takes effect before the next step.
+        gone = {v for c in self._step_collisions for v in c[:2]} | {
+            a for a, o in outcome.items() if o == "timeout"}
+        self.kernel.remove(sorted(v for v in gone if v in rows))
+        self.agents = [a for a in continuing]
+        if horizon_reached:
+            self.agents = []
+        if not self.agents:
+            later = [] if horizon_reached else self._advance_until_agents()
+            if later:
+                new_obs, new_infos = self._observe_new(later)
+                observations.update(new_obs)
+                infos.update(new_infos)
+                for agent in later:
+                    rewards[agent], terminations[agent], truncations[agent] = 0.0, False, False
+            else:
+                self._finish_episode()
+        return observations, rewards, terminations, truncations, infos
+
+    def close(self) -> None:
+        self.kernel.close()
+
+    # -- episode results --------------------------------------------------------------------
+    def episode_metrics(self) -> dict[str, float]:
+        return episode_metrics(self.vehicle_records(), self.deadlocks.count, len(self._collisions_pairs()),
+                               self.kernel.time)
+
+    def vehicle_records(self) -> list[dict]:
+        return self.traffic.records(self.kernel.time)
+
+    def _collisions_pairs(self) -> set[frozenset]:
+        return {frozenset(c[:2]) for c in self._collisions}
+
+    # -- internals --------------------------------------------------------------------------
+    def _schedule_avs(self, rng: np.random.Generator) -> None:
+        s = self.settings
+        departs = np.sort(rng.uniform(*s.av_depart_window, size=s.av_count))
+        routes = self.scenario.av_routes
+        route_choice = rng.integers(len(routes), size=s.av_count)
+        personas = rng.choice(len(self.scenario.personas), size=s.av_count, p=self._persona_probabilities)
+        self.possible_agents = [f"av_{i}" for i in range(s.av_count)]
+        self._agent_weights = {}
+        self._agent_persona = {}
+        for i, agent in enumerate(self.possible_agents):
+            self.kernel.add_vehicle(agent, routes[route_choice[i]], s.av_type, float(departs[i]))
+            self._agent_weights[agent] = self._persona_weights[personas[i]]
+            self._agent_persona[agent] = self.scenario.personas[personas[i]].name
+
+    def _advance(self, n_steps: int) -> list[str]:
+        """Step SUMO; register departures, arrivals and collisions; return the new agents."""
+        events = self.kernel.advance(n_steps)
+        newcomers = []
+        for vehicle_id in events.departed:
+            is_av = vehicle_id in self._pending
+            self.traffic.register(vehicle_id, self.kernel.route_of(vehicle_id), self.kernel.type_of(vehicle_id),
+                                  is_av, self.kernel.time)
+            if is_av:
+                self._pending.discard(vehicle_id)
+                newcomers.append(vehicle_id)
+        if newcomers and self.settings.av_control == "learner":
+            self.kernel.take_control(newcomers)
+        for vehicle_id, time in events.arrived.items():
+            if vehicle_id in self.traffic.slot_of:
+                self.traffic.finish(vehicle_id, "arrived", time)
+        self._step_collisions = events.collisions
+        for collider, victim, _, time in events.collisions:
+            for vehicle_id in (collider, victim):
+                if vehicle_id in self.traffic.slot_of:
+                    self.traffic.finish(vehicle_id, "collision", time)
+        self._collisions.extend(events.collisions)
+        return newcomers
+
+    def _advance_until_agents(self) -> list[str]:
+        """Step on while no AV is in the network but some are still to come."""
+        newcomers: list[str] = []
+        while not newcomers and self._pending and self.kernel.time < self.settings.horizon - 1e-9:
+            newcomers = self._advance(self.settings.steps_per_decision)
+            self._read()
+            if self._step_collisions:
+                self.kernel.remove(sorted({v for c in self._step_collisions for v in c[:2]}))
+        newcomers = [a for a in newcomers if self.traffic.outcome[self.traffic.slot_of[a]] == "driving"]
+        return newcomers
+
+    def _read(self) -> tuple[VehicleState, TrafficView]:
+        state = self.kernel.read()
+        view = self.traffic.view(state)
+        self.deadlocks.update(state.time, state.ids, view.next_junction, view.dist_to_entry, view.in_junction,
+                              view.standing_for, view.crossed_junctions)
+        self._state, self._view = state, view
+        return state, view
+
+    def _observe_new(self, newcomers: list[str]):
+        state, view = self._state, self._view
+        rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
+        obs_rows = np.array([rows[a] for a in newcomers], dtype=np.int64)
+        obs_now, near = self._observations(state, view, obs_rows)
+        group_info = self._groups(newcomers, obs_rows, view, near)
+        observations, infos = {}, {}
+        zero = np.zeros(len(FEATURES))
+        for i, agent in enumerate(newcomers):
+            observations[agent] = obs_now[i]
+            self._last_obs[agent] = obs_now[i]
+            infos[agent] = {"features": dict(zip(FEATURES, zero.tolist())), "feature_vector": zero,
+                            "free_flow": zero, "weights": self._agent_weights[agent],
+                            "persona": self._agent_persona[agent], **group_info[agent]}
+        self.agents = list(newcomers)
+        return observations, infos
+
+    def _action_array(self, actions: dict[str, np.ndarray], live: list[str]) -> np.ndarray:
+        action = np.zeros((len(live), 2))
+        for i, agent in enumerate(live):
+            if agent in actions:
+                value = np.asarray(actions[agent], dtype=np.float64).reshape(-1)
+                if value.shape != (2,):
+                    raise ValueError(f"action for {agent} must have 2 entries (acceleration, lane intent), got {value.shape}")
+                if not np.all(np.isfinite(value)):
+                    raise ValueError(f"action for {agent} is not finite ({value.tolist()}); the policy produced NaN/inf")
+                action[i] = value
+        return np.clip(action, -1.0, 1.0)
+
+    def _actuate(self, live: list[str], action: np.ndarray) -> None:
+        state, view = self._state, self._view
+        rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
+        present = [i for i, a in enumerate(live) if a in rows]
+        agents = [live[i] for i in present]
+        action = action[present]
+        r = np.array([rows[a] for a in agents], dtype=np.int64)
+        accel_max, decel = self.kernel.vtype_limits(self.settings.av_type)
+        acceleration = np.where(action[:, 0] >= 0, action[:, 0] * accel_max, action[:, 0] * decel)
+        # Safe-speed checks are off, so SUMO would let an AV speed; the learner may not exceed the limit.
+        headroom = (view.speed_limit[r] - state.speed[r]) / self.settings.decision_interval
+        acceleration = np.minimum(acceleration, np.maximum(headroom, -decel))
+        lane = state.lane_index[r]
+        wish = np.where(action[:, 1] > LANE_INTENT, 1, np.where(action[:, 1] < -LANE_INTENT, -1, 0))
+        target = lane + wish
+        # Only to lanes from which the route goes on: a turn lane change would strand the vehicle.
+        allowed = (wish != 0) & (target >= 0) & (((view.lane_mask[r] >> np.maximum(target, 0)) & 1) == 1)
+        allowed &= ~view.in_junction[r]
+        self.kernel.apply(agents, acceleration, np.where(allowed, target, -1), self.settings.decision_interval)
+
+    def _observations(self, state: VehicleState, view: TrafficView, rows: np.ndarray):
+        s = self.settings
+        if len(rows) == 0:
+            return np.zeros((0, self.obs_size), np.float32), None
+        near = neighbourhood(state, view, rows, s.neighbours, s.observation_radius, self.network.conflicts)
+        ids = [state.ids[i] for i in rows]
+        weights = np.array([self._agent_weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
+        slots = view.slot[rows]
+        time_in = state.time - self.traffic.depart[slots]
+        route_length = self.traffic.plans.length[self.traffic.plan[slots]]
+        obs = build_observations(state, view, rows, near, weights, self.network.max_lanes, s.observation_radius,
+                                 s.max_time_in_network, time_in, route_length)
+        return obs, near
+
+    def _features(self, live: list[str], outcome: dict[str, str], state: VehicleState, view: TrafficView,
+                  rows: dict[str, int]) -> dict[str, np.ndarray]:
+        traffic = self.traffic
+        features: dict[str, np.ndarray] = {}
+        ended = [a for a in live if outcome.get(a) in ("arrived", "collision")]
+        if ended:
+            progress = []
+            for agent in ended:
+                slot = traffic.slot_of[agent]
+                if agent in rows:
+                    progress.append(view.progress[rows[agent]])
+                else:  # arrived: it drove the rest of its route
+                    length = traffic.plans.length[traffic.plan[slot]]
+                    progress.append(max(length - traffic.route_pos[slot], 0.0))
+            arrived = np.array([outcome[a] == "arrived" for a in ended])
+            b = terminal_features(np.array(progress), arrived, ~arrived)
+            features.update(zip(ended, b))
+        driving = [a for a in live if a not in features and a in rows]
+        if driving:
+            r = np.array([rows[a] for a in driving], dtype=np.int64)
+            near = neighbourhood(state, view, r, self.settings.neighbours, self.settings.observation_radius,
+                                 self.network.conflicts)
+            safe = np.maximum(near.index, 0)
+            decel = self.kernel.vtype_limits(self.settings.av_type)[1]
+            b = driving_features(view.progress[r], state.accel[r], view.previous_accel[r], decel, near,
+                                 state.speed[safe], state.accel[safe], state.speed[r], self.settings.ttc_threshold)
+            features.update(zip(driving, b))
+        return features
+
+    def _free_flow(self, features: np.ndarray) -> np.ndarray:
+        """Features of the same step driven alone at the speed limit (SFDPO's ideal)."""
+        ideal = np.zeros(len(FEATURES))
+        ideal[FEATURES.index("progress")] = self._free_speed * self.settings.decision_interval / 100.0
+        ideal[FEATURES.index("goal")] = features[FEATURES.index("goal")]
+        return ideal
+
+    def _groups(self, agents: list[str], rows: np.ndarray, view: TrafficView, near: Neighbourhood) -> dict:
+        """Neighbours (other agents within neighbour_radius) and interaction groups (those, plus agents
+        whose paths conflict at the same next junction), per agent, including itself in its group."""
+        if not agents or near is None:
+            return {}
+        close = near.agent_distance <= self.settings.neighbour_radius
+        np.fill_diagonal(close, False)
+        movement = view.next_movement[rows]
+        junction = view.next_junction[rows]
+        conflict = self.network.conflicts[np.maximum(movement, 0)][:, np.maximum(movement, 0)]
+        conflict &= (movement[:, None] >= 0) & (movement[None, :] >= 0) & (junction[:, None] == junction[None, :])
+        group = close | conflict
+        np.fill_diagonal(group, True)
+        result = {}
+        for i, agent in enumerate(agents):
+            result[agent] = {
+                "neighbours": [agents[j] for j in np.flatnonzero(close[i])],
+                "group": [agents[j] for j in np.flatnonzero(group[i])],
+            }
+        return result
+
+    def _finish_episode(self) -> None:
+        now = self.kernel.time
+        for agent in self.possible_agents:
+            if agent in self.traffic.slot_of:
+                self.traffic.finish(agent, "timeout", now)
+        for vehicle_id in self.traffic.ids:  # HVs still on their way when the episode ends
+            self.traffic.finish(vehicle_id, "unfinished", now)
+        self.agents = []
+        self._done = True

@@ -1,0 +1,177 @@
+"""Per-vehicle bookkeeping across steps, and the geometry each step derives from one bulk read.
+
+Vehicles get a slot on departure; persistent facts (kind, route plan, departure, outcome, standing
+since) live in slot-indexed arrays, so a step's derived quantities are numpy gathers, not loops.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sfdpo_sumo.env.routes import RoutePlans
+from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.sim.kernel import STANDING_SPEED, VehicleState
+
+
+@dataclass
+class TrafficView:
+    """Derived per-vehicle quantities for the rows of one VehicleState."""
+
+    slot: np.ndarray
+    is_av: np.ndarray
+    route_pos: np.ndarray  # m along the route
+    dist_to_entry: np.ndarray  # m to the next junction's entry (0 inside it, inf without one)
+    dist_to_exit: np.ndarray
+    dist_to_goal: np.ndarray
+    next_junction: np.ndarray  # junction index, -1 once all are crossed
+    next_movement: np.ndarray  # movement index through it, -1 if none
+    direction: np.ndarray  # 0 left, 1 straight, 2 right, -1 none
+    in_junction: np.ndarray
+    lane_mask: np.ndarray  # bitmask of lanes of the current edge from which the route continues
+    road_code: np.ndarray  # equal codes = same edge (or internal lane) this step
+    speed_limit: np.ndarray  # m/s on the current edge (the network's highest inside junctions)
+    standing_for: np.ndarray  # s standing still (< 0.1 m/s)
+    progress: np.ndarray  # m along the route since the previous read (0 on the first)
+    previous_accel: np.ndarray  # m/s^2 at the previous read
+    crossed_junctions: np.ndarray  # junctions some vehicle left since the last step
+
+
+class Traffic:
+    def __init__(self, network: RoadNetwork) -> None:
+        self.network = network
+        self.plans = RoutePlans(network)
+        self._movement_junction = np.array([m.junction for m in network.movements], dtype=np.int64)
+        self._movement_direction = np.array([m.direction for m in network.movements], dtype=np.int64)
+        self._movement_lanes = np.array([m.from_lanes for m in network.movements], dtype=np.int64)
+        self._edge_lane_mask = {e: (1 << n) - 1 for e, n in network.edge_lanes.items()}
+        self._top_speed = max(network.edge_speed.values())
+        self.reset()
+
+    def reset(self) -> None:
+        self.slot_of: dict[str, int] = {}
+        self.ids: list[str] = []
+        self.type_of: list[str] = []
+        self.outcome: list[str] = []
+        capacity = 64
+        self.is_av = np.zeros(capacity, dtype=bool)
+        self.plan = np.zeros(capacity, dtype=np.int64)
+        self.depart = np.zeros(capacity)
+        self.arrival = np.full(capacity, np.nan)
+        self.offset = np.full(capacity, np.nan)  # route position at departure (lane pos - odometer)
+        self.crossings_done = np.zeros(capacity, dtype=np.int64)
+        self.standing_since = np.full(capacity, np.nan)
+        self.odometer = np.zeros(capacity)
+        self.waiting_time = np.zeros(capacity)
+        self.time_loss = np.zeros(capacity)
+        self.route_pos = np.full(capacity, np.nan)
+        self.accel = np.zeros(capacity)
+
+    def _grow(self) -> None:
+        for name in ("is_av", "plan", "depart", "arrival", "offset", "crossings_done", "standing_since",
+                     "odometer", "waiting_time", "time_loss", "route_pos", "accel"):
+            array = getattr(self, name)
+            filler = {"arrival": np.nan, "offset": np.nan, "standing_since": np.nan, "route_pos": np.nan}.get(name, 0)
+            setattr(self, name, np.concatenate([array, np.full_like(array, filler)]))
+
+    def register(self, vehicle_id: str, route: tuple[str, ...], type_id: str, is_av: bool, time: float) -> int:
+        slot = len(self.ids)
+        if slot >= len(self.is_av):
+            self._grow()
+        self.slot_of[vehicle_id] = slot
+        self.ids.append(vehicle_id)
+        self.type_of.append(type_id)
+        self.outcome.append("driving")
+        self.is_av[slot] = is_av
+        self.plan[slot] = self.plans.plan_of(route)
+        self.depart[slot] = time
+        return slot
+
+    def finish(self, vehicle_id: str, outcome: str, time: float) -> None:
+        slot = self.slot_of[vehicle_id]
+        if self.outcome[slot] == "driving":
+            self.outcome[slot] = outcome
+            self.arrival[slot] = time
+
+    def view(self, state: VehicleState) -> TrafficView:
+        slot_of = self.slot_of
+        slot = np.fromiter((slot_of[v] for v in state.ids), dtype=np.int64, count=len(state))
+        codes: dict[str, int] = {}
+        road_code = np.fromiter((codes.setdefault(r, len(codes)) for r in state.road), dtype=np.int64,
+                                count=len(state))
+        in_junction = np.fromiter((r.startswith(":") for r in state.road), dtype=bool, count=len(state))
+        # The first read after departure fixes where on its first edge the vehicle started.
+        fresh = np.isnan(self.offset[slot])
+        self.offset[slot[fresh]] = state.lane_pos[fresh] - state.odometer[fresh]
+        route_pos = state.odometer + self.offset[slot]
+
+        plans = self.plans
+        plan = self.plan[slot]
+        done = (plans.exit[plan] <= route_pos[:, None]).sum(axis=1)
+        has_next = done < plans.n_crossings[plan]
+        k = np.minimum(done, plans.max_crossings - 1)
+        movement = np.where(has_next, plans.movement[plan, k], -1)
+        dist_to_entry = np.where(has_next, np.maximum(plans.entry[plan, k] - route_pos, 0.0), np.inf)
+        dist_to_exit = np.where(has_next, np.maximum(plans.exit[plan, k] - route_pos, 0.0), np.inf)
+        safe_movement = np.maximum(movement, 0)
+        next_junction = np.where(has_next, self._movement_junction[safe_movement], -1)
+        direction = np.where(has_next, self._movement_direction[safe_movement], -1)
+
+        # Lanes of the current edge that lead on along the route; on the last edge, all of them.
+        edge_mask = np.fromiter((self._edge_lane_mask.get(r, 0) for r in state.road), dtype=np.int64,
+                                count=len(state))
+        speed_limit = np.fromiter((self.network.edge_speed.get(r, self._top_speed) for r in state.road),
+                                  dtype=np.float64, count=len(state))
+        lane_mask = np.where(has_next & ~in_junction, self._movement_lanes[safe_movement], edge_mask)
+
+        newly_crossed = done > self.crossings_done[slot]
+        last_k = np.minimum(np.maximum(done - 1, 0), plans.max_crossings - 1)
+        crossed_movements = plans.movement[plan[newly_crossed], last_k[newly_crossed]]
+        crossed = self._movement_junction[crossed_movements[crossed_movements >= 0]]
+        self.crossings_done[slot] = done
+
+        standing = state.speed < STANDING_SPEED
+        since = self.standing_since[slot]
+        since = np.where(standing, np.where(np.isnan(since), state.time, since), np.nan)
+        self.standing_since[slot] = since
+        standing_for = np.where(standing, state.time - since, 0.0)
+
+        previous_pos = self.route_pos[slot]
+        progress = np.where(np.isnan(previous_pos), 0.0, route_pos - previous_pos)
+        previous_accel = self.accel[slot].copy()
+        self.route_pos[slot] = route_pos
+        self.accel[slot] = state.accel
+        self.odometer[slot] = state.odometer
+        self.waiting_time[slot] = state.waiting_time
+        self.time_loss[slot] = state.time_loss
+        return TrafficView(
+            slot=slot, is_av=self.is_av[slot], route_pos=route_pos, dist_to_entry=dist_to_entry,
+            dist_to_exit=dist_to_exit, dist_to_goal=np.maximum(plans.length[plan] - route_pos, 0.0),
+            next_junction=next_junction, next_movement=movement, direction=direction,
+            in_junction=in_junction, lane_mask=lane_mask, road_code=road_code, speed_limit=speed_limit,
+            standing_for=standing_for, progress=progress, previous_accel=previous_accel,
+            crossed_junctions=np.unique(crossed),
+        )
+
+    def records(self, now: float) -> list[dict]:
+        """One record per vehicle seen this episode (AVs and HVs)."""
+        records = []
+        for slot, vehicle_id in enumerate(self.ids):
+            end = self.arrival[slot] if not np.isnan(self.arrival[slot]) else now
+            travel_time = end - self.depart[slot]
+            records.append({
+                "vehicle_id": vehicle_id,
+                "kind": "av" if self.is_av[slot] else "hv",
+                "vtype": self.type_of[slot],
+                "depart": float(self.depart[slot]),
+                "arrival": float(self.arrival[slot]),
+                "travel_time": float(travel_time),
+                "route_length": float(self.plans.length[self.plan[slot]]),
+                "distance": float(self.odometer[slot]),
+                "mean_speed": float(self.odometer[slot] / travel_time) if travel_time > 0 else 0.0,
+                "time_loss": float(self.time_loss[slot]),
+                "waiting_time": float(self.waiting_time[slot]),
+                "outcome": self.outcome[slot],
+            })
+        return records

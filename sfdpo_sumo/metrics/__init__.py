@@ -1,0 +1,1 @@
+"""Metrics: per-episode summaries and per-vehicle records, and their CSV export."""

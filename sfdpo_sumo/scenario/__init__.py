@@ -1,0 +1,16 @@
+"""Scenarios: a SUMO network plus demand plus task settings, loaded and validated."""
+
+from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.scenario import (
+    FEATURES,
+    MAX_WEIGHT,
+    N_OBJECTIVE,
+    Persona,
+    Scenario,
+    Settings,
+    known_scenarios,
+    load_scenario,
+)
+
+__all__ = ["FEATURES", "MAX_WEIGHT", "N_OBJECTIVE", "Persona", "RoadNetwork", "Scenario", "Settings",
+           "known_scenarios", "load_scenario"]

@@ -1,0 +1,132 @@
+"""The road network as the environment needs it, read once with sumolib from a `.net.xml`.
+
+Movements are (incoming edge, outgoing edge) pairs through a junction; two movements conflict when
+any of their lane connections are foes in SUMO's own right-of-way matrix (the `<request foes=...>`
+of the junction), so conflicts come from the network file, never from scenario-specific code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sfdpo_sumo.errors import ScenarioError
+
+# Junction types vehicles do not negotiate (fringe ends and SUMO's internal helpers).
+NON_CROSSING_TYPES = {"dead_end", "internal"}
+DIRECTIONS = {"l": 0, "L": 0, "t": 0, "s": 1, "r": 2, "R": 2}  # left / straight / right
+
+
+@dataclass
+class Movement:
+    index: int
+    from_edge: str
+    to_edge: str
+    junction: int  # index into RoadNetwork.junction_ids
+    direction: int  # 0 left (incl. U-turn), 1 straight, 2 right
+    internal_length: float  # length of the path through the junction (m)
+    from_lanes: int  # bitmask of the incoming lanes that connect to to_edge
+    link_indices: list[int] = field(default_factory=list)
+
+
+class RoadNetwork:
+    def __init__(self, net_file: Path) -> None:
+        import sumolib
+
+        self.net_file = Path(net_file)
+        try:
+            net = sumolib.net.readNet(str(net_file), withInternal=True)
+        except Exception as error:  # noqa: BLE001  sumolib raises SAX and value errors alike
+            raise ScenarioError(
+                f"cannot read network {net_file}: {' '.join(str(error).split())}; "
+                "check the file is a SUMO .net.xml (netconvert output)"
+            ) from None
+        self.edge_length: dict[str, float] = {}
+        self.edge_lanes: dict[str, int] = {}
+        self.edge_speed: dict[str, float] = {}
+        for edge in net.getEdges(withInternal=False):
+            if edge.getFunction() == "internal":
+                continue
+            self.edge_length[edge.getID()] = float(edge.getLength())
+            self.edge_lanes[edge.getID()] = len(edge.getLanes())
+            self.edge_speed[edge.getID()] = float(edge.getSpeed())
+        if not self.edge_length:
+            raise ScenarioError(f"network {net_file} has no drivable edges; build it with netconvert")
+
+        self.junction_ids: list[str] = []
+        self.junction_xy: list[tuple[float, float]] = []
+        self.movements: list[Movement] = []
+        self._movement_index: dict[tuple[str, str], int] = {}
+        foes_of: list = []
+        for node in net.getNodes():
+            if node.getType() in NON_CROSSING_TYPES or not node.getConnections():
+                continue
+            junction = len(self.junction_ids)
+            self.junction_ids.append(node.getID())
+            self.junction_xy.append(tuple(node.getCoord()[:2]))
+            for connection in node.getConnections():
+                key = (connection.getFrom().getID(), connection.getTo().getID())
+                if key[0] not in self.edge_length or key[1] not in self.edge_length:
+                    continue
+                index = self._movement_index.get(key)
+                if index is None:
+                    index = len(self.movements)
+                    self._movement_index[key] = index
+                    self.movements.append(Movement(
+                        index=index, from_edge=key[0], to_edge=key[1], junction=junction,
+                        direction=DIRECTIONS.get(connection.getDirection(), 1),
+                        internal_length=_internal_length(net, connection), from_lanes=0,
+                    ))
+                    foes_of.append(node)
+                movement = self.movements[index]
+                movement.from_lanes |= 1 << connection.getFromLane().getIndex()
+                if connection.getJunctionIndex() >= 0:
+                    movement.link_indices.append(connection.getJunctionIndex())
+        if not self.movements:
+            raise ScenarioError(
+                f"network {net_file} has no junction to cross (only dead ends); "
+                "add an intersection with netedit or netconvert"
+            )
+        self.conflicts = self._conflict_matrix(foes_of)
+        self.max_lanes = max(self.edge_lanes.values())
+
+    def _conflict_matrix(self, node_of_movement: list) -> np.ndarray:
+        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes)."""
+        n = len(self.movements)
+        conflicts = np.zeros((n, n), dtype=bool)
+        for a in range(n):
+            for b in range(a + 1, n):
+                ma, mb = self.movements[a], self.movements[b]
+                if ma.junction != mb.junction:
+                    continue
+                node = node_of_movement[a]
+                foe = any(
+                    node.areFoes(i, j) or node.areFoes(j, i)
+                    for i in ma.link_indices for j in mb.link_indices
+                )
+                # Two movements into the same edge merge there even where SUMO marks no foe.
+                conflicts[a, b] = conflicts[b, a] = foe or ma.to_edge == mb.to_edge
+        return conflicts
+
+    def movement(self, from_edge: str, to_edge: str) -> Movement | None:
+        index = self._movement_index.get((from_edge, to_edge))
+        return None if index is None else self.movements[index]
+
+    def has_edge(self, edge_id: str) -> bool:
+        return edge_id in self.edge_length
+
+
+def _internal_length(net, connection) -> float:
+    """Length of the chain of internal lanes a connection uses (left turns have two pieces)."""
+    lane_id = connection.getViaLaneID()
+    length = 0.0
+    seen = set()
+    while lane_id and lane_id.startswith(":") and lane_id not in seen:
+        seen.add(lane_id)
+        lane = net.getLane(lane_id)
+        length += float(lane.getLength())
+        outgoing = lane.getOutgoing()
+        lane_id = outgoing[0].getToLane().getID() if outgoing else ""
+    return length

@@ -1,0 +1,211 @@
+"""A scenario: a SUMO network, its demand, and the settings of the driving task.
+
+A scenario folder (`networks/<name>/`) holds one `.net.xml`, one or more `.rou.xml` (vTypes, routes,
+HV flows) and an optional `scenario.toml` (simulation, AV and persona settings). Every setting has
+a default, and `make_env(..., **options)` overrides any of them by name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sfdpo_sumo.errors import ScenarioError, UserError
+from sfdpo_sumo.scenario.network import RoadNetwork
+
+FEATURES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
+N_OBJECTIVE = 4  # progress, comfort, safety, goal; the rest are subjective (social) features
+MAX_WEIGHT = 10.0  # persona weights live in [0, MAX_WEIGHT]; the observation scales them to [0, 1]
+
+REPO_NETWORKS = Path(__file__).resolve().parents[2] / "networks"
+
+
+@dataclass(frozen=True)
+class Persona:
+    name: str
+    probability: float
+    weights: tuple[float, ...]  # one per FEATURES entry
+
+
+DEFAULT_PERSONAS = (
+    Persona("normal", 1.0, (1.0, 1.0, 5.0, 2.0, 1.0, 1.0)),
+)
+
+
+@dataclass
+class Settings:
+    """Task settings; the scenario.toml keys have the same names (sections are only for reading)."""
+
+    step_length: float = 0.1  # s, SUMO step
+    decision_interval: float = 0.5  # s between agent decisions
+    horizon: float = 120.0  # s of simulated time per episode
+    av_count: int = 8  # AVs inserted per episode
+    av_depart_window: tuple[float, float] = (0.0, 40.0)  # s, AV departures drawn uniformly in it
+    av_type: str = "av"  # vType id of the AVs in the demand file
+    av_routes: tuple[str, ...] = ()  # route ids AVs may take; empty: every route in the demand
+    max_time_in_network: float = 90.0  # s, an AV still driving after this times out
+    neighbours: int = 6  # K nearest vehicles in the observation
+    observation_radius: float = 60.0  # m, vehicles farther away are not observed
+    neighbour_radius: float = 40.0  # m, CoPO's neighbourhood and SFDPO's interaction groups
+    ttc_threshold: float = 3.0  # s, time-to-collision below this counts as unsafe
+    deadlock_time: float = 10.0  # s standing before a standstill counts as a deadlock
+    deadlock_radius: float = 30.0  # m before a junction's entry that counts as "near it"
+    demand_scale: float = 1.0  # multiplies the HV flows (SUMO --scale)
+    av_control: str = "learner"  # "learner": the actions drive the AVs; "sumo": SUMO's driver model does
+
+    def validate(self) -> None:
+        positive = ("step_length", "decision_interval", "horizon", "max_time_in_network",
+                    "observation_radius", "neighbour_radius", "ttc_threshold", "deadlock_time",
+                    "deadlock_radius")
+        for name in positive:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise UserError(f"option {name}={value!r} must be a positive number")
+        if not isinstance(self.demand_scale, (int, float)) or self.demand_scale < 0:
+            raise UserError(f"option demand_scale={self.demand_scale!r} must be a number >= 0")
+        for name in ("av_count", "neighbours"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise UserError(f"option {name}={value!r} must be a whole number >= 1")
+        ratio = self.decision_interval / self.step_length
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise UserError(
+                f"decision_interval={self.decision_interval} must be a multiple of step_length={self.step_length}"
+            )
+        low, high = self.av_depart_window
+        if not 0 <= low <= high < self.horizon:
+            raise UserError(f"av_depart_window={self.av_depart_window} must lie within [0, horizon={self.horizon})")
+        if self.av_control not in ("learner", "sumo"):
+            raise UserError(f"option av_control={self.av_control!r} must be 'learner' or 'sumo'")
+
+    @property
+    def steps_per_decision(self) -> int:
+        return int(round(self.decision_interval / self.step_length))
+
+
+@dataclass
+class Scenario:
+    name: str
+    folder: Path
+    net_file: Path
+    route_files: list[Path]
+    settings: Settings
+    personas: tuple[Persona, ...]
+    routes: dict[str, tuple[str, ...]]  # route id -> edges, from the demand files
+    network: RoadNetwork = field(repr=False)
+
+    @property
+    def av_routes(self) -> list[str]:
+        return list(self.settings.av_routes) or sorted(self.routes)
+
+
+def known_scenarios() -> list[str]:
+    if not REPO_NETWORKS.is_dir():
+        return []
+    return sorted(p.name for p in REPO_NETWORKS.iterdir() if p.is_dir() and any(p.glob("*.net.xml")))
+
+
+def resolve_folder(name_or_path: str | Path) -> Path:
+    path = Path(name_or_path)
+    if path.is_dir():
+        return path.resolve()
+    if (REPO_NETWORKS / str(name_or_path)).is_dir():
+        return (REPO_NETWORKS / str(name_or_path)).resolve()
+    known = ", ".join(known_scenarios()) or "none found"
+    raise ScenarioError(f"unknown scenario {str(name_or_path)!r}; known scenarios: {known} (or give a scenario folder)")
+
+
+def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
+    """Load and validate a scenario; `options` override settings by name."""
+    folder = resolve_folder(name_or_path)
+    nets = sorted(folder.glob("*.net.xml"))
+    if len(nets) != 1:
+        raise ScenarioError(f"scenario folder {folder} must hold exactly one .net.xml, found {len(nets)}")
+    route_files = sorted(folder.glob("*.rou.xml"))
+    if not route_files:
+        raise ScenarioError(f"scenario folder {folder} has no .rou.xml demand file")
+    raw = _read_toml(folder / "scenario.toml")
+    personas = _personas(raw.pop("personas", None), folder)
+    settings = _settings(raw, options)
+    network = RoadNetwork(nets[0])
+    routes = _read_routes(route_files)
+    for route_id, edges in routes.items():
+        missing = [e for e in edges if not network.has_edge(e)]
+        if missing:
+            raise ScenarioError(f"route {route_id!r} uses edge {missing[0]!r}, which is not in {nets[0].name}")
+    scenario = Scenario(folder.name, folder, nets[0], route_files, settings, personas, routes, network)
+    for route_id in scenario.av_routes:
+        if route_id not in routes:
+            raise ScenarioError(f"av_routes names route {route_id!r}, which no .rou.xml in {folder} defines")
+    if not scenario.av_routes:
+        raise ScenarioError(f"the demand in {folder} defines no <route> for AVs to take")
+    return scenario
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    if not path.exists():
+        return {}
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"cannot read {path}: {error}") from None
+    flat: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, dict):  # [simulation], [avs], ... are only for human readers
+            flat.update(value)
+        else:
+            flat[key] = value
+    return flat
+
+
+def _settings(raw: dict[str, Any], options: dict[str, Any]) -> Settings:
+    names = {f.name for f in dataclasses.fields(Settings)}
+    values: dict[str, Any] = {}
+    for source, mapping in (("scenario.toml", raw), ("options", options)):
+        for key, value in mapping.items():
+            if key not in names:
+                raise UserError(f"unknown setting {key!r} in {source}; known: {', '.join(sorted(names))}")
+            if key in ("av_depart_window", "av_routes"):
+                value = tuple(value)
+            values[key] = value
+    settings = Settings(**values)
+    settings.validate()
+    return settings
+
+
+def _personas(raw: Any, folder: Path) -> tuple[Persona, ...]:
+    if raw is None:
+        return DEFAULT_PERSONAS
+    personas = []
+    for entry in raw:
+        try:
+            weights = tuple(float(entry["weights"][name]) for name in FEATURES)
+            persona = Persona(str(entry["name"]), float(entry.get("probability", 1.0)), weights)
+        except (KeyError, TypeError, ValueError) as error:
+            raise ScenarioError(
+                f"persona in {folder / 'scenario.toml'} needs a name and weights for {', '.join(FEATURES)} ({error})"
+            ) from None
+        if any(not 0 <= w <= MAX_WEIGHT for w in weights) or persona.probability <= 0:
+            raise ScenarioError(f"persona {persona.name!r}: weights must lie in [0, {MAX_WEIGHT}], probability > 0")
+        personas.append(persona)
+    if not personas:
+        raise ScenarioError(f"{folder / 'scenario.toml'} lists no personas")
+    return tuple(personas)
+
+
+def _read_routes(route_files: list[Path]) -> dict[str, tuple[str, ...]]:
+    routes: dict[str, tuple[str, ...]] = {}
+    for path in route_files:
+        try:
+            root = ElementTree.parse(path).getroot()
+        except ElementTree.ParseError as error:
+            raise ScenarioError(f"cannot read demand {path}: {error}") from None
+        for route in root.iter("route"):
+            if route.get("id") and route.get("edges"):
+                routes[route.get("id")] = tuple(route.get("edges").split())
+    return routes

@@ -1,0 +1,57 @@
+"""Deadlock detection (DESIGN.md section 4).
+
+A deadlock at a junction: two or more vehicles that still have to cross it, all standing
+(< 0.1 m/s) near it (within `radius` m of its entry, or inside it) for at least `standing_time`
+seconds, while no vehicle has crossed it for `standing_time` seconds. Each such event counts once,
+from the moment the condition first holds until it stops holding (it resolves).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class DeadlockEvent:
+    junction: int
+    start: float
+    vehicles: list[str]
+    end: float | None = None
+
+
+@dataclass
+class DeadlockDetector:
+    n_junctions: int
+    standing_time: float = 10.0
+    radius: float = 30.0
+    events: list[DeadlockEvent] = field(default_factory=list)
+
+    def reset(self, time: float) -> None:
+        self.events = []
+        self._last_crossing = np.full(self.n_junctions, time)
+        self._open: dict[int, DeadlockEvent] = {}
+
+    @property
+    def count(self) -> int:
+        return len(self.events)
+
+    def update(self, time: float, ids: list[str], next_junction: np.ndarray, dist_to_entry: np.ndarray,
+               in_junction: np.ndarray, standing_for: np.ndarray, crossed: np.ndarray) -> None:
+        """crossed: junction indices crossed since the last update (a vehicle left them)."""
+        if crossed.size:
+            self._last_crossing[crossed] = time
+        near = (next_junction >= 0) & ((dist_to_entry <= self.radius) | in_junction)
+        stuck = near & (standing_for >= self.standing_time)
+        stuck_per_junction = np.bincount(next_junction[stuck], minlength=self.n_junctions)
+        quiet = time - self._last_crossing >= self.standing_time
+        active = (stuck_per_junction >= 2) & quiet
+        for junction in np.flatnonzero(active).tolist():
+            if junction not in self._open:
+                vehicles = [ids[i] for i in np.flatnonzero(stuck & (next_junction == junction))]
+                event = DeadlockEvent(junction, time, vehicles)
+                self._open[junction] = event
+                self.events.append(event)
+        for junction in [j for j in self._open if not active[j]]:
+            self._open.pop(junction).end = time

@@ -1,0 +1,253 @@
+"""The kernel: owns one SUMO simulation (start, reload, stepping, bulk reads, AV actuation).
+
+Nothing else in the package talks to SUMO. Per decision the environment calls `advance` (n SUMO
+steps, collecting departures, arrivals and collisions at every step so none is missed) and then
+`read` once: a single `getAllSubscriptionResults` call that returns every vehicle's state, turned
+into numpy arrays in one pass.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from sfdpo_sumo.errors import ScenarioError
+from sfdpo_sumo.sim.backend import load_backend, sumo_binary
+
+# speedMode bits (SUMO "Change Vehicle State"): 0 safe speed, 1 max accel, 2 max decel, 3 right of
+# way outside the junction, 4 brake for red lights, 5 *disregard* right of way inside the junction.
+# AVs keep only the physical accel/decel bounds; the learner, not SUMO, negotiates the crossing.
+AV_SPEED_MODE = 0b100110  # = 38
+# laneChangeMode 256: no lane changes of SUMO's own; requests from the learner are carried out,
+# avoiding only immediate collisions (bits 8-9 = 1).
+AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
+STANDING_SPEED = 0.1  # m/s, SUMO's own threshold for "waiting"
+
+
+@dataclass
+class StepEvents:
+    """What happened during `advance`: every SUMO step's departures, arrivals and collisions."""
+
+    departed: list[str] = field(default_factory=list)
+    arrived: dict[str, float] = field(default_factory=dict)  # id -> arrival time
+    # (collider, victim, collision type, time); SUMO reports a pair at every step it overlaps
+    collisions: list[tuple[str, str, str, float]] = field(default_factory=list)
+
+
+@dataclass
+class VehicleState:
+    """Every vehicle in the network at one instant, as parallel numpy arrays."""
+
+    time: float
+    ids: list[str]
+    x: np.ndarray
+    y: np.ndarray
+    speed: np.ndarray
+    accel: np.ndarray
+    angle: np.ndarray  # degrees, SUMO convention: 0 = north, clockwise
+    lane_index: np.ndarray
+    lane_pos: np.ndarray
+    odometer: np.ndarray  # distance driven since departure (m)
+    waiting_time: np.ndarray  # accumulated time standing (s)
+    time_loss: np.ndarray  # SUMO's time loss (s)
+    road: list[str]  # edge id, or ":<junction>_..." on a junction's internal lane
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+
+class SumoKernel:
+    """One SUMO simulation. libsumo by default (in-process; one per process), TraCI for sumo-gui."""
+
+    def __init__(
+        self,
+        net_file: Path,
+        route_files: Sequence[Path],
+        step_length: float,
+        backend: str = "libsumo",
+        gui: bool = False,
+        output_dir: Path | None = None,
+        extra_args: Sequence[str] = (),
+    ) -> None:
+        self.net_file = Path(net_file)
+        self.route_files = [Path(p) for p in route_files]
+        self.step_length = float(step_length)
+        self.backend_name = backend
+        self.gui = gui
+        self.output_dir = Path(output_dir) if output_dir else None
+        self.extra_args = list(extra_args)
+        self._sumo = load_backend(backend)
+        c = self._sumo.constants
+        # Order matters: `read` unpacks in this order.
+        self._variables = (
+            c.VAR_POSITION,
+            c.VAR_SPEED,
+            c.VAR_ACCELERATION,
+            c.VAR_ANGLE,
+            c.VAR_LANE_INDEX,
+            c.VAR_LANEPOSITION,
+            c.VAR_DISTANCE,
+            c.VAR_ACCUMULATED_WAITING_TIME,
+            c.VAR_TIMELOSS,
+            c.VAR_ROAD_ID,
+        )
+        self._started = False
+        self.time = 0.0
+
+    # -- life cycle -------------------------------------------------------------------------
+    def _arguments(self, seed: int) -> list[str]:
+        args = [
+            "-n", str(self.net_file),
+            "-r", ",".join(str(p) for p in self.route_files),
+            "--step-length", f"{self.step_length}",
+            "--seed", str(int(seed)),
+            # Crashes must be seen, not hidden: warn keeps both vehicles and reports the pair.
+            "--collision.action", "warn",
+            "--collision.check-junctions", "true",
+            # Grid-locked vehicles must stay, or a deadlock is never observed.
+            "--time-to-teleport", "-1",
+            # Accumulated waiting time over the whole trip, as tripinfo's waitingTime counts it.
+            "--waiting-time-memory", "100000",
+            "--no-step-log", "true",
+            "--no-warnings", "true",
+            "--duration-log.disable", "true",
+        ]
+        if self.output_dir is not None:
+            # Several workers may share an output folder: a per-process prefix keeps files apart.
+            self.output_dir.mkdir(parents=True, exist_ok=True)
+            args += ["--output-prefix", f"{self.output_dir}{os.sep}pid{os.getpid()}_"]
+        return args + self.extra_args
+
+    def reset(self, seed: int) -> None:
+        """Start SUMO, or reload it in place (cheaper than close + start), with a new seed."""
+        args = self._arguments(seed)
+        self._drop_subscriptions()
+        try:
+            if not self._started:
+                self._sumo.start([sumo_binary("sumo-gui" if self.gui else "sumo"), *args])
+                self._started = True
+            else:
+                self._sumo.load(args)
+        except self._sumo.TraCIException as error:  # libsumo reports bad input files this way
+            self._started = False
+            raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
+        except Exception as error:  # noqa: BLE001  traci raises FatalTraCIError and others
+            self._started = False
+            raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
+        self.time = float(self._sumo.simulation.getTime())
+
+    def _drop_subscriptions(self) -> None:
+        """libsumo keeps subscriptions across load/close; stale ones would fail the next step."""
+        if self._started:
+            for vehicle_id in list(self._sumo.vehicle.getAllSubscriptionResults()):
+                self._sumo.vehicle.unsubscribe(vehicle_id)
+
+    def close(self) -> None:
+        if self._started:
+            self._drop_subscriptions()
+            try:
+                self._sumo.close()
+            finally:
+                self._started = False
+
+    # -- demand -----------------------------------------------------------------------------
+    def add_vehicle(self, vehicle_id: str, route_id: str, type_id: str, depart: float) -> None:
+        try:
+            self._sumo.vehicle.add(
+                vehicle_id, route_id, typeID=type_id, depart=f"{depart:.2f}",
+                departLane="best", departSpeed="max",
+            )
+        except self._sumo.TraCIException as error:
+            raise ScenarioError(f"cannot add vehicle {vehicle_id} on route {route_id}: {_one_line(error)}") from None
+
+    def route_of(self, vehicle_id: str) -> tuple[str, ...]:
+        return tuple(self._sumo.vehicle.getRoute(vehicle_id))
+
+    def type_of(self, vehicle_id: str) -> str:
+        return self._sumo.vehicle.getTypeID(vehicle_id)
+
+    def vtype_limits(self, type_id: str) -> tuple[float, float]:
+        """(max acceleration, comfortable deceleration) of a vType, in m/s^2."""
+        return float(self._sumo.vehicletype.getAccel(type_id)), float(self._sumo.vehicletype.getDecel(type_id))
+
+    def pending_vehicles(self) -> int:
+        """Vehicles loaded but not yet inserted, plus those still to come from flows."""
+        return int(self._sumo.simulation.getMinExpectedNumber()) - len(self._sumo.vehicle.getIDList())
+
+    # -- stepping and reading ---------------------------------------------------------------
+    def advance(self, n_steps: int) -> StepEvents:
+        sumo = self._sumo
+        events = StepEvents()
+        subscribe = sumo.vehicle.subscribe
+        variables = self._variables
+        for _ in range(n_steps):
+            sumo.simulationStep()
+            now = sumo.simulation.getTime()
+            departed = sumo.simulation.getDepartedIDList()
+            for vehicle_id in departed:
+                subscribe(vehicle_id, variables)
+            events.departed.extend(departed)
+            for vehicle_id in sumo.simulation.getArrivedIDList():
+                events.arrived[vehicle_id] = now
+            if sumo.simulation.getCollidingVehiclesNumber():
+                for c in sumo.simulation.getCollisions():
+                    events.collisions.append((c.collider, c.victim, c.type, now))
+        self.time = float(sumo.simulation.getTime())
+        return events
+
+    def read(self) -> VehicleState:
+        """All subscribed vehicles' state in one call, converted in a single pass."""
+        results = self._sumo.vehicle.getAllSubscriptionResults()
+        ids = list(results)
+        n = len(ids)
+        table = np.empty((n, 10), dtype=np.float64)
+        road: list[str] = [""] * n
+        position, speed, accel, angle, lane, lane_pos, odo, wait, loss, road_var = self._variables
+        for i, values in enumerate(results.values()):
+            x, y = values[position]
+            table[i] = (x, y, values[speed], values[accel], values[angle], values[lane],
+                        values[lane_pos], values[odo], values[wait], values[loss])
+            road[i] = values[road_var]
+        return VehicleState(
+            time=self.time, ids=ids,
+            x=table[:, 0], y=table[:, 1], speed=table[:, 2], accel=table[:, 3], angle=table[:, 4],
+            lane_index=table[:, 5].astype(np.int64), lane_pos=table[:, 6], odometer=table[:, 7],
+            waiting_time=table[:, 8], time_loss=table[:, 9], road=road,
+        )
+
+    # -- actuation --------------------------------------------------------------------------
+    def take_control(self, vehicle_ids: Sequence[str]) -> None:
+        """Hand these vehicles to the learner: no right-of-way or safe-speed checks, no own lane changes."""
+        for vehicle_id in vehicle_ids:
+            self._sumo.vehicle.setSpeedMode(vehicle_id, AV_SPEED_MODE)
+            self._sumo.vehicle.setLaneChangeMode(vehicle_id, AV_LANE_CHANGE_MODE)
+
+    def apply(self, vehicle_ids: Sequence[str], accelerations: np.ndarray, target_lanes: np.ndarray,
+              duration: float) -> None:
+        """Hold each acceleration for `duration` s; change lane where target_lanes >= 0.
+
+        SUMO has no bulk setter, so this is the one per-vehicle loop; it takes effect next step.
+        """
+        vehicle = self._sumo.vehicle
+        for vehicle_id, acceleration, lane in zip(vehicle_ids, accelerations.tolist(), target_lanes.tolist()):
+            vehicle.setAcceleration(vehicle_id, acceleration, duration)
+            if lane >= 0:
+                vehicle.changeLane(vehicle_id, lane, duration)
+
+    def remove(self, vehicle_ids: Sequence[str]) -> None:
+        for vehicle_id in vehicle_ids:
+            try:
+                # Unsubscribe first: libsumo otherwise still updates the removed vehicle's
+                # subscription at the next step and fails with "Vehicle ... is not known".
+                self._sumo.vehicle.unsubscribe(vehicle_id)
+                self._sumo.vehicle.remove(vehicle_id)
+            except self._sumo.TraCIException:
+                pass  # already gone (arrived in the same step)
+
+
+def _one_line(error: BaseException) -> str:
+    return " ".join(str(error).split())
