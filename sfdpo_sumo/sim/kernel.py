@@ -219,6 +219,21 @@ class SumoKernel:
             waiting_time=table[:, 8], time_loss=table[:, 9], road=road,
         )
 
+    def bare_loop(self, until: float, steps_per_decision: int) -> list[int]:
+        """The yardstick for the environment's overhead: step the same simulation and read the same
+        subscribed variables at each decision, nothing else. Returns vehicles read per decision."""
+        sumo = self._sumo
+        subscribe, variables = sumo.vehicle.subscribe, self._variables
+        counts = []
+        while self.time < until - 1e-9:
+            for _ in range(steps_per_decision):
+                sumo.simulationStep()
+                for vehicle_id in sumo.simulation.getDepartedIDList():
+                    subscribe(vehicle_id, variables)
+            counts.append(len(sumo.vehicle.getAllSubscriptionResults()))
+            self.time = float(sumo.simulation.getTime())
+        return counts
+
     # -- actuation --------------------------------------------------------------------------
     def take_control(self, vehicle_ids: Sequence[str]) -> None:
         """Hand these vehicles to the learner: no right-of-way or safe-speed checks, no own lane changes."""

@@ -1,0 +1,189 @@
+"""CoPO (Peng et al. 2021): local coordination by an LCF angle, global coordination by a meta-gradient.
+
+Local: each agent draws an LCF angle phi per episode, sees it in its input, and is trained on the
+coordinated advantage cos(phi) A_ind + sin(phi) A_nei. Global: after the PPO update, the LCF
+distribution moves so that the PPO update it induces raises the global (mean over agents) return.
+Reference: decisionforce/CoPO, copo_code/copo/torch_copo/algo_copo.py (meta_update) and
+utils/env_wrappers.py (LCFEnv: neighbourhood/global rewards, LCF sampling).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, step_mean
+from sfdpo_sumo.algos.networks import Critic, GaussianPolicy, log_prob
+from sfdpo_sumo.algos.ppo import (ACTION_DIM, Algorithm, CriticTarget, PPOConfig, clipped_surrogate, gae,
+                                  minibatch_indices, normalize)
+
+HALF_PI = math.pi / 2
+
+
+@dataclass
+class CoPOConfig(PPOConfig):
+    lcf_lr: float = 1e-4
+    lcf_iters: int = 5  # passes over the batch for the LCF meta update (their lcf_num_iters)
+    initial_lcf_std: float = 0.1  # in units of pi/2, i.e. 9 degrees (their initial_lcf_std)
+    # Their global advantage uses gamma = 1 (compute_global_advantage); kept for fidelity.
+    global_gamma: float = 1.0
+    # Neighbourhood reward of an agent with nobody within 40 m. "zero" is what their LCFEnv does
+    # ("do not provide neighbour rewards if no neighbour"); "self" uses the agent's own reward,
+    # which keeps cos+sin mixing from rescaling a lone agent's reward. Default: fidelity to CoPO.
+    no_neighbour_reward: str = "zero"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.no_neighbour_reward not in ("zero", "self"):
+            raise ValueError(f"CoPOConfig.no_neighbour_reward must be 'zero' or 'self', "
+                             f"got {self.no_neighbour_reward!r}")
+        if self.lcf_lr <= 0 or self.lcf_iters < 0 or self.initial_lcf_std <= 0 or not 0 < self.global_gamma <= 1:
+            raise ValueError("CoPOConfig: lcf_lr and initial_lcf_std must be > 0, lcf_iters >= 0, "
+                             "0 < global_gamma <= 1")
+
+
+class LCFDistribution(nn.Module):
+    """Normal over the LCF in units of pi/2: mean tanh(p0) in (-1, 1), std exp(p1)."""
+
+    def __init__(self, initial_std: float) -> None:
+        super().__init__()
+        self.params = nn.Parameter(torch.tensor([0.0, math.log(initial_std)]))
+
+    @property
+    def mean(self) -> Tensor:
+        return torch.tanh(self.params[0]).clamp(-1 + 1e-6, 1 - 1e-6)
+
+    @property
+    def std(self) -> Tensor:
+        return torch.exp(self.params[1].clamp(-20.0, 2.0))
+
+    def sample_angle(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """phi in radians for n new agents. Clipped to [-pi/2, pi/2] as their LCFEnv clips to [-1, 1]:
+        beyond that range the agent would be weighting a negated reward."""
+        with torch.no_grad():
+            mean, std = self.mean.item(), self.std.item()
+        lcf = np.clip(rng.normal(mean, std, size=n), -1.0, 1.0)
+        return (lcf * HALF_PI).astype(np.float32)
+
+    def rsample_angle(self, n: int, generator: torch.Generator) -> Tensor:
+        """Re-parameterised phi (radians), differentiable in the distribution parameters."""
+        noise = torch.randn(n, generator=generator, device=generator.device)
+        return (self.mean + self.std * noise) * HALF_PI
+
+
+class CoPO(Algorithm):
+    name = "copo"
+    config_class = CoPOConfig
+    config: CoPOConfig
+
+    @property
+    def context_dim(self) -> int:
+        return 1  # phi, radians
+
+    def policy_input(self, obs: Tensor, context: Tensor) -> Tensor:
+        return torch.cat([obs, context / HALF_PI], dim=-1)  # LCF seen in [-1, 1]
+
+    def build(self) -> None:
+        hidden = self.config.hidden_sizes
+        self.policy = GaussianPolicy(self.policy_input_dim, ACTION_DIM, hidden, self.config.init_log_std)
+        # Three local critics on the policy input (obs + LCF), as their model without a
+        # centralised critic: individual, neighbourhood and global returns.
+        self.critic_ind = Critic(self.policy_input_dim, hidden)
+        self.critic_nei = Critic(self.policy_input_dim, hidden)
+        self.critic_global = Critic(self.policy_input_dim, hidden)
+        self.lcf = LCFDistribution(self.config.initial_lcf_std)
+
+    def build_optimizers(self) -> None:
+        self.optimizers["lcf"] = torch.optim.Adam(self.lcf.parameters(), lr=self.config.lcf_lr)
+
+    def actor_modules(self) -> dict[str, nn.Module]:
+        return {"policy": self.policy, "lcf": self.lcf}  # workers sample phi from the current LCF
+
+    def learner_modules(self) -> dict[str, nn.Module]:
+        return {"critic_ind": self.critic_ind, "critic_nei": self.critic_nei, "critic_global": self.critic_global}
+
+    def sample_context(self, n_agents: int, rng: np.random.Generator) -> np.ndarray:
+        return self.lcf.sample_angle(n_agents, rng)[:, None]
+
+    def update(self, batch: RolloutBatch) -> dict[str, float]:
+        cfg = self.config
+        b = self.check_batch(batch)
+        x = self.policy_input(b.obs, b.context)
+        phi = b.context[:, 0]
+
+        # Rewards: individual, neighbourhood (mean over others within 40 m), global (mean over all
+        # agents at that env step).
+        r_ind = (b.persona_w * b.features).sum(dim=-1)
+        empty = torch.zeros_like(r_ind) if cfg.no_neighbour_reward == "zero" else r_ind
+        r_nei = gather_mean(r_ind, b.neighbours, empty)
+        r_global = step_mean(r_ind, b.step_id)
+
+        with torch.no_grad():
+            v_ind, v_nei, v_global = self.critic_ind(x), self.critic_nei(x), self.critic_global(x)
+            adv_ind, ret_ind = gae(r_ind, v_ind, b.done, cfg.gamma, cfg.gae_lambda)
+            adv_nei, ret_nei = gae(r_nei, v_nei, b.done, cfg.gamma, cfg.gae_lambda)
+            adv_global, ret_global = gae(r_global, v_global, b.done, cfg.global_gamma, cfg.gae_lambda)
+
+        # Local coordination: the PPO advantage is the LCF-weighted mix. Its raw mean/std are kept
+        # to standardise the re-parameterised mix in the meta update the same way.
+        coordinated = torch.cos(phi) * adv_ind + torch.sin(phi) * adv_nei
+        coord_mean, coord_std = coordinated.mean(), coordinated.std().clamp(min=1e-4)
+
+        old_policy = copy.deepcopy(self.policy)  # pi_old for the meta-gradient
+        stats = self.ppo_epochs(
+            x, b.actions, b.logp, self.prepare_advantages(coordinated),
+            [CriticTarget(self.critic_ind, x, v_ind, ret_ind),
+             CriticTarget(self.critic_nei, x, v_nei, ret_nei),
+             CriticTarget(self.critic_global, x, v_global, ret_global)],
+        )
+        stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
+
+        stats.update(self.meta_update(x, b.actions, b.logp, adv_ind, adv_nei, normalize(adv_global),
+                                      coord_mean, coord_std, old_policy))
+        stats["reward_mean"] = r_ind.mean().item()
+        stats["lcf_mean"] = self.lcf.mean.item() * 90.0
+        stats["lcf_std"] = self.lcf.std.item() * 90.0
+        return stats
+
+    def meta_update(self, x: Tensor, actions: Tensor, logp_behaviour: Tensor, adv_ind: Tensor, adv_nei: Tensor,
+                    adv_global: Tensor, coord_mean: Tensor, coord_std: Tensor,
+                    old_policy: nn.Module) -> dict[str, float]:
+        """Global coordination: first-order meta-gradient of the global objective w.r.t. the LCF.
+
+        The PPO step moved theta along grad_theta E[log pi_old * A_coord(phi)], so to first order
+        dJ_global/dphi ~ <grad_theta' J_global(theta'), grad_theta E[log pi_old]> * dA_coord/dphi.
+        The inner product is a number; the LCF loss is that number times the mean re-parameterised
+        coordinated advantage, whose gradient w.r.t. (mean, log-std) carries dA_coord/dphi.
+        """
+        cfg = self.config
+        new_params = list(self.policy.parameters())
+        old_params = list(old_policy.parameters())
+        totals = {"lcf_grad_dot": 0.0, "lcf_loss": 0.0}
+        n_steps = 0
+        for _ in range(cfg.lcf_iters):
+            for idx in minibatch_indices(len(actions), cfg.minibatch_size, self.generator):
+                # Gradient of the new policy's loss on the global advantage (a loss, so the sign
+                # makes the LCF step ascend the global objective).
+                new_loss = clipped_surrogate(log_prob(self.policy(x[idx]), actions[idx]), logp_behaviour[idx],
+                                             adv_global[idx], cfg.clip)
+                g_new = torch.autograd.grad(new_loss, new_params)
+                # Gradient of the old policy's mean log-likelihood of the taken actions.
+                old_logp = log_prob(old_policy(x[idx]), actions[idx]).mean()
+                g_old = torch.autograd.grad(old_logp, old_params)
+                grad_dot = sum((a * b).sum() for a, b in zip(g_new, g_old)).detach()
+
+                phi = self.lcf.rsample_angle(len(idx), self.generator)
+                coordinated = torch.cos(phi) * adv_ind[idx] + torch.sin(phi) * adv_nei[idx]
+                lcf_loss = grad_dot * ((coordinated - coord_mean) / coord_std).mean()
+                self.optimizers["lcf"].zero_grad()
+                lcf_loss.backward()
+                self.optimizers["lcf"].step()
+                totals["lcf_grad_dot"] += grad_dot.item()
+                totals["lcf_loss"] += lcf_loss.item()
+                n_steps += 1
+        return {k: v / max(n_steps, 1) for k, v in totals.items()}

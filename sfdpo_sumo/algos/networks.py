@@ -1,0 +1,63 @@
+"""Networks shared by the three methods: MLPs, the Gaussian policy and critics."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import torch
+from torch import Tensor, nn
+from torch.distributions import Normal
+
+
+def layer_init(layer: nn.Linear, gain: float = math.sqrt(2.0)) -> nn.Linear:
+    """Orthogonal weights, zero bias (the PPO implementation details of Engstrom et al. / CleanRL)."""
+    nn.init.orthogonal_(layer.weight, gain)
+    nn.init.zeros_(layer.bias)
+    return layer
+
+
+def mlp(in_dim: int, hidden_sizes: Sequence[int], out_dim: int, out_gain: float = 1.0) -> nn.Sequential:
+    """Tanh MLP; out_gain scales the last layer's init (0.01 for a policy mean, 1.0 for critics)."""
+    layers: list[nn.Module] = []
+    last = in_dim
+    for size in hidden_sizes:
+        layers += [layer_init(nn.Linear(last, size)), nn.Tanh()]
+        last = size
+    layers.append(layer_init(nn.Linear(last, out_dim), gain=out_gain))
+    return nn.Sequential(*layers)
+
+
+class GaussianPolicy(nn.Module):
+    """Diagonal Gaussian: the mean from an MLP, a state-independent learned log-std."""
+
+    def __init__(self, in_dim: int, action_dim: int, hidden_sizes: Sequence[int], init_log_std: float) -> None:
+        super().__init__()
+        self.mean = mlp(in_dim, hidden_sizes, action_dim, out_gain=0.01)  # near-zero initial mean
+        self.log_std = nn.Parameter(torch.full((action_dim,), float(init_log_std)))
+
+    def forward(self, x: Tensor) -> Normal:
+        mean = self.mean(x)
+        return Normal(mean, self.log_std.exp().expand_as(mean))
+
+
+def log_prob(dist: Normal, actions: Tensor) -> Tensor:
+    """Joint log-prob of the action vector (independent dimensions): [N, A] -> [N]."""
+    return dist.log_prob(actions).sum(dim=-1)
+
+
+def entropy(dist: Normal) -> Tensor:
+    return dist.entropy().sum(dim=-1)
+
+
+class Critic(nn.Module):
+    """State-value MLP. out_dim=1 returns [N]; out_dim=F returns [N, F] (e.g. successor features)."""
+
+    def __init__(self, in_dim: int, hidden_sizes: Sequence[int], out_dim: int = 1) -> None:
+        super().__init__()
+        self.out_dim = out_dim
+        self.net = mlp(in_dim, hidden_sizes, out_dim, out_gain=1.0)
+
+    def forward(self, x: Tensor) -> Tensor:
+        v = self.net(x)
+        return v.squeeze(-1) if self.out_dim == 1 else v

@@ -1,0 +1,342 @@
+"""The shared PPO core: GAE, the clipped losses, minibatch epochs, and the `Algorithm` base class.
+
+IPPO, CoPO and SFDPO all extend `Algorithm`; they differ in what they feed the policy (the policy
+input), which rewards/critics they learn and which advantage they hand to `ppo_epochs`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Iterator, Sequence
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+from sfdpo_sumo.algos.batch import RolloutBatch
+from sfdpo_sumo.algos.networks import GaussianPolicy, entropy, log_prob
+
+ACTION_DIM = 2  # the env's Box(-1, 1, (2,)): longitudinal acceleration, lane intent
+
+
+@dataclass
+class PPOConfig:
+    """PPO fields shared by all three methods (same network sizes and budget for a fair comparison)."""
+
+    lr: float = 3e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip: float = 0.2
+    epochs: int = 5
+    minibatch_size: int = 512
+    hidden_sizes: tuple[int, ...] = (128, 128)
+    max_grad_norm: float = 0.5
+    # 0.0 as in CleanRL's continuous PPO and RLlib's default (CoPO's base): the learned log-std
+    # already explores, and a bonus on a state-independent std only inflates it.
+    entropy_coef: float = 0.0
+    value_coef: float = 0.5
+    # Value clipping around the old prediction, in return units; 10.0 is RLlib's vf_clip_param
+    # (what CoPO ran with). 0 disables it. Not the policy's 0.2: that would freeze critics whose
+    # returns are tens of units.
+    value_clip: float = 10.0
+    normalize_advantages: bool = True
+    # std = e^-0.5 ~ 0.6: wide enough to explore [-1, 1], narrow enough that most samples are not
+    # clipped by the env (CleanRL's 0.0 puts a third of them outside the box).
+    init_log_std: float = -0.5
+    device: str = "cpu"
+
+    def __post_init__(self) -> None:
+        self.hidden_sizes = tuple(int(h) for h in self.hidden_sizes)  # lists from YAML/JSON configs
+        checks = {
+            "lr": self.lr > 0,
+            "gamma": 0 < self.gamma <= 1,
+            "gae_lambda": 0 <= self.gae_lambda <= 1,
+            "clip": self.clip > 0,
+            "epochs": self.epochs >= 1,
+            "minibatch_size": self.minibatch_size >= 1,
+            "hidden_sizes": len(self.hidden_sizes) > 0 and all(h > 0 for h in self.hidden_sizes),
+            "max_grad_norm": self.max_grad_norm > 0,
+            "entropy_coef": self.entropy_coef >= 0,
+            "value_coef": self.value_coef >= 0,
+            "value_clip": self.value_clip >= 0,
+        }
+        for name, ok in checks.items():
+            if not ok:
+                raise ValueError(f"{type(self).__name__}.{name} has an invalid value: {getattr(self, name)!r}")
+
+
+# ---------------------------------------------------------------------------------------------
+# Pure functions
+# ---------------------------------------------------------------------------------------------
+
+
+def gae(rewards: Tensor, values: Tensor, done: Tensor, gamma: float, lam: float) -> tuple[Tensor, Tensor]:
+    """Generalised advantage estimation over complete trajectories laid out flat.
+
+    rewards, values: [N] or [N, F] (per-feature GAE for successor features); done: [N], 1 on the
+    last row of each trajectory, which is treated as terminal (no bootstrap after it).
+    Returns (advantages, returns = advantages + values), both shaped like rewards.
+    """
+    if rewards.shape != values.shape or rewards.shape[0] != done.shape[0]:
+        raise ValueError(f"gae: shapes differ: rewards {tuple(rewards.shape)}, values "
+                         f"{tuple(values.shape)}, done {tuple(done.shape)}")
+    n = rewards.shape[0]
+    if n == 0:
+        return torch.zeros_like(rewards), torch.zeros_like(values)
+    ends = done > 0.5
+    ends[-1] = True  # no bootstrap value exists past the batch, so its last row always closes a trajectory
+
+    # Lay the batch out as a [T_max + 1, K, ...] grid (time x trajectory) so the backward recursion
+    # runs once per time step for all trajectories at once, instead of once per row. The extra
+    # zero row is V(s_T) = 0 after each terminal step; padding cells have r = V = 0, so delta = 0.
+    traj = torch.cumsum(ends.long(), 0) - ends.long()
+    lengths = torch.bincount(traj)
+    starts = torch.cumsum(lengths, 0) - lengths
+    t = torch.arange(n, device=rewards.device) - starts[traj]
+    grid = (int(lengths.max()) + 1, lengths.numel()) + tuple(rewards.shape[1:])
+    r = rewards.new_zeros(grid)
+    v = values.new_zeros(grid)
+    r[t, traj] = rewards
+    v[t, traj] = values
+
+    delta = r[:-1] + gamma * v[1:] - v[:-1]
+    adv = torch.zeros_like(delta)
+    running = torch.zeros_like(delta[0])
+    for step in range(delta.shape[0] - 1, -1, -1):
+        running = delta[step] + gamma * lam * running
+        adv[step] = running
+    advantages = adv[t, traj]
+    return advantages, advantages + values
+
+
+def normalize(x: Tensor, eps: float = 1e-8) -> Tensor:
+    """Zero mean, unit std (differentiable: used inside SFDPO's inner step too)."""
+    if x.numel() < 2:
+        return x - x.mean()
+    return (x - x.mean()) / (x.std() + eps)
+
+
+def clipped_surrogate(logp: Tensor, logp_old: Tensor, advantages: Tensor, clip: float) -> Tensor:
+    """PPO's clipped surrogate as a loss to minimise (paper eqs. 2 and 3, first term)."""
+    ratio = torch.exp(logp - logp_old)
+    surrogate = torch.min(ratio * advantages, ratio.clamp(1.0 - clip, 1.0 + clip) * advantages)
+    return -surrogate.mean()
+
+
+def clipped_value_loss(v: Tensor, v_old: Tensor, target: Tensor, clip: float) -> Tensor:
+    """Squared error, pessimistic over the value clipped to v_old +- clip (clip 0: plain MSE)."""
+    loss = (v - target) ** 2
+    if clip > 0:
+        v_clipped = v_old + (v - v_old).clamp(-clip, clip)
+        loss = torch.max(loss, (v_clipped - target) ** 2)
+    return loss.mean()
+
+
+def approx_kl(logp: Tensor, logp_old: Tensor) -> Tensor:
+    """Low-variance KL(old || new) estimator (Schulman's k3), as CleanRL reports it."""
+    log_ratio = logp - logp_old
+    return (torch.exp(log_ratio) - 1.0 - log_ratio).mean()
+
+
+def minibatch_indices(n: int, size: int, generator: torch.Generator) -> Iterator[Tensor]:
+    """A random permutation of range(n) cut into minibatches of `size` (the last may be shorter)."""
+    perm = torch.randperm(n, generator=generator, device=generator.device)
+    yield from perm.split(size)
+
+
+@dataclass
+class CriticTarget:
+    """One critic trained alongside the policy in `ppo_epochs`: its inputs, old predictions, targets."""
+
+    critic: nn.Module
+    inputs: Tensor
+    old_values: Tensor
+    returns: Tensor
+
+
+# ---------------------------------------------------------------------------------------------
+# Base class
+# ---------------------------------------------------------------------------------------------
+
+
+class Algorithm:
+    """A parameter-shared policy for all agents, trained by PPO; subclasses add rewards and critics.
+
+    Subclasses implement `build` (networks; run under a seeded RNG), `learner_modules`, `update`,
+    and, where they condition the policy on more than the observation, `context_dim`,
+    `policy_input_dim`, `policy_input` and `sample_context`.
+    """
+
+    name: str = "algorithm"
+    config_class: type[PPOConfig] = PPOConfig
+
+    def __init__(self, obs_dim: int, feature_dim: int, n_objective: int, seed: int,
+                 config: PPOConfig | None = None) -> None:
+        self.config = config if config is not None else self.config_class()
+        if not isinstance(self.config, self.config_class):
+            raise TypeError(f"{type(self).__name__} needs a {self.config_class.__name__}, "
+                            f"got {type(self.config).__name__}")
+        if feature_dim < 1 or not 0 < n_objective <= feature_dim:
+            raise ValueError(f"need 0 < n_objective <= feature_dim, got {n_objective}, {feature_dim}")
+        if obs_dim < feature_dim:
+            raise ValueError(f"obs_dim {obs_dim} < feature_dim {feature_dim}: the observation must end "
+                             "with the persona weights")
+        self.obs_dim, self.feature_dim, self.n_objective = obs_dim, feature_dim, n_objective
+        self.device = torch.device(self.config.device)
+        # Own generator for action sampling and minibatch shuffling: reproducible from `seed`
+        # without touching the process-wide RNG that the trainer or the env may also use.
+        self.generator = torch.Generator(device=self.device)
+        self.generator.manual_seed(seed)
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(seed)  # network initialisation, again without leaking global state
+            self.build()
+        for module in [*self.actor_modules().values(), *self.learner_modules().values()]:
+            module.to(self.device)
+        # One Adam for the policy and the critics (no shared trunk, so one optimizer equals
+        # separate ones apart from the joint gradient-norm clip, as in CleanRL).
+        ppo_params = [p for m in [self.policy, *self.learner_modules().values()] for p in m.parameters()]
+        self.optimizers: dict[str, torch.optim.Optimizer] = {
+            "ppo": torch.optim.Adam(ppo_params, lr=self.config.lr, eps=1e-5)
+        }
+        self.build_optimizers()
+
+    # --- to be provided by subclasses --------------------------------------------------------
+    policy: GaussianPolicy
+
+    def build(self) -> None:
+        raise NotImplementedError
+
+    def build_optimizers(self) -> None:
+        """Add method-specific optimizers to self.optimizers (CoPO's LCF, SFDPO's Omega)."""
+
+    def learner_modules(self) -> dict[str, nn.Module]:
+        """Modules the learner needs but rollout workers do not (critics)."""
+        raise NotImplementedError
+
+    def actor_modules(self) -> dict[str, nn.Module]:
+        """Modules a rollout worker needs to act."""
+        return {"policy": self.policy}
+
+    def update(self, batch: RolloutBatch) -> dict[str, float]:
+        raise NotImplementedError
+
+    @property
+    def context_dim(self) -> int:
+        return 0
+
+    @property
+    def policy_input_dim(self) -> int:
+        return self.obs_dim + self.context_dim
+
+    def policy_input(self, obs: Tensor, context: Tensor) -> Tensor:
+        return torch.cat([obs, context], dim=-1)
+
+    def sample_context(self, n_agents: int, rng: np.random.Generator) -> np.ndarray:
+        return np.zeros((n_agents, self.context_dim), dtype=np.float32)
+
+    # --- acting -------------------------------------------------------------------------------
+    @property
+    def optimizer(self) -> torch.optim.Optimizer:
+        return self.optimizers["ppo"]
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, context: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Actions [A, 2] (unclipped Gaussian samples, or the mean) and their log-probs [A]."""
+        obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
+        if obs_t.dim() != 2 or obs_t.shape[1] != self.obs_dim:
+            raise ValueError(f"act: obs must be [A, {self.obs_dim}], got {tuple(obs_t.shape)}")
+        ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
+        ctx_t = ctx_t.reshape(obs_t.shape[0], self.context_dim)
+        dist = self.policy(self.policy_input(obs_t, ctx_t))
+        if deterministic:
+            actions = dist.mean
+        else:
+            noise = torch.randn(dist.mean.shape, generator=self.generator, device=self.device)
+            actions = dist.mean + dist.stddev * noise
+        return actions.cpu().numpy(), log_prob(dist, actions).cpu().numpy()
+
+    # --- the PPO update shared by all methods ------------------------------------------------
+    def ppo_epochs(self, policy_inputs: Tensor, actions: Tensor, logp_old: Tensor, advantages: Tensor,
+                   critics: Sequence[CriticTarget]) -> dict[str, float]:
+        """`epochs` passes of shuffled minibatches on clipped surrogate + value losses.
+
+        advantages are used as given (callers normalise them where the config says so).
+        """
+        cfg = self.config
+        params = [p for group in self.optimizer.param_groups for p in group["params"]]
+        totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}
+        n_updates = 0
+        for _ in range(cfg.epochs):
+            for idx in minibatch_indices(len(actions), cfg.minibatch_size, self.generator):
+                dist = self.policy(policy_inputs[idx])
+                pg_loss = clipped_surrogate(log_prob(dist, actions[idx]), logp_old[idx], advantages[idx], cfg.clip)
+                ent = entropy(dist).mean()
+                v_loss = sum(
+                    (clipped_value_loss(c.critic(c.inputs[idx]), c.old_values[idx], c.returns[idx], cfg.value_clip)
+                     for c in critics),
+                    torch.zeros((), device=self.device),
+                )
+                loss = pg_loss - cfg.entropy_coef * ent + cfg.value_coef * v_loss
+                self.optimizer.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
+                self.optimizer.step()
+                totals["policy_loss"] += pg_loss.item()
+                totals["value_loss"] += v_loss.item()
+                totals["entropy"] += ent.item()
+                n_updates += 1
+        return {k: v / n_updates for k, v in totals.items()}
+
+    def prepare_advantages(self, advantages: Tensor) -> Tensor:
+        return normalize(advantages) if self.config.normalize_advantages else advantages
+
+    @torch.no_grad()
+    def policy_kl(self, policy_inputs: Tensor, actions: Tensor, logp_old: Tensor) -> float:
+        """approx KL between the acting policy and the current one, on the whole batch."""
+        return approx_kl(log_prob(self.policy(policy_inputs), actions), logp_old).item()
+
+    def check_batch(self, batch: RolloutBatch) -> RolloutBatch:
+        batch.validate(self.obs_dim, self.feature_dim, self.context_dim)
+        return batch.to(self.device)
+
+    # --- state ---------------------------------------------------------------------------------
+    def actor_state_dict(self) -> dict[str, Any]:
+        return {name: m.state_dict() for name, m in self.actor_modules().items()}
+
+    def load_actor_state_dict(self, state: dict[str, Any]) -> None:
+        modules = self.actor_modules()
+        if set(state) != set(modules):
+            raise ValueError(f"{self.name}: actor state has {sorted(state)}, expected {sorted(modules)}")
+        for name, m in modules.items():
+            m.load_state_dict(state[name])
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "config": dataclasses.asdict(self.config),
+            "actor": self.actor_state_dict(),
+            "learner": {name: m.state_dict() for name, m in self.learner_modules().items()},
+            "optimizers": {name: o.state_dict() for name, o in self.optimizers.items()},
+            "generator": self.generator.get_state(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if state.get("name") != self.name:
+            raise ValueError(f"checkpoint is for {state.get('name')!r}, not {self.name!r}")
+        self.load_actor_state_dict(state["actor"])
+        for name, m in self.learner_modules().items():
+            m.load_state_dict(state["learner"][name])
+        for name, o in self.optimizers.items():
+            o.load_state_dict(state["optimizers"][name])
+        self.generator.set_state(state["generator"])
+
+
+def config_field_names(config_class: type[PPOConfig]) -> list[str]:
+    return [f.name for f in dataclasses.fields(config_class)]
+
+
+__all__ = [
+    "ACTION_DIM", "PPOConfig", "Algorithm", "CriticTarget", "gae", "normalize", "clipped_surrogate",
+    "clipped_value_loss", "approx_kl", "minibatch_indices", "config_field_names",
+]

@@ -1,0 +1,93 @@
+"""Performance yardsticks (DESIGN.md section 6), measured in one run so ratios are comparable.
+
+- raw_s_per_sim_s: wall seconds per simulated second of a bare libsumo loop that steps the same
+  simulation and reads the same per-vehicle variables at each decision.
+- env_s_per_sim_s: the same for the environment stepping with random actions.
+- ratio: env / raw, over the same seeds, runs interleaved so machine noise hits both alike.
+- growth: environment cost per decision with about 10, 50 and 200 vehicles in the network.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from sfdpo_sumo.policies import RandomPolicy
+
+GROWTH_DEMAND_SCALES = (0.5, 3.0, 14.0)  # HV demand multipliers that give ~10, ~50, ~200 vehicles
+
+
+def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
+    observations, _ = env.reset(seed=seed)
+    start_sim, start = env.kernel.time, time.perf_counter()
+    vehicles, agents = [], []
+    while env.agents:
+        agents.append(len(env.agents))
+        observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+        vehicles.append(len(env._state))
+    return time.perf_counter() - start, env.kernel.time - start_sim, vehicles, agents
+
+
+def _raw_episode(env, seed: int, until: float) -> tuple[float, float]:
+    env.reset(seed=seed)  # same demand and AV schedule; from here SUMO alone drives
+    start_sim, start = env.kernel.time, time.perf_counter()
+    env.kernel.bare_loop(until, env.settings.steps_per_decision)
+    return time.perf_counter() - start, env.kernel.time - start_sim
+
+
+def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 60.0,
+              **options: Any) -> dict[str, Any]:
+    from sfdpo_sumo import make_env
+
+    env = make_env(scenario, seed=seed, **options)
+    policy = RandomPolicy(seed)
+    raw_wall = raw_sim = env_wall = env_sim = 0.0
+    vehicles: list[int] = []
+    agents: list[int] = []
+    try:
+        for episode in range(episodes):
+            wall, sim, v, a = _env_episode(env, seed + episode, policy)
+            env_wall, env_sim = env_wall + wall, env_sim + sim
+            vehicles += v
+            agents += a
+            # The bare loop covers the same simulated span the env episode did.
+            wall, sim = _raw_episode(env, seed + episode, env.kernel.time)
+            raw_wall, raw_sim = raw_wall + wall, raw_sim + sim
+    finally:
+        env.close()
+    result: dict[str, Any] = {
+        "scenario": scenario,
+        "episodes": episodes,
+        "decision_interval": env.settings.decision_interval,
+        "raw_s_per_sim_s": raw_wall / raw_sim,
+        "env_s_per_sim_s": env_wall / env_sim,
+        "ratio": (env_wall / env_sim) / (raw_wall / raw_sim),
+        "vehicles_mean": float(np.mean(vehicles)),
+        "agents_mean": float(np.mean(agents)),
+        "growth": _growth(scenario, seed, growth_seconds, options),
+    }
+    return result
+
+
+def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dict[str, float]]:
+    from sfdpo_sumo import make_env
+
+    rows = []
+    for scale in GROWTH_DEMAND_SCALES:
+        env = make_env(scenario, seed=seed, demand_scale=scale, horizon=max(seconds, 50.0),
+                       **{k: v for k, v in options.items() if k not in ("demand_scale", "horizon")})
+        policy = RandomPolicy(seed)
+        try:
+            wall, sim, vehicles, _ = _env_episode(env, seed, policy)
+        finally:
+            env.close()
+        decisions = len(vehicles)
+        rows.append({
+            "demand_scale": scale,
+            "vehicles_mean": float(np.mean(vehicles)),
+            "s_per_decision": wall / decisions,
+            "us_per_vehicle_decision": wall / max(sum(vehicles), 1) * 1e6,
+        })
+    return rows

@@ -1,0 +1,120 @@
+"""Command line: `python -m sfdpo_sumo evaluate|bench|networks ...` (the Makefile wraps these).
+
+Bad input ends with one line on stderr that says what is wrong and what to do, and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from sfdpo_sumo.errors import UserError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, not argparse's usage block
+        raise UserError(f"{message} (see `python -m sfdpo_sumo {self.prog.split()[-1]} --help`)")
+
+
+def _option_value(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def _settings(pairs: Sequence[str]) -> dict[str, Any]:
+    options = {}
+    for pair in pairs:
+        if "=" not in pair:
+            raise UserError(f"--set expects KEY=VALUE, got {pair!r}")
+        key, value = pair.split("=", 1)
+        options[key.strip()] = _option_value(value)
+    return options
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="sfdpo_sumo", description="Socially friendly driving on SUMO: train, evaluate, measure.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    evaluate = commands.add_parser("evaluate", help="run a policy and write episodes.csv and vehicles.csv")
+    evaluate.add_argument("--policy", choices=["sumo", "random"], default="sumo")
+    evaluate.add_argument("--scenario", default="crossing", help="a name under networks/ or a scenario folder")
+    evaluate.add_argument("--episodes", type=_positive_int, default=3)
+    evaluate.add_argument("--seed", type=_non_negative_int, default=1000, help="traffic seed of the first episode")
+    evaluate.add_argument("--out", type=Path, default=Path("runs/eval"))
+    evaluate.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
+
+    bench = commands.add_parser("bench", help="environment overhead against a bare libsumo loop")
+    bench.add_argument("--scenario", default="crossing")
+    bench.add_argument("--episodes", type=_positive_int, default=5)
+    bench.add_argument("--seed", type=_non_negative_int, default=0)
+    bench.add_argument("--out", type=Path, default=Path("runs/bench.json"))
+    bench.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
+
+    commands.add_parser("networks", help="rebuild every networks/*/<name>.net.xml with netconvert")
+    return parser
+
+
+def run(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == "evaluate":
+        from sfdpo_sumo.evaluate import evaluate, summary_table
+        from sfdpo_sumo.policies import REFERENCE_POLICIES
+
+        policy = REFERENCE_POLICIES[args.policy]() if args.policy == "sumo" else REFERENCE_POLICIES[args.policy](args.seed)
+        args.out.mkdir(parents=True, exist_ok=True)
+        rows = evaluate(policy, args.policy, args.scenario, args.episodes, args.seed, args.out, **_settings(args.set))
+        print(summary_table(rows))
+        print(f"wrote {args.out / 'episodes.csv'} and {args.out / 'vehicles.csv'}")
+    elif args.command == "bench":
+        from sfdpo_sumo.bench import run_bench
+
+        result = run_bench(args.scenario, episodes=args.episodes, seed=args.seed, **_settings(args.set))
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(result, indent=2) + "\n")
+        print(json.dumps(result, indent=2))
+    elif args.command == "networks":
+        from sfdpo_sumo.networks import build_all
+
+        for path in build_all():
+            print(f"built {path}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        return run(argv)
+    except UserError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

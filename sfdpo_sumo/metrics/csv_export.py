@@ -1,0 +1,41 @@
+"""CSV files that a spreadsheet or pandas opens: one row appended (and flushed) per record."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Iterable
+
+
+class CsvAppender:
+    """Appends rows to a CSV; writes the header when the file is new or empty."""
+
+    def __init__(self, path: Path, columns: list[str] | None = None) -> None:
+        self.path = Path(path)
+        self.columns = columns
+        if self.path.exists() and self.path.stat().st_size > 0 and self.columns is None:
+            with self.path.open(newline="") as handle:
+                self.columns = next(csv.reader(handle))
+
+    def append(self, rows: Iterable[dict]) -> None:
+        rows = list(rows)
+        if not rows:
+            return
+        if self.columns is None:
+            self.columns = list(rows[0])
+        new = not self.path.exists() or self.path.stat().st_size == 0
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with self.path.open("a", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=self.columns, extrasaction="ignore")
+            if new:
+                writer.writeheader()
+            for row in rows:
+                writer.writerow({k: _cell(v) for k, v in row.items()})
+            handle.flush()
+
+
+def _cell(value):
+    if isinstance(value, float):
+        return "" if math.isnan(value) else round(value, 6)
+    return value

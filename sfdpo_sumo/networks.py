@@ -1,0 +1,36 @@
+"""Rebuild each scenario's .net.xml from its plain-XML sources (.nod.xml, .edg.xml, .con.xml) with
+SUMO's netconvert, from the installed eclipse-sumo package."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+from sfdpo_sumo.errors import ScenarioError
+from sfdpo_sumo.scenario.scenario import REPO_NETWORKS
+from sfdpo_sumo.sim.backend import sumo_binary
+
+
+def build_network(folder: Path) -> Path | None:
+    """netconvert the folder's sources into <name>.net.xml; None if it has no plain-XML sources."""
+    nodes = sorted(folder.glob("*.nod.xml"))
+    edges = sorted(folder.glob("*.edg.xml"))
+    if not nodes or not edges:
+        return None
+    output = folder / f"{folder.name}.net.xml"
+    # Relative names, run inside the folder: the header netconvert writes stays machine-independent.
+    command = [sumo_binary("netconvert"), "--node-files", ",".join(p.name for p in nodes),
+               "--edge-files", ",".join(p.name for p in edges), "--output-file", output.name,
+               "--no-turnarounds", "true"]
+    connections = sorted(folder.glob("*.con.xml"))
+    if connections:
+        command += ["--connection-files", ",".join(p.name for p in connections)]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=folder)
+    if done.returncode != 0:
+        message = " ".join((done.stderr or done.stdout).split())[:300]
+        raise ScenarioError(f"netconvert failed for {folder}: {message}")
+    return output
+
+
+def build_all(root: Path = REPO_NETWORKS) -> list[Path]:
+    return [p for p in (build_network(folder) for folder in sorted(root.iterdir()) if folder.is_dir()) if p]
