@@ -325,7 +325,11 @@ class Algorithm:
         if state.get("name") != self.name:
             raise ValueError(f"checkpoint is for {state.get('name')!r}, not {self.name!r}")
         self.load_actor_state_dict(state["actor"])
-        for name, m in self.learner_modules().items():
+        learners = self.learner_modules()
+        if set(state["learner"]) != set(learners):
+            raise ValueError(f"{self.name}: checkpoint has critics {sorted(state['learner'])}, this config "
+                             f"has {sorted(learners)} (was it trained with other switches?)")
+        for name, m in learners.items():
             m.load_state_dict(state["learner"][name])
         for name, o in self.optimizers.items():
             o.load_state_dict(state["optimizers"][name])

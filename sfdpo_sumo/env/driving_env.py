@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from sfdpo_sumo.env.features import driving_features, terminal_features
+from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, terminal_features
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
 from sfdpo_sumo.env.traffic import Traffic, TrafficView
@@ -24,6 +24,7 @@ from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
 from sfdpo_sumo.sim.kernel import SumoKernel, VehicleState
 
+GOAL = FEATURES.index("goal")
 LANE_INTENT = 0.5  # |a[1]| above this requests a lane change (left positive)
 
 
@@ -45,7 +46,12 @@ class SumoDrivingEnv(ParallelEnv):
         self._persona_weights = np.array([p.weights for p in self.scenario.personas])
         probabilities = np.array([p.probability for p in self.scenario.personas])
         self._persona_probabilities = probabilities / probabilities.sum()
-        self._free_speed = max(self.network.edge_speed.values())
+        # Features of a step driven alone at the speed limit (SFDPO's ideal), without and with the goal
+        # reached: the ideal trip reaches its goal whenever the real one does.
+        free_progress = max(self.network.edge_speed.values()) * s.decision_interval / PROGRESS_SCALE
+        self._free_flow = np.zeros((2, len(FEATURES)))
+        self._free_flow[:, FEATURES.index("progress")] = free_progress
+        self._free_flow[1, GOAL] = 1.0
         self.obs_size = observation_size(s.neighbours, len(FEATURES))
         self._observation_space = spaces.Box(-1.0, 1.0, (self.obs_size,), np.float32)
         self._action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -69,6 +75,7 @@ class SumoDrivingEnv(ParallelEnv):
         self.episode_seed = self._next_seed if seed is None else int(seed)
         self._next_seed = self.episode_seed + 1
         self.kernel.reset(self.episode_seed)
+        self._accel_max, self._decel = self.kernel.vtype_limits(self.settings.av_type)
         self.traffic.reset()
         self.deadlocks.reset(self.kernel.time)
         self._schedule_avs(np.random.default_rng(self.episode_seed))
@@ -103,11 +110,24 @@ class SumoDrivingEnv(ParallelEnv):
             elif horizon_reached or now - self.traffic.depart[slot] >= self.settings.max_time_in_network:
                 outcome[agent] = "timeout"
                 self.traffic.finish(agent, "timeout", now)
-        features = self._features(live, outcome, state, view, rows)
-
+        features = self._terminal_features(live, outcome, view, rows)
+        # One neighbourhood for every agent still in the network: features and observations share it.
+        driving = [a for a in live if a not in features and a in rows]
         continuing = [a for a in live if a not in outcome] + newcomers
-        obs_rows = np.array([rows[a] for a in continuing], dtype=np.int64)
-        obs_now, near = self._observations(state, view, obs_rows)
+        union = driving + newcomers
+        union_rows = np.array([rows[a] for a in union], dtype=np.int64)
+        near_all = self._neighbourhood(state, view, union_rows)
+        if driving:
+            near_driving = near_all if not newcomers else near_all.take(np.arange(len(driving)))
+            features.update(self._driving_features(driving, union_rows[:len(driving)], state, view, near_driving))
+        if continuing == union:  # the usual step: nobody left, so no re-slicing
+            obs_rows, near = union_rows, near_all
+        else:
+            position = {a: i for i, a in enumerate(union)}
+            selection = np.array([position[a] for a in continuing], dtype=np.int64)
+            obs_rows = union_rows[selection]
+            near = near_all.take(selection) if len(selection) else None
+        obs_now = self._observations(state, view, obs_rows, near)
         group_info = self._groups(continuing, obs_rows, view, near)
 
         observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
@@ -125,7 +145,7 @@ class SumoDrivingEnv(ParallelEnv):
             terminations[agent] = outcome.get(agent) in ("arrived", "collision")
             truncations[agent] = outcome.get(agent) == "timeout"
             info = {"features": dict(zip(FEATURES, f.tolist())), "feature_vector": f,
-                    "free_flow": self._free_flow(f), "weights": w,
+                    "free_flow": self._free_flow[int(f[GOAL] > 0)], "weights": w,
                     "persona": self._agent_persona[agent]}
             info.update(group_info.get(agent, {"neighbours": [], "group": [agent]}))
             if agent in outcome:
@@ -228,7 +248,8 @@ class SumoDrivingEnv(ParallelEnv):
         state, view = self._state, self._view
         rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
         obs_rows = np.array([rows[a] for a in newcomers], dtype=np.int64)
-        obs_now, near = self._observations(state, view, obs_rows)
+        near = self._neighbourhood(state, view, obs_rows)
+        obs_now = self._observations(state, view, obs_rows, near)
         group_info = self._groups(newcomers, obs_rows, view, near)
         observations, infos = {}, {}
         zero = np.zeros(len(FEATURES))
@@ -242,15 +263,18 @@ class SumoDrivingEnv(ParallelEnv):
         return observations, infos
 
     def _action_array(self, actions: dict[str, np.ndarray], live: list[str]) -> np.ndarray:
-        action = np.zeros((len(live), 2))
-        for i, agent in enumerate(live):
-            if agent in actions:
-                value = np.asarray(actions[agent], dtype=np.float64).reshape(-1)
-                if value.shape != (2,):
-                    raise ValueError(f"action for {agent} must have 2 entries (acceleration, lane intent), got {value.shape}")
-                if not np.all(np.isfinite(value)):
-                    raise ValueError(f"action for {agent} is not finite ({value.tolist()}); the policy produced NaN/inf")
-                action[i] = value
+        """Actions of the live agents as one array; an agent without an action keeps a zero action."""
+        zero = (0.0, 0.0)
+        try:
+            action = np.array([actions.get(agent, zero) for agent in live], dtype=np.float64).reshape(len(live), 2)
+        except (ValueError, TypeError):
+            bad = next(a for a in live if np.asarray(actions.get(a, zero)).size != 2)
+            raise ValueError(f"action for {bad} must have 2 entries (acceleration, lane intent), "
+                             f"got {np.asarray(actions[bad]).shape}") from None
+        if not np.isfinite(action).all():
+            bad = live[int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])]
+            raise ValueError(f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); "
+                             "the policy produced NaN or inf")
         return np.clip(action, -1.0, 1.0)
 
     def _actuate(self, live: list[str], action: np.ndarray) -> None:
@@ -260,7 +284,7 @@ class SumoDrivingEnv(ParallelEnv):
         agents = [live[i] for i in present]
         action = action[present]
         r = np.array([rows[a] for a in agents], dtype=np.int64)
-        accel_max, decel = self.kernel.vtype_limits(self.settings.av_type)
+        accel_max, decel = self._accel_max, self._decel
         acceleration = np.where(action[:, 0] >= 0, action[:, 0] * accel_max, action[:, 0] * decel)
         # Safe-speed checks are off, so SUMO would let an AV speed; the learner may not exceed the limit.
         headroom = (view.speed_limit[r] - state.speed[r]) / self.settings.decision_interval
@@ -273,55 +297,50 @@ class SumoDrivingEnv(ParallelEnv):
         allowed &= ~view.in_junction[r]
         self.kernel.apply(agents, acceleration, np.where(allowed, target, -1), self.settings.decision_interval)
 
-    def _observations(self, state: VehicleState, view: TrafficView, rows: np.ndarray):
+    def _neighbourhood(self, state: VehicleState, view: TrafficView, rows: np.ndarray) -> Neighbourhood | None:
+        if len(rows) == 0:
+            return None
+        s = self.settings
+        return neighbourhood(state, view, rows, s.neighbours, s.observation_radius, self.network.conflicts)
+
+    def _observations(self, state: VehicleState, view: TrafficView, rows: np.ndarray,
+                      near: Neighbourhood | None) -> np.ndarray:
         s = self.settings
         if len(rows) == 0:
-            return np.zeros((0, self.obs_size), np.float32), None
-        near = neighbourhood(state, view, rows, s.neighbours, s.observation_radius, self.network.conflicts)
+            return np.zeros((0, self.obs_size), np.float32)
         ids = [state.ids[i] for i in rows]
         weights = np.array([self._agent_weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
         slots = view.slot[rows]
         time_in = state.time - self.traffic.depart[slots]
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
-        obs = build_observations(state, view, rows, near, weights, self.network.max_lanes, s.observation_radius,
-                                 s.max_time_in_network, time_in, route_length)
-        return obs, near
+        return build_observations(state, view, rows, near, weights, self.network.max_lanes, s.observation_radius,
+                                  s.max_time_in_network, time_in, route_length)
 
-    def _features(self, live: list[str], outcome: dict[str, str], state: VehicleState, view: TrafficView,
-                  rows: dict[str, int]) -> dict[str, np.ndarray]:
+    def _terminal_features(self, live: list[str], outcome: dict[str, str], view: TrafficView,
+                           rows: dict[str, int]) -> dict[str, np.ndarray]:
+        """Features of agents whose trip ended in this step by arrival or collision."""
         traffic = self.traffic
-        features: dict[str, np.ndarray] = {}
         ended = [a for a in live if outcome.get(a) in ("arrived", "collision")]
-        if ended:
-            progress = []
-            for agent in ended:
-                slot = traffic.slot_of[agent]
-                if agent in rows:
-                    progress.append(view.progress[rows[agent]])
-                else:  # arrived: it drove the rest of its route
-                    length = traffic.plans.length[traffic.plan[slot]]
-                    progress.append(max(length - traffic.route_pos[slot], 0.0))
-            arrived = np.array([outcome[a] == "arrived" for a in ended])
-            b = terminal_features(np.array(progress), arrived, ~arrived)
-            features.update(zip(ended, b))
-        driving = [a for a in live if a not in features and a in rows]
-        if driving:
-            r = np.array([rows[a] for a in driving], dtype=np.int64)
-            near = neighbourhood(state, view, r, self.settings.neighbours, self.settings.observation_radius,
-                                 self.network.conflicts)
-            safe = np.maximum(near.index, 0)
-            decel = self.kernel.vtype_limits(self.settings.av_type)[1]
-            b = driving_features(view.progress[r], state.accel[r], view.previous_accel[r], decel, near,
-                                 state.speed[safe], state.accel[safe], state.speed[r], self.settings.ttc_threshold)
-            features.update(zip(driving, b))
-        return features
+        if not ended:
+            return {}
+        progress = []
+        for agent in ended:
+            slot = traffic.slot_of[agent]
+            if agent in rows:
+                progress.append(view.progress[rows[agent]])
+            else:  # arrived: it drove the rest of its route
+                length = traffic.plans.length[traffic.plan[slot]]
+                progress.append(max(length - traffic.route_pos[slot], 0.0))
+        arrived = np.array([outcome[a] == "arrived" for a in ended])
+        return dict(zip(ended, terminal_features(np.array(progress), arrived, ~arrived)))
 
-    def _free_flow(self, features: np.ndarray) -> np.ndarray:
-        """Features of the same step driven alone at the speed limit (SFDPO's ideal)."""
-        ideal = np.zeros(len(FEATURES))
-        ideal[FEATURES.index("progress")] = self._free_speed * self.settings.decision_interval / 100.0
-        ideal[FEATURES.index("goal")] = features[FEATURES.index("goal")]
-        return ideal
+    def _driving_features(self, agents: list[str], r: np.ndarray, state: VehicleState, view: TrafficView,
+                          near: Neighbourhood) -> dict[str, np.ndarray]:
+        safe = np.maximum(near.index, 0)
+        b = driving_features(view.progress[r], state.accel[r], view.previous_accel[r], self._decel, near,
+                             state.speed[safe], state.accel[safe], state.speed[r], self.settings.ttc_threshold,
+                             self.settings.decision_interval)
+        return dict(zip(agents, b))
 
     def _groups(self, agents: list[str], rows: np.ndarray, view: TrafficView, near: Neighbourhood) -> dict:
         """Neighbours (other agents within neighbour_radius) and interaction groups (those, plus agents
@@ -332,17 +351,14 @@ class SumoDrivingEnv(ParallelEnv):
         np.fill_diagonal(close, False)
         movement = view.next_movement[rows]
         junction = view.next_junction[rows]
-        conflict = self.network.conflicts[np.maximum(movement, 0)][:, np.maximum(movement, 0)]
-        conflict &= (movement[:, None] >= 0) & (movement[None, :] >= 0) & (junction[:, None] == junction[None, :])
-        group = close | conflict
+        valid = movement >= 0
+        group = self.network.conflicts[np.ix_(np.maximum(movement, 0), np.maximum(movement, 0))]
+        group &= valid[:, None] & valid[None, :] & (junction[:, None] == junction[None, :])
+        group |= close
         np.fill_diagonal(group, True)
-        result = {}
-        for i, agent in enumerate(agents):
-            result[agent] = {
-                "neighbours": [agents[j] for j in np.flatnonzero(close[i])],
-                "group": [agents[j] for j in np.flatnonzero(group[i])],
-            }
-        return result
+        names = np.array(agents, dtype=object)
+        return {agent: {"neighbours": names[close[i]].tolist(), "group": names[group[i]].tolist()}
+                for i, agent in enumerate(agents)}
 
     def _finish_episode(self) -> None:
         now = self.kernel.time

@@ -14,10 +14,11 @@ from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.scenario import FEATURES
 
 PROGRESS_SCALE = 100.0  # m of route per unit of progress
-COMFORT_SCALE = 0.02  # per step at full braking
-TTC_SCALE = 0.05  # per step at TTC 0 (below the threshold, linear in TTC)
-COURTESY_SCALE = 0.05  # per step when a neighbour that yields to ego brakes at its full decel
-HARMONY_SCALE = 0.02  # per step at a 20 m/s speed difference to the neighbours' mean
+# Per-second rates, multiplied by the decision interval, so the decision rate does not change the task.
+COMFORT_RATE = 0.04  # per s at full braking
+TTC_RATE = 0.1  # per s at TTC 0 (below the threshold, linear in TTC)
+COURTESY_RATE = 0.1  # per s while a neighbour that yields to ego brakes at its full decel
+HARMONY_RATE = 0.04  # per s at a 20 m/s speed difference to the neighbours' mean
 HARD_BRAKING = 0.5  # m/s^2: decelerations milder than this are ordinary driving, not forced
 BRAKING_SCALE = 4.5  # m/s^2, a passenger car's comfortable decel
 INDEX = {name: i for i, name in enumerate(FEATURES)}
@@ -25,19 +26,19 @@ INDEX = {name: i for i, name in enumerate(FEATURES)}
 
 def driving_features(progress_m: np.ndarray, accel: np.ndarray, previous_accel: np.ndarray, decel: float,
                      near: Neighbourhood, neighbour_speed: np.ndarray, neighbour_accel: np.ndarray,
-                     ego_speed: np.ndarray, ttc_threshold: float) -> np.ndarray:
+                     ego_speed: np.ndarray, ttc_threshold: float, dt: float) -> np.ndarray:
     """Features of agents still driving after the step (no collision, no arrival)."""
     b = np.zeros((len(progress_m), len(FEATURES)))
     b[:, INDEX["progress"]] = progress_m / PROGRESS_SCALE
-    jerk = accel - previous_accel
-    b[:, INDEX["comfort"]] = -COMFORT_SCALE * ((accel / decel) ** 2 + 0.5 * (jerk / decel) ** 2)
+    jerk = (accel - previous_accel) / dt
+    b[:, INDEX["comfort"]] = -COMFORT_RATE * dt * ((accel / decel) ** 2 + 0.5 * (jerk / decel) ** 2)
     min_ttc = near.ttc.min(axis=1, initial=np.inf)
-    b[:, INDEX["safety"]] = -TTC_SCALE * np.clip(1.0 - min_ttc / ttc_threshold, 0.0, 1.0)
+    b[:, INDEX["safety"]] = -TTC_RATE * dt * np.clip(1.0 - min_ttc / ttc_threshold, 0.0, 1.0)
     braking = np.clip((-neighbour_accel - HARD_BRAKING) / BRAKING_SCALE, 0.0, 1.0) * near.yields_to_ego
-    b[:, INDEX["courtesy"]] = -COURTESY_SCALE * braking.max(axis=1, initial=0.0)
+    b[:, INDEX["courtesy"]] = -COURTESY_RATE * dt * braking.max(axis=1, initial=0.0)
     count = near.present.sum(axis=1)
     mean_speed = (neighbour_speed * near.present).sum(axis=1) / np.maximum(count, 1)
-    b[:, INDEX["harmony"]] = np.where(count > 0, -HARMONY_SCALE * np.abs(ego_speed - mean_speed) / 20.0, 0.0)
+    b[:, INDEX["harmony"]] = np.where(count > 0, -HARMONY_RATE * dt * np.abs(ego_speed - mean_speed) / 20.0, 0.0)
     return b
 
 

@@ -32,65 +32,69 @@ class Neighbourhood:
     relevant: np.ndarray  # [A, K] ego's leader in its lane, or conflicting
     yields_to_ego: np.ndarray  # [A, K] follower in ego's lane, or conflicting: its braking may be ego's doing
     ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
-    agent_distance: np.ndarray  # [A, A] distances between agents
+    agent_distance: np.ndarray  # [A, A] distances between agents (inf beyond the radius)
+
+    def take(self, selection: np.ndarray) -> "Neighbourhood":
+        """The same neighbourhood for a subset of its agents."""
+        fields = {name: getattr(self, name)[selection] for name in self.__dataclass_fields__}
+        fields["agent_distance"] = self.agent_distance[np.ix_(selection, selection)]
+        return Neighbourhood(**fields)
 
 
-def heading_vectors(angle_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit heading (x, y) from SUMO's angle (0 = north, clockwise)."""
-    radians = np.deg2rad(angle_deg)
-    return np.sin(radians), np.cos(radians)
+# Columns of the per-vehicle table gathered for neighbours in one fancy-indexing call.
+_X, _Y, _VX, _VY, _HX, _HY, _JUNCTION, _MOVEMENT, _ROAD, _LANE = range(10)
 
 
 def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray, k: int, radius: float,
                   conflicts: np.ndarray) -> Neighbourhood:
-    hx, hy = heading_vectors(state.angle)
-    vx, vy = state.speed * hx, state.speed * hy
-    dx = state.x[None, :] - state.x[agent_rows, None]  # [A, N]
-    dy = state.y[None, :] - state.y[agent_rows, None]
+    a = len(agent_rows)
+    radians = np.deg2rad(state.angle)
+    hx, hy = np.sin(radians), np.cos(radians)  # SUMO angle: 0 = north, clockwise
+    table = np.stack([state.x, state.y, state.speed * hx, state.speed * hy, hx, hy, view.next_junction,
+                      view.next_movement, view.road_code, state.lane_index], axis=1)
+    ego = table[agent_rows]  # [A, P]
+    dx = table[None, :, _X] - ego[:, None, _X]  # [A, N]
+    dy = table[None, :, _Y] - ego[:, None, _Y]
     distance = np.hypot(dx, dy)
-    distance[np.arange(len(agent_rows)), agent_rows] = np.inf  # not one's own neighbour
+    agent_axis = np.arange(a)
+    distance[agent_axis, agent_rows] = np.inf  # not one's own neighbour
     distance[distance > radius] = np.inf
-    n = len(state)
-    k_eff = min(k, max(n - 1, 0))
+    # K nearest, nearest first; fewer vehicles than K leave padded columns.
+    k_eff = min(k, len(state) - 1)
+    index = np.zeros((a, k), dtype=np.int64)
     if k_eff > 0:
-        nearest = np.argpartition(distance, k_eff - 1, axis=1)[:, :k_eff]
-        order = np.take_along_axis(distance, nearest, axis=1).argsort(axis=1)
-        nearest = np.take_along_axis(nearest, order, axis=1)
-    else:
-        nearest = np.zeros((len(agent_rows), 0), dtype=np.int64)
-    pad = k - k_eff
-    index = np.pad(nearest, ((0, 0), (0, pad)), constant_values=0)
-    dist = np.take_along_axis(distance, index, axis=1)
+        nearest = np.argsort(distance, axis=1)[:, :k_eff]  # N is small: a full sort beats argpartition
+        index[:, :k_eff] = nearest
+    rows = agent_axis[:, None]
+    dist = distance[rows, index]
     present = np.isfinite(dist)
-    present[:, k_eff:] = False
-    index = np.where(present, index, -1)
-    safe = np.maximum(index, 0)
-
-    ex, ey = hx[agent_rows, None], hy[agent_rows, None]
-    px, py = np.take_along_axis(dx, safe, axis=1), np.take_along_axis(dy, safe, axis=1)
+    dist[~present] = 0.0
+    other = table[index]  # [A, K, P]
+    e = ego[:, None, :]
+    px, py = dx[rows, index], dy[rows, index]
+    ex, ey = e[..., _HX], e[..., _HY]
+    ux, uy = other[..., _VX] - e[..., _VX], other[..., _VY] - e[..., _VY]
     forward = px * ex + py * ey
-    left = -px * ey + py * ex
-    ux, uy = vx[safe] - vx[agent_rows, None], vy[safe] - vy[agent_rows, None]
-    rel_forward = ux * ex + uy * ey
-    rel_left = -ux * ey + uy * ex
-    relative_angle = np.deg2rad(state.angle[safe] - state.angle[agent_rows, None])
 
-    ego_move = view.next_movement[agent_rows, None]
-    other_move = view.next_movement[safe]
-    same_junction = (view.next_junction[agent_rows, None] == view.next_junction[safe]) & (ego_move >= 0)
-    conflict = present & same_junction & conflicts[np.maximum(ego_move, 0), np.maximum(other_move, 0)] & (other_move >= 0)
-    same_lane = (view.road_code[agent_rows, None] == view.road_code[safe]) & (
-        state.lane_index[agent_rows, None] == state.lane_index[safe])
-    relevant = present & (conflict | (same_lane & (forward > 0)))
-    yields = present & (conflict | (same_lane & (forward < 0)))
+    ego_move = e[..., _MOVEMENT].astype(np.int64)
+    other_move = other[..., _MOVEMENT].astype(np.int64)
+    conflict = (present & (ego_move >= 0) & (other_move >= 0) & (e[..., _JUNCTION] == other[..., _JUNCTION])
+                & conflicts[ego_move, other_move])  # -1 indexes a real row; masked by the >= 0 terms
+    same_lane = present & (e[..., _ROAD] == other[..., _ROAD]) & (e[..., _LANE] == other[..., _LANE])
+    relevant = conflict | (same_lane & (forward > 0))
+    yields = conflict | (same_lane & (forward < 0))
 
-    safe_dist = np.where(present, dist, 1.0)
-    closing = -(px * ux + py * uy) / np.maximum(safe_dist, 1e-6)
-    gap = np.maximum(safe_dist - VEHICLE_LENGTH, 0.0)
-    ttc = np.where(relevant & (closing > 0.1), gap / np.maximum(closing, 0.1), np.inf)
+    closing = -(px * ux + py * uy) / np.maximum(dist, 1e-6)
+    ttc = np.full(dist.shape, np.inf)
+    closing_in = relevant & (closing > 0.1)
+    ttc[closing_in] = np.maximum(dist[closing_in] - VEHICLE_LENGTH, 0.0) / closing[closing_in]
 
-    ax, ay = state.x[agent_rows], state.y[agent_rows]
-    agent_distance = np.hypot(ax[:, None] - ax[None, :], ay[:, None] - ay[None, :])
-    return Neighbourhood(index, present, dist, forward, left, rel_forward, rel_left,
-                         np.cos(relative_angle), np.sin(relative_angle), conflict, relevant, yields, ttc,
-                         agent_distance)
+    agent_distance = distance[:, agent_rows]
+    agent_distance[agent_axis, agent_axis] = 0.0
+    return Neighbourhood(
+        index=np.where(present, index, -1), present=present, distance=dist, forward=forward,
+        left=-px * ey + py * ex, rel_forward_speed=ux * ex + uy * ey, rel_left_speed=-ux * ey + uy * ex,
+        heading_cos=other[..., _HX] * ex + other[..., _HY] * ey,  # cos of the heading difference
+        heading_sin=other[..., _HX] * ey - other[..., _HY] * ex,  # sin of (other - ego), clockwise positive
+        conflict=conflict, relevant=relevant, yields_to_ego=yields, ttc=ttc, agent_distance=agent_distance,
+    )

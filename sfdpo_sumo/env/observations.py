@@ -23,6 +23,7 @@ EGO_FIELDS = ("speed", "accel", "lane", "dist_to_entry", "dist_to_exit", "in_jun
 NEIGHBOUR_FIELDS = ("forward", "left", "rel_forward_speed", "rel_left_speed", "heading_cos", "heading_sin",
                     "is_av", "dist_to_entry", "conflict", "present")
 EGO = {name: i for i, name in enumerate(EGO_FIELDS)}
+NEIGHBOURS_START = len(EGO_FIELDS)
 
 
 def observation_size(k: int, n_features: int) -> int:
@@ -33,23 +34,24 @@ def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray,
                        weights: np.ndarray, max_lanes: int, radius: float, max_time: float,
                        time_in_network: np.ndarray, route_length: np.ndarray) -> np.ndarray:
     a = len(rows)
-    ego = np.zeros((a, len(EGO_FIELDS)))
-    ego[:, EGO["speed"]] = state.speed[rows] / SPEED_SCALE
-    ego[:, EGO["accel"]] = state.accel[rows] / ACCEL_SCALE
-    ego[:, EGO["lane"]] = state.lane_index[rows] / max(max_lanes - 1, 1)
-    ego[:, EGO["dist_to_entry"]] = np.minimum(view.dist_to_entry[rows] / JUNCTION_DISTANCE_SCALE, 1.0)
-    ego[:, EGO["dist_to_exit"]] = np.minimum(view.dist_to_exit[rows] / JUNCTION_DISTANCE_SCALE, 1.0)
-    ego[:, EGO["in_junction"]] = view.in_junction[rows]
-    ego[:, EGO["dist_to_goal"]] = view.dist_to_goal[rows] / np.maximum(route_length, 1.0)
-    direction = view.direction[rows]
-    for offset, name in enumerate(("turn_left", "turn_straight", "turn_right")):
-        ego[:, EGO[name]] = direction == offset
     lane = state.lane_index[rows]
     mask = view.lane_mask[rows]
-    ego[:, EGO["can_change_left"]] = (mask >> (lane + 1)) & 1
-    ego[:, EGO["can_change_right"]] = np.where(lane > 0, (mask >> np.maximum(lane - 1, 0)) & 1, 0)
-    ego[:, EGO["time_in_network"]] = time_in_network / max_time
-
+    direction = view.direction[rows]
+    ego = np.stack([  # in EGO_FIELDS order
+        state.speed[rows] / SPEED_SCALE,
+        state.accel[rows] / ACCEL_SCALE,
+        lane / max(max_lanes - 1, 1),
+        np.minimum(view.dist_to_entry[rows] / JUNCTION_DISTANCE_SCALE, 1.0),
+        np.minimum(view.dist_to_exit[rows] / JUNCTION_DISTANCE_SCALE, 1.0),
+        view.in_junction[rows],
+        view.dist_to_goal[rows] / np.maximum(route_length, 1.0),
+        direction == 0,
+        direction == 1,
+        direction == 2,
+        (mask >> (lane + 1)) & 1,
+        (lane > 0) & (((mask >> np.maximum(lane - 1, 0)) & 1) == 1),
+        time_in_network / max_time,
+    ], axis=1)
     safe = np.maximum(near.index, 0)
     blocks = np.stack([
         near.forward / radius,

@@ -35,7 +35,7 @@ class TrafficView:
     standing_for: np.ndarray  # s standing still (< 0.1 m/s)
     progress: np.ndarray  # m along the route since the previous read (0 on the first)
     previous_accel: np.ndarray  # m/s^2 at the previous read
-    crossed_junctions: np.ndarray  # junctions some vehicle left since the last step
+    crossed_junctions: np.ndarray  # junctions some vehicle left since the last step (may repeat)
 
 
 class Traffic:
@@ -47,6 +47,10 @@ class Traffic:
         self._movement_lanes = np.array([m.from_lanes for m in network.movements], dtype=np.int64)
         self._edge_lane_mask = {e: (1 << n) - 1 for e, n in network.edge_lanes.items()}
         self._top_speed = max(network.edge_speed.values())
+        self._road_code: dict[str, int] = {}
+        self._road_internal = np.zeros(0, dtype=bool)
+        self._road_lanes = np.zeros(0, dtype=np.int64)
+        self._road_speed = np.zeros(0)
         self.reset()
 
     def reset(self) -> None:
@@ -75,6 +79,14 @@ class Traffic:
             filler = {"arrival": np.nan, "offset": np.nan, "standing_since": np.nan, "route_pos": np.nan}.get(name, 0)
             setattr(self, name, np.concatenate([array, np.full_like(array, filler)]))
 
+    def _new_road(self, road: str) -> int:
+        code = len(self._road_code)
+        self._road_code[road] = code
+        self._road_internal = np.append(self._road_internal, road.startswith(":"))
+        self._road_lanes = np.append(self._road_lanes, self._edge_lane_mask.get(road, 0))
+        self._road_speed = np.append(self._road_speed, self.network.edge_speed.get(road, self._top_speed))
+        return code
+
     def register(self, vehicle_id: str, route: tuple[str, ...], type_id: str, is_av: bool, time: float) -> int:
         slot = len(self.ids)
         if slot >= len(self.is_av):
@@ -95,12 +107,14 @@ class Traffic:
             self.arrival[slot] = time
 
     def view(self, state: VehicleState) -> TrafficView:
-        slot_of = self.slot_of
-        slot = np.fromiter((slot_of[v] for v in state.ids), dtype=np.int64, count=len(state))
-        codes: dict[str, int] = {}
-        road_code = np.fromiter((codes.setdefault(r, len(codes)) for r in state.road), dtype=np.int64,
-                                count=len(state))
-        in_junction = np.fromiter((r.startswith(":") for r in state.road), dtype=bool, count=len(state))
+        slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=len(state))
+        # Roads (edges, or internal lanes of junctions) get a code on first sight; their facts are arrays.
+        code_of = self._road_code
+        road_code = np.fromiter((code_of[r] if r in code_of else self._new_road(r) for r in state.road),
+                                dtype=np.int64, count=len(state))
+        in_junction = self._road_internal[road_code]
+        edge_mask = self._road_lanes[road_code]
+        speed_limit = self._road_speed[road_code]
         # The first read after departure fixes where on its first edge the vehicle started.
         fresh = np.isnan(self.offset[slot])
         self.offset[slot[fresh]] = state.lane_pos[fresh] - state.odometer[fresh]
@@ -119,17 +133,14 @@ class Traffic:
         direction = np.where(has_next, self._movement_direction[safe_movement], -1)
 
         # Lanes of the current edge that lead on along the route; on the last edge, all of them.
-        edge_mask = np.fromiter((self._edge_lane_mask.get(r, 0) for r in state.road), dtype=np.int64,
-                                count=len(state))
-        speed_limit = np.fromiter((self.network.edge_speed.get(r, self._top_speed) for r in state.road),
-                                  dtype=np.float64, count=len(state))
         lane_mask = np.where(has_next & ~in_junction, self._movement_lanes[safe_movement], edge_mask)
 
-        newly_crossed = done > self.crossings_done[slot]
-        last_k = np.minimum(np.maximum(done - 1, 0), plans.max_crossings - 1)
-        crossed_movements = plans.movement[plan[newly_crossed], last_k[newly_crossed]]
-        crossed = self._movement_junction[crossed_movements[crossed_movements >= 0]]
-        self.crossings_done[slot] = done
+        newly_crossed = np.flatnonzero(done > self.crossings_done[slot])
+        crossed = np.zeros(0, dtype=np.int64)
+        if newly_crossed.size:  # rare: only the steps where some vehicle leaves a junction
+            last_k = np.minimum(done[newly_crossed] - 1, plans.max_crossings - 1)
+            crossed = self._movement_junction[plans.movement[plan[newly_crossed], last_k]]
+            self.crossings_done[slot] = done
 
         standing = state.speed < STANDING_SPEED
         since = self.standing_since[slot]
@@ -151,7 +162,7 @@ class Traffic:
             next_junction=next_junction, next_movement=movement, direction=direction,
             in_junction=in_junction, lane_mask=lane_mask, road_code=road_code, speed_limit=speed_limit,
             standing_for=standing_for, progress=progress, previous_accel=previous_accel,
-            crossed_junctions=np.unique(crossed),
+            crossed_junctions=crossed,
         )
 
     def records(self, now: float) -> list[dict]:

@@ -42,7 +42,8 @@ class Settings:
     """Task settings; the scenario.toml keys have the same names (sections are only for reading)."""
 
     step_length: float = 0.1  # s, SUMO step
-    decision_interval: float = 0.5  # s between agent decisions
+    # 1 Hz decisions, as highway-env's default policy frequency: braking from 50 km/h spans ~3 of them.
+    decision_interval: float = 1.0  # s between agent decisions
     horizon: float = 120.0  # s of simulated time per episode
     av_count: int = 8  # AVs inserted per episode
     av_depart_window: tuple[float, float] = (0.0, 40.0)  # s, AV departures drawn uniformly in it
