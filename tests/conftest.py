@@ -1,0 +1,38 @@
+"""Shared helpers: every test here drives real SUMO through libsumo on the small crossing."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run_episode(env, policy, seed: int) -> dict:
+    """Play one episode with policy(obs_dict) -> action_dict; return the episode metrics."""
+    observations, _ = env.reset(seed=seed)
+    while env.agents:
+        observations, *_ = env.step(policy({a: observations[a] for a in env.agents}))
+    return env.episode_metrics()
+
+
+def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sfdpo_sumo", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+@pytest.fixture
+def crossing_env():
+    from sfdpo_sumo import make_env
+
+    env = make_env("crossing", seed=0)
+    yield env
+    env.close()
+
+
+def constant(action: tuple[float, float]):
+    return lambda observations: {a: np.array(action, dtype=np.float32) for a in observations}

@@ -1,0 +1,72 @@
+"""The command line on real SUMO: evaluate writes complete CSVs; bad input is one clear line, exit 2."""
+
+from __future__ import annotations
+
+import shutil
+
+import pandas as pd
+from conftest import REPO, cli
+
+
+def _one_line_error(done, *fragments):
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), done.stderr
+    assert "Traceback" not in done.stderr
+    for fragment in fragments:
+        assert fragment in lines[0]
+
+
+def test_evaluate_sumo_policy_writes_both_csvs(tmp_path):
+    done = cli("evaluate", "--policy", "sumo", "--scenario", "crossing", "--episodes", "2", "--seed", "3",
+               "--out", str(tmp_path))
+    assert done.returncode == 0, done.stderr
+    episodes = pd.read_csv(tmp_path / "episodes.csv")
+    vehicles = pd.read_csv(tmp_path / "vehicles.csv")
+    assert list(episodes["episode"]) == [0, 1] and list(episodes["seed"]) == [3, 4]
+    for column in ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts", "n_av", "n_hv",
+                   "mean_travel_time_av", "mean_travel_time_hv", "mean_time_loss_av", "mean_time_loss_hv",
+                   "throughput_veh_h", "policy", "scenario"):
+        assert column in episodes.columns
+    assert set(vehicles["kind"]) == {"av", "hv"}
+    assert (vehicles.groupby("episode")["kind"].apply(lambda k: (k == "av").sum()) == episodes["n_av"].values).all()
+    assert "success_rate" in done.stdout
+
+
+def test_unknown_scenario_lists_the_known_ones():
+    _one_line_error(cli("evaluate", "--scenario", "atlantis"), "atlantis", "crossing")
+
+
+def test_bad_option_values():
+    _one_line_error(cli("evaluate", "--episodes", "many"), "--episodes")
+    _one_line_error(cli("evaluate", "--set", "horizon=-1"), "horizon")
+    _one_line_error(cli("evaluate", "--policy", "telepathy"), "--policy")
+
+
+def test_unreadable_network(tmp_path):
+    folder = tmp_path / "broken"
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    (folder / "crossing.net.xml").write_text("<net><edge id=")
+    _one_line_error(cli("evaluate", "--scenario", str(folder)), "cannot read network")
+
+
+def test_network_without_a_junction(tmp_path):
+    from sfdpo_sumo.sim.backend import sumo_binary
+    import subprocess
+
+    folder = tmp_path / "road"
+    folder.mkdir()
+    (folder / "road.nod.xml").write_text('<nodes><node id="a" x="0" y="0"/><node id="b" x="200" y="0"/></nodes>')
+    (folder / "road.edg.xml").write_text('<edges><edge id="ab" from="a" to="b" numLanes="1"/></edges>')
+    subprocess.run([sumo_binary("netconvert"), "-n", "road.nod.xml", "-e", "road.edg.xml", "-o", "road.net.xml"],
+                   cwd=folder, check=True, capture_output=True)
+    (folder / "road.rou.xml").write_text('<routes><route id="r" edges="ab"/></routes>')
+    _one_line_error(cli("evaluate", "--scenario", str(folder)), "no junction to cross")
+
+
+def test_route_over_a_missing_edge(tmp_path):
+    folder = tmp_path / "misrouted"
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    demand = folder / "crossing.rou.xml"
+    demand.write_text(demand.read_text().replace('edges="W_in E_out"', 'edges="W_in Nowhere_out"'))
+    _one_line_error(cli("evaluate", "--scenario", str(folder)), "Nowhere_out")

@@ -1,0 +1,97 @@
+"""The environment on real SUMO: PettingZoo API, collisions, deadlocks, determinism, input checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import constant, run_episode
+from pettingzoo.test import parallel_api_test
+
+from sfdpo_sumo import make_env
+from sfdpo_sumo.env.observations import EGO
+from sfdpo_sumo.policies import RandomPolicy
+from sfdpo_sumo.scenario import FEATURES
+
+
+def test_pettingzoo_parallel_api(crossing_env):
+    parallel_api_test(crossing_env, num_cycles=400)
+
+
+def test_reset_starts_with_agents_and_episode_ends_with_none(crossing_env):
+    observations, infos = crossing_env.reset(seed=5)
+    assert crossing_env.agents, "reset must return with the first AVs already in the network"
+    assert set(observations) == set(crossing_env.agents) == set(infos)
+    assert set(crossing_env.agents) <= set(crossing_env.possible_agents)
+    space = crossing_env.observation_space(crossing_env.agents[0])
+    outcomes = {}
+    while crossing_env.agents:
+        for agent, obs in observations.items():
+            assert space.contains(obs), f"{agent}: observation outside its space"
+        observations, rewards, terminations, truncations, infos = crossing_env.step(
+            {a: np.array([0.5, 0.0], np.float32) for a in crossing_env.agents})
+        for agent, info in infos.items():
+            assert set(info["features"]) == set(FEATURES)
+            assert rewards[agent] == pytest.approx(float(info["weights"] @ info["feature_vector"]))
+            if terminations[agent] or truncations[agent]:
+                outcomes[agent] = info["outcome"]
+    assert set(outcomes.values()) <= {"arrived", "collision", "timeout"}
+    assert len(outcomes) == crossing_env.episode_metrics()["n_av"]
+
+
+def test_full_throttle_into_the_junction_collides(crossing_env):
+    metrics = [run_episode(crossing_env, constant((1.0, 0.0)), seed) for seed in (0, 1)]
+    assert sum(m["collisions"] for m in metrics) > 0
+    assert sum(m["av_collisions"] for m in metrics) > 0
+    assert all(m["success_rate"] < 1.0 for m in metrics if m["collisions"])
+
+
+def test_avs_stopped_inside_the_junction_make_a_counted_deadlock():
+    env = make_env("crossing", av_count=2, av_routes=("N_S", "S_N"), av_depart_window=(0.0, 1.0), horizon=60.0)
+
+    def stop_in_junction(observations):
+        # Brake hard from 12 m before the entry: at 50 km/h the AV comes to rest inside the junction.
+        return {a: np.array([-1.0 if o[EGO["dist_to_entry"]] < 0.12 else 0.3, 0.0]) for a, o in observations.items()}
+
+    try:
+        metrics = run_episode(env, stop_in_junction, seed=1)
+        events = env.deadlocks.events
+    finally:
+        env.close()
+    assert metrics["deadlocks"] >= 1
+    assert any(v.startswith("av_") for event in events for v in event.vehicles)
+
+
+def test_sumo_policy_crosses_safely():
+    env = make_env("crossing", av_control="sumo")
+    try:
+        metrics = [run_episode(env, constant((0.0, 0.0)), seed) for seed in (100, 101, 102)]
+    finally:
+        env.close()
+    assert all(m["collisions"] == 0 for m in metrics)
+    assert np.mean([m["success_rate"] for m in metrics]) >= 0.95
+
+
+def test_same_seed_same_metrics(crossing_env):
+    first = run_episode(crossing_env, RandomPolicy(7).act, seed=42)
+    second = run_episode(crossing_env, RandomPolicy(7).act, seed=42)
+    assert first == second
+    records = crossing_env.vehicle_records()
+    assert {r["kind"] for r in records} == {"av", "hv"}
+
+
+def test_nan_action_is_a_value_error(crossing_env):
+    crossing_env.reset(seed=0)
+    agent = crossing_env.agents[0]
+    with pytest.raises(ValueError, match="not finite"):
+        crossing_env.step({agent: np.array([np.nan, 0.0])})
+
+
+def test_bad_settings_are_refused():
+    from sfdpo_sumo.errors import UserError
+
+    with pytest.raises(UserError, match="horizon"):
+        make_env("crossing", horizon=-5)
+    with pytest.raises(UserError, match="unknown setting"):
+        make_env("crossing", no_such_setting=1)
+    with pytest.raises(UserError, match="multiple of step_length"):
+        make_env("crossing", decision_interval=0.25, step_length=0.1)
