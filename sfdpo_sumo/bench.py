@@ -1,7 +1,9 @@
 """Performance yardsticks (DESIGN.md section 6), measured in one run so ratios are comparable.
 
 - raw_s_per_sim_s: wall seconds per simulated second of a bare libsumo loop that steps the same
-  simulation and reads the same per-vehicle variables at each decision.
+  simulation and reads the same per-vehicle variables at each decision. "The same simulation"
+  literally: the env episode records every command it sent SUMO (AV modes, accelerations, lane
+  changes, removals) and the bare loop replays them, so SUMO does identical work in both runs.
 - env_s_per_sim_s: the same for the environment stepping with random actions.
 - ratio: env / raw, over the same seeds, runs interleaved so machine noise hits both alike.
 - growth: environment cost per decision with about 10, 50 and 200 vehicles in the network.
@@ -21,6 +23,7 @@ GROWTH_DEMAND_SCALES = (0.5, 3.0, 14.0)  # HV demand multipliers that give ~10, 
 
 def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
     observations, _ = env.reset(seed=seed)
+    env.kernel.start_recording()
     start_sim, start = env.kernel.time, time.perf_counter()
     vehicles, agents = [], []
     while env.agents:
@@ -30,11 +33,11 @@ def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, li
     return time.perf_counter() - start, env.kernel.time - start_sim, vehicles, agents
 
 
-def _raw_episode(env, seed: int, until: float) -> tuple[float, float]:
-    env.reset(seed=seed)  # same demand and AV schedule; from here SUMO alone drives
+def _raw_episode(env, seed: int, recording: list) -> tuple[float, float, list[int]]:
+    env.reset(seed=seed)  # same demand, AV schedule and state at the first decision
     start_sim, start = env.kernel.time, time.perf_counter()
-    env.kernel.bare_loop(until, env.settings.steps_per_decision)
-    return time.perf_counter() - start, env.kernel.time - start_sim
+    counts = env.kernel.bare_loop(recording, env.settings.steps_per_decision)
+    return time.perf_counter() - start, env.kernel.time - start_sim, counts
 
 
 def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 60.0,
@@ -46,14 +49,16 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
     raw_wall = raw_sim = env_wall = env_sim = 0.0
     vehicles: list[int] = []
     agents: list[int] = []
+    replayed: list[int] = []
     try:
         for episode in range(episodes):
             wall, sim, v, a = _env_episode(env, seed + episode, policy)
+            recording = env.kernel.stop_recording()
             env_wall, env_sim = env_wall + wall, env_sim + sim
             vehicles += v
             agents += a
-            # The bare loop covers the same simulated span the env episode did.
-            wall, sim = _raw_episode(env, seed + episode, env.kernel.time)
+            wall, sim, counts = _raw_episode(env, seed + episode, recording)
+            replayed += counts
             raw_wall, raw_sim = raw_wall + wall, raw_sim + sim
     finally:
         env.close()
@@ -66,6 +71,8 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
         "ratio": (env_wall / env_sim) / (raw_wall / raw_sim),
         "vehicles_mean": float(np.mean(vehicles)),
         "agents_mean": float(np.mean(agents)),
+        # The replay reproduces the episode's traffic: same vehicle count at every decision.
+        "replay_vehicles_mean": float(np.mean(replayed)),
         "growth": _growth(scenario, seed, growth_seconds, options),
     }
     return result
@@ -81,6 +88,7 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
         policy = RandomPolicy(seed)
         try:
             wall, sim, vehicles, _ = _env_episode(env, seed, policy)
+            env.kernel.stop_recording()
         finally:
             env.close()
         decisions = len(vehicles)

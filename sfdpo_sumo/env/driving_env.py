@@ -99,7 +99,7 @@ class SumoDrivingEnv(ParallelEnv):
         state, view = self._read()
 
         now = self.kernel.time
-        rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
+        rows = self._rows
         horizon_reached = now >= self.settings.horizon - 1e-9
         outcome: dict[str, str] = {}
         for agent in live:
@@ -242,11 +242,11 @@ class SumoDrivingEnv(ParallelEnv):
         self.deadlocks.update(state.time, state.ids, view.next_junction, view.dist_to_entry, view.in_junction,
                               view.standing_for, view.crossed_junctions)
         self._state, self._view = state, view
+        self._rows = dict(zip(state.ids, range(len(state))))
         return state, view
 
     def _observe_new(self, newcomers: list[str]):
-        state, view = self._state, self._view
-        rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
+        state, view, rows = self._state, self._view, self._rows
         obs_rows = np.array([rows[a] for a in newcomers], dtype=np.int64)
         near = self._neighbourhood(state, view, obs_rows)
         obs_now = self._observations(state, view, obs_rows, near)
@@ -278,12 +278,12 @@ class SumoDrivingEnv(ParallelEnv):
         return np.clip(action, -1.0, 1.0)
 
     def _actuate(self, live: list[str], action: np.ndarray) -> None:
-        state, view = self._state, self._view
-        rows = {vehicle_id: i for i, vehicle_id in enumerate(state.ids)}
-        present = [i for i, a in enumerate(live) if a in rows]
-        agents = [live[i] for i in present]
-        action = action[present]
-        r = np.array([rows[a] for a in agents], dtype=np.int64)
+        state, view, rows = self._state, self._view, self._rows
+        if len(rows) < len(live) or not all(a in rows for a in live):  # rare: an agent left with no step
+            present = [i for i, a in enumerate(live) if a in rows]
+            live, action = [live[i] for i in present], action[present]
+        agents = live
+        r = np.fromiter(map(rows.__getitem__, agents), dtype=np.int64, count=len(agents))
         accel_max, decel = self._accel_max, self._decel
         acceleration = np.where(action[:, 0] >= 0, action[:, 0] * accel_max, action[:, 0] * decel)
         # Safe-speed checks are off, so SUMO would let an AV speed; the learner may not exceed the limit.
@@ -352,7 +352,8 @@ class SumoDrivingEnv(ParallelEnv):
         movement = view.next_movement[rows]
         junction = view.next_junction[rows]
         valid = movement >= 0
-        group = self.network.conflicts[np.ix_(np.maximum(movement, 0), np.maximum(movement, 0))]
+        safe = np.maximum(movement, 0)
+        group = self.network.conflicts[safe[:, None], safe[None, :]]
         group &= valid[:, None] & valid[None, :] & (junction[:, None] == junction[None, :])
         group |= close
         np.fill_diagonal(group, True)

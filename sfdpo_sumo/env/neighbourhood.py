@@ -41,50 +41,46 @@ class Neighbourhood:
         return Neighbourhood(**fields)
 
 
-# Columns of the per-vehicle table gathered for neighbours in one fancy-indexing call.
-_X, _Y, _VX, _VY, _HX, _HY, _JUNCTION, _MOVEMENT, _ROAD, _LANE = range(10)
-
-
 def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray, k: int, radius: float,
                   conflicts: np.ndarray) -> Neighbourhood:
+    # Positions, headings and velocities as complex numbers: rotating into the ego frame is one
+    # multiplication by the conjugate ego heading (real part = ahead, imaginary part = to the left).
     a = len(agent_rows)
     radians = np.deg2rad(state.angle)
-    hx, hy = np.sin(radians), np.cos(radians)  # SUMO angle: 0 = north, clockwise
-    table = np.stack([state.x, state.y, state.speed * hx, state.speed * hy, hx, hy, view.next_junction,
-                      view.next_movement, view.road_code, state.lane_index], axis=1)
-    ego = table[agent_rows]  # [A, P]
-    dx = table[None, :, _X] - ego[:, None, _X]  # [A, N]
-    dy = table[None, :, _Y] - ego[:, None, _Y]
-    distance = np.hypot(dx, dy)
+    heading = np.sin(radians) + 1j * np.cos(radians)  # SUMO angle: 0 = north, clockwise
+    position = state.x + 1j * state.y
+    velocity = state.speed * heading
+    offset = position[None, :] - position[agent_rows, None]  # [A, N]
+    distance = np.abs(offset)
     agent_axis = np.arange(a)
     distance[agent_axis, agent_rows] = np.inf  # not one's own neighbour
     distance[distance > radius] = np.inf
-    # K nearest, nearest first; fewer vehicles than K leave padded columns.
+    # K nearest, nearest first (N is small: a full sort beats argpartition); padded past N - 1.
     k_eff = min(k, len(state) - 1)
     index = np.zeros((a, k), dtype=np.int64)
     if k_eff > 0:
-        nearest = np.argsort(distance, axis=1)[:, :k_eff]  # N is small: a full sort beats argpartition
-        index[:, :k_eff] = nearest
+        index[:, :k_eff] = np.argsort(distance, axis=1)[:, :k_eff]
     rows = agent_axis[:, None]
     dist = distance[rows, index]
     present = np.isfinite(dist)
     dist[~present] = 0.0
-    other = table[index]  # [A, K, P]
-    e = ego[:, None, :]
-    px, py = dx[rows, index], dy[rows, index]
-    ex, ey = e[..., _HX], e[..., _HY]
-    ux, uy = other[..., _VX] - e[..., _VX], other[..., _VY] - e[..., _VY]
-    forward = px * ex + py * ey
+    to_ego_frame = np.conj(heading[agent_rows])[:, None]
+    relative = offset[rows, index] * to_ego_frame
+    relative_velocity = (velocity[index] - velocity[agent_rows, None]) * to_ego_frame
+    relative_heading = heading[index] * to_ego_frame
+    forward = relative.real
 
-    ego_move = e[..., _MOVEMENT].astype(np.int64)
-    other_move = other[..., _MOVEMENT].astype(np.int64)
-    conflict = (present & (ego_move >= 0) & (other_move >= 0) & (e[..., _JUNCTION] == other[..., _JUNCTION])
+    movement, junction = view.next_movement, view.next_junction
+    ego_move, other_move = movement[agent_rows, None], movement[index]
+    conflict = (present & (ego_move >= 0) & (other_move >= 0) & (junction[agent_rows, None] == junction[index])
                 & conflicts[ego_move, other_move])  # -1 indexes a real row; masked by the >= 0 terms
-    same_lane = present & (e[..., _ROAD] == other[..., _ROAD]) & (e[..., _LANE] == other[..., _LANE])
+    same_lane = present & (view.road_code[agent_rows, None] == view.road_code[index]) & (
+        state.lane_index[agent_rows, None] == state.lane_index[index])
     relevant = conflict | (same_lane & (forward > 0))
     yields = conflict | (same_lane & (forward < 0))
 
-    closing = -(px * ux + py * uy) / np.maximum(dist, 1e-6)
+    # Closing speed along the line of sight, from the relative position and velocity (ego frame).
+    closing = -(relative * np.conj(relative_velocity)).real / np.maximum(dist, 1e-6)
     ttc = np.full(dist.shape, np.inf)
     closing_in = relevant & (closing > 0.1)
     ttc[closing_in] = np.maximum(dist[closing_in] - VEHICLE_LENGTH, 0.0) / closing[closing_in]
@@ -92,9 +88,8 @@ def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray
     agent_distance = distance[:, agent_rows]
     agent_distance[agent_axis, agent_axis] = 0.0
     return Neighbourhood(
-        index=np.where(present, index, -1), present=present, distance=dist, forward=forward,
-        left=-px * ey + py * ex, rel_forward_speed=ux * ex + uy * ey, rel_left_speed=-ux * ey + uy * ex,
-        heading_cos=other[..., _HX] * ex + other[..., _HY] * ey,  # cos of the heading difference
-        heading_sin=other[..., _HX] * ey - other[..., _HY] * ex,  # sin of (other - ego), clockwise positive
+        index=np.where(present, index, -1), present=present, distance=dist, forward=forward, left=relative.imag,
+        rel_forward_speed=relative_velocity.real, rel_left_speed=relative_velocity.imag,
+        heading_cos=relative_heading.real, heading_sin=relative_heading.imag,
         conflict=conflict, relevant=relevant, yields_to_ego=yields, ttc=ttc, agent_distance=agent_distance,
     )

@@ -33,37 +33,38 @@ def observation_size(k: int, n_features: int) -> int:
 def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray, near: Neighbourhood,
                        weights: np.ndarray, max_lanes: int, radius: float, max_time: float,
                        time_in_network: np.ndarray, route_length: np.ndarray) -> np.ndarray:
-    a = len(rows)
+    a, k = near.index.shape
+    n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
+    obs = np.empty((a, n_ego + k * n_neighbour + weights.shape[1]))
     lane = state.lane_index[rows]
     mask = view.lane_mask[rows]
     direction = view.direction[rows]
-    ego = np.stack([  # in EGO_FIELDS order
-        state.speed[rows] / SPEED_SCALE,
-        state.accel[rows] / ACCEL_SCALE,
-        lane / max(max_lanes - 1, 1),
-        np.minimum(view.dist_to_entry[rows] / JUNCTION_DISTANCE_SCALE, 1.0),
-        np.minimum(view.dist_to_exit[rows] / JUNCTION_DISTANCE_SCALE, 1.0),
-        view.in_junction[rows],
-        view.dist_to_goal[rows] / np.maximum(route_length, 1.0),
-        direction == 0,
-        direction == 1,
-        direction == 2,
-        (mask >> (lane + 1)) & 1,
-        (lane > 0) & (((mask >> np.maximum(lane - 1, 0)) & 1) == 1),
-        time_in_network / max_time,
-    ], axis=1)
+    obs[:, 0] = state.speed[rows] / SPEED_SCALE  # EGO_FIELDS order from here
+    obs[:, 1] = state.accel[rows] / ACCEL_SCALE
+    obs[:, 2] = lane / max(max_lanes - 1, 1)
+    obs[:, 3] = view.dist_to_entry[rows] / JUNCTION_DISTANCE_SCALE
+    obs[:, 4] = view.dist_to_exit[rows] / JUNCTION_DISTANCE_SCALE
+    obs[:, 5] = view.in_junction[rows]
+    obs[:, 6] = view.dist_to_goal[rows] / np.maximum(route_length, 1.0)
+    obs[:, 7:10] = direction[:, None] == np.arange(3)  # left, straight, right
+    obs[:, 10] = (mask >> (lane + 1)) & 1
+    obs[:, 11] = (lane > 0) & (((mask >> np.maximum(lane - 1, 0)) & 1) == 1)
+    obs[:, 12] = time_in_network / max_time
+
     safe = np.maximum(near.index, 0)
-    blocks = np.stack([
-        near.forward / radius,
-        near.left / radius,
-        near.rel_forward_speed / SPEED_SCALE,
-        near.rel_left_speed / SPEED_SCALE,
-        near.heading_cos,
-        near.heading_sin,
-        view.is_av[safe],
-        np.minimum(view.dist_to_entry[safe] / JUNCTION_DISTANCE_SCALE, 1.0),
-        near.conflict,
-        near.present,
-    ], axis=-1) * near.present[..., None]
-    obs = np.concatenate([ego, blocks.reshape(a, -1), weights / MAX_WEIGHT], axis=1)
+    blocks = np.empty((a, k, n_neighbour))  # NEIGHBOUR_FIELDS order
+    blocks[..., 0] = near.forward / radius
+    blocks[..., 1] = near.left / radius
+    blocks[..., 2] = near.rel_forward_speed / SPEED_SCALE
+    blocks[..., 3] = near.rel_left_speed / SPEED_SCALE
+    blocks[..., 4] = near.heading_cos
+    blocks[..., 5] = near.heading_sin
+    blocks[..., 6] = view.is_av[safe]
+    blocks[..., 7] = np.minimum(view.dist_to_entry[safe] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
+    blocks[..., 8] = near.conflict
+    blocks[..., 9] = near.present
+    blocks *= near.present[..., None]  # absent neighbours are all zeros
+    obs[:, n_ego:n_ego + k * n_neighbour] = blocks.reshape(a, -1)
+    obs[:, n_ego + k * n_neighbour:] = weights / MAX_WEIGHT
+    # Distances beyond 100 m (and inf, "no junction ahead") saturate at 1 with the rest of the box.
     return np.clip(obs, -1.0, 1.0).astype(np.float32)

@@ -97,6 +97,9 @@ class SumoKernel:
         )
         self._started = False
         self.time = 0.0
+        # When recording (for the bench), every command sent to SUMO, grouped by the advance it precedes.
+        self._recording: list[list[tuple]] | None = None
+        self._commands: list[tuple] = []
 
     # -- life cycle -------------------------------------------------------------------------
     def _arguments(self, seed: int) -> list[str]:
@@ -179,8 +182,22 @@ class SumoKernel:
         return int(self._sumo.simulation.getMinExpectedNumber()) - len(self._sumo.vehicle.getIDList())
 
     # -- stepping and reading ---------------------------------------------------------------
+    def start_recording(self) -> None:
+        self._recording, self._commands = [], []
+
+    def stop_recording(self) -> list[list[tuple]]:
+        recording, self._recording = self._recording or [], None
+        return recording
+
+    def _record(self, *command) -> None:
+        if self._recording is not None:
+            self._commands.append(command)
+
     def advance(self, n_steps: int) -> StepEvents:
         sumo = self._sumo
+        if self._recording is not None:
+            self._recording.append(self._commands)
+            self._commands = []
         events = StepEvents()
         subscribe = sumo.vehicle.subscribe
         variables = self._variables
@@ -219,24 +236,28 @@ class SumoKernel:
             waiting_time=table[:, 8], time_loss=table[:, 9], road=road,
         )
 
-    def bare_loop(self, until: float, steps_per_decision: int) -> list[int]:
-        """The yardstick for the environment's overhead: step the same simulation and read the same
-        subscribed variables at each decision, nothing else. Returns vehicles read per decision."""
+    def bare_loop(self, recording: list[list[tuple]], steps_per_decision: int) -> list[int]:
+        """The yardstick for the environment's overhead: replay the same SUMO commands a recorded
+        episode sent (so SUMO computes exactly the same traffic), step, and read the same subscribed
+        variables at each decision; nothing else. Returns the vehicles read per decision."""
         sumo = self._sumo
         subscribe, variables = sumo.vehicle.subscribe, self._variables
         counts = []
-        while self.time < until - 1e-9:
+        for commands in recording:
+            for name, *arguments in commands:
+                getattr(self, name)(*arguments)
             for _ in range(steps_per_decision):
                 sumo.simulationStep()
                 for vehicle_id in sumo.simulation.getDepartedIDList():
                     subscribe(vehicle_id, variables)
             counts.append(len(sumo.vehicle.getAllSubscriptionResults()))
-            self.time = float(sumo.simulation.getTime())
+        self.time = float(sumo.simulation.getTime())
         return counts
 
     # -- actuation --------------------------------------------------------------------------
     def take_control(self, vehicle_ids: Sequence[str]) -> None:
         """Hand these vehicles to the learner: no right-of-way or safe-speed checks, no own lane changes."""
+        self._record("take_control", list(vehicle_ids))
         for vehicle_id in vehicle_ids:
             self._sumo.vehicle.setSpeedMode(vehicle_id, AV_SPEED_MODE)
             self._sumo.vehicle.setLaneChangeMode(vehicle_id, AV_LANE_CHANGE_MODE)
@@ -247,6 +268,7 @@ class SumoKernel:
 
         SUMO has no bulk setter, so this is the one per-vehicle loop; it takes effect next step.
         """
+        self._record("apply", list(vehicle_ids), accelerations.copy(), target_lanes.copy(), duration)
         vehicle = self._sumo.vehicle
         for vehicle_id, acceleration, lane in zip(vehicle_ids, accelerations.tolist(), target_lanes.tolist()):
             vehicle.setAcceleration(vehicle_id, acceleration, duration)
@@ -254,6 +276,7 @@ class SumoKernel:
                 vehicle.changeLane(vehicle_id, lane, duration)
 
     def remove(self, vehicle_ids: Sequence[str]) -> None:
+        self._record("remove", list(vehicle_ids))
         for vehicle_id in vehicle_ids:
             try:
                 # Unsubscribe first: libsumo otherwise still updates the removed vehicle's
