@@ -18,7 +18,7 @@ import numpy as np
 
 from sfdpo_sumo.policies import RandomPolicy
 
-GROWTH_DEMAND_SCALES = (0.5, 3.0, 14.0)  # HV demand multipliers that give ~10, ~50, ~200 vehicles
+GROWTH_DEMAND_SCALES = (0.5, 4.0, 30.0)  # HV demand multipliers that give ~10, ~50, ~200 vehicles
 
 
 def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
@@ -40,7 +40,7 @@ def _raw_episode(env, seed: int, recording: list) -> tuple[float, float, list[in
     return time.perf_counter() - start, env.kernel.time - start_sim, counts
 
 
-def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 60.0,
+def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 110.0,
               **options: Any) -> dict[str, Any]:
     from sfdpo_sumo import make_env
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.train.trainer import TrainConfig
 
 
 class _Parser(argparse.ArgumentParser):
@@ -62,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     evaluate = commands.add_parser("evaluate", help="run a policy and write episodes.csv and vehicles.csv")
     evaluate.add_argument("--policy", choices=["sumo", "random"], default="sumo")
+    evaluate.add_argument("--checkpoint", type=Path, help="evaluate a trained policy (its mean action) instead")
     evaluate.add_argument("--scenario", default="crossing", help="a name under networks/ or a scenario folder")
     evaluate.add_argument("--episodes", type=_positive_int, default=3)
     evaluate.add_argument("--seed", type=_non_negative_int, default=1000, help="traffic seed of the first episode")
@@ -76,6 +78,18 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
 
     commands.add_parser("networks", help="rebuild every networks/*/<name>.net.xml with netconvert")
+
+    train = commands.add_parser("train", help="train IPPO, CoPO or SFDPO with parallel SUMO workers")
+    train.add_argument("--scenario", default="crossing")
+    train.add_argument("--algo", choices=["ippo", "copo", "sfdpo"], default="sfdpo")
+    train.add_argument("--seed", type=_non_negative_int, default=0)
+    train.add_argument("--steps", type=_positive_int, default=TrainConfig.steps, help="env steps in all")
+    train.add_argument("--workers", type=_positive_int, default=2)
+    train.add_argument("--steps-per-iteration", type=_positive_int, default=TrainConfig.steps_per_iteration)
+    train.add_argument("--out", type=Path, default=None, help="run folder (default runs/<algo>-<scenario>-s<seed>)")
+    train.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    train.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
+    train.add_argument("--algo-set", nargs="*", default=[], metavar="KEY=VALUE", help="override the method's config")
     return parser
 
 
@@ -85,9 +99,17 @@ def run(argv: Sequence[str] | None = None) -> int:
         from sfdpo_sumo.evaluate import evaluate, summary_table
         from sfdpo_sumo.policies import REFERENCE_POLICIES
 
-        policy = REFERENCE_POLICIES[args.policy]() if args.policy == "sumo" else REFERENCE_POLICIES[args.policy](args.seed)
+        options = _settings(args.set)
+        if args.checkpoint:
+            from sfdpo_sumo.train.policy import CheckpointPolicy
+
+            policy = CheckpointPolicy(args.checkpoint, seed=args.seed)
+            name, options = policy.name, {**policy.env_options, **options}
+        else:
+            name = args.policy
+            policy = REFERENCE_POLICIES[name]() if name == "sumo" else REFERENCE_POLICIES[name](args.seed)
         args.out.mkdir(parents=True, exist_ok=True)
-        rows = evaluate(policy, args.policy, args.scenario, args.episodes, args.seed, args.out, **_settings(args.set))
+        rows = evaluate(policy, name, args.scenario, args.episodes, args.seed, args.out, **options)
         print(summary_table(rows))
         print(f"wrote {args.out / 'episodes.csv'} and {args.out / 'vehicles.csv'}")
     elif args.command == "bench":
@@ -97,6 +119,21 @@ def run(argv: Sequence[str] | None = None) -> int:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(result, indent=2) + "\n")
         print(json.dumps(result, indent=2))
+    elif args.command == "train":
+        from sfdpo_sumo.train.trainer import train
+
+        out = args.out or Path("runs") / f"{args.algo}-{Path(args.scenario).name}-s{args.seed}"
+        config = TrainConfig(scenario=args.scenario, algo=args.algo, seed=args.seed, steps=args.steps,
+                             workers=args.workers, out=str(out), steps_per_iteration=args.steps_per_iteration,
+                             env_options=_settings(args.set), algo_config=_settings(args.algo_set))
+        try:
+            run_dir = train(config, resume=args.resume)
+        except KeyboardInterrupt:
+            print(f"interrupted; checkpoint saved. Continue with: python -m sfdpo_sumo train --algo {args.algo} "
+                  f"--scenario {args.scenario} --out {out} --resume", file=sys.stderr)
+            return 130
+        print(f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
+              f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}")
     elif args.command == "networks":
         from sfdpo_sumo.networks import build_all
 

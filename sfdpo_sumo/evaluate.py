@@ -38,6 +38,8 @@ def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, see
     try:
         for episode in tqdm(range(episodes), desc=f"evaluate {policy_name}", unit="episode", disable=not progress):
             observations, _ = env.reset(seed=seed + episode)
+            if hasattr(policy, "begin_episode"):
+                policy.begin_episode(seed + episode)
             while env.agents:
                 observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
             row = {"episode": episode, "seed": seed + episode, "policy": policy_name,

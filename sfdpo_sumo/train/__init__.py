@@ -1,0 +1,1 @@
+"""Training: rollout workers (one SUMO each), the learner loop, checkpoints, trained policies."""

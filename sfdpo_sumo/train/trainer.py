@@ -1,0 +1,203 @@
+"""The training loop, the same for all three methods: sample with the workers, update, log, save.
+
+A run folder holds config.json (settings and package versions), progress.csv (one row per
+iteration, appended and flushed), train.log, checkpoints/latest.pt and best.pt (atomic), and
+plots/. `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it
+(a kill between the row and the checkpoint) are dropped, so no row repeats and none is lost.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import logging
+import platform
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from sfdpo_sumo.algos import ALGORITHMS, make_algorithm
+from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.metrics.csv_export import CsvAppender
+from sfdpo_sumo.metrics.plots import learning_curves
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
+from sfdpo_sumo.train.rollout import to_batch
+from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
+
+log = logging.getLogger("sfdpo_sumo.train")
+
+# Training traffic seeds start at 1,000,000 x (seed + 1); evaluation seeds (default 1000 + k) are
+# far below, so evaluations run on traffic the policy never trained on.
+TRAIN_SEED_BASE = 1_000_000
+SEEDS_PER_TASK = 1000
+EPISODE_COLUMNS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts",
+                   "mean_travel_time_av", "mean_travel_time_hv")
+
+
+@dataclass
+class TrainConfig:
+    scenario: str = "crossing"
+    algo: str = "sfdpo"
+    seed: int = 0
+    steps: int = 60_000  # env steps (decisions of the whole multi-agent system), all workers together
+    workers: int = 2
+    out: str = "runs/train"
+    steps_per_iteration: int = 2000  # env steps per update, split over the workers
+    env_options: dict[str, Any] = field(default_factory=dict)
+    algo_config: dict[str, Any] = field(default_factory=dict)
+
+    def validate(self) -> None:
+        if self.algo not in ALGORITHMS:
+            raise UserError(f"unknown algorithm {self.algo!r}; choose one of {', '.join(sorted(ALGORITHMS))}")
+        for name in ("steps", "workers", "steps_per_iteration"):
+            if getattr(self, name) < 1:
+                raise UserError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(self, name)}")
+
+
+def _versions() -> dict[str, str]:
+    versions = {"python": platform.python_version()}
+    for package in ("sfdpo-sumo", "torch", "numpy", "eclipse-sumo", "libsumo", "sumolib", "pettingzoo", "gymnasium"):
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            versions[package] = "not installed"
+    return versions
+
+
+def _setup_logging(out: Path) -> None:
+    logger = logging.getLogger("sfdpo_sumo")
+    logger.setLevel(logging.INFO)
+    logger.handlers = [h for h in logger.handlers if not isinstance(h, logging.FileHandler)]
+    handler = logging.FileHandler(out / "train.log")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+    logger.addHandler(handler)
+
+
+def _trim_progress(path: Path, last_iteration: int) -> None:
+    """Drop rows written after the checkpoint we resume from."""
+    if not path.exists():
+        return
+    with path.open(newline="") as handle:
+        rows = list(csv.reader(handle))
+    if not rows:
+        return
+    header, body = rows[0], rows[1:]
+    column = header.index("iteration")
+    kept = [r for r in body if r and int(r[column]) <= last_iteration]
+    with path.open("w", newline="") as handle:
+        csv.writer(handle).writerows([header, *kept])
+
+
+def _episode_summary(episodes: list) -> dict[str, float]:
+    summary = {}
+    for key in EPISODE_COLUMNS:
+        values = np.array([e.metrics[key] for e in episodes], dtype=float)
+        values = values[np.isfinite(values)]
+        summary[key] = float(values.mean()) if values.size else float("nan")
+    return summary
+
+
+def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
+    config.validate()
+    out = Path(config.out)
+    latest, best = out / "checkpoints" / "latest.pt", out / "checkpoints" / "best.pt"
+    if resume:
+        if not latest.exists():
+            raise UserError(f"--resume: no checkpoint at {latest}; start a run there without --resume")
+        state = load_checkpoint(latest)
+        saved = TrainConfig(**state["config"])
+        if (saved.algo, saved.scenario) != (config.algo, config.scenario):
+            raise UserError(f"--resume: {out} holds a {saved.algo} run on {saved.scenario}; "
+                            f"asked for {config.algo} on {config.scenario}")
+        config = dataclasses.replace(saved, steps=config.steps, workers=config.workers, out=config.out)
+    elif (out / "progress.csv").exists():
+        raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    _setup_logging(out)
+    (out / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config), "versions": _versions()},
+                                                indent=2) + "\n")
+
+    torch.manual_seed(config.seed)
+    torch.set_num_threads(2)
+    # The obs size depends on the scenario's settings; one env (no SUMO start) tells it.
+    from sfdpo_sumo import make_env
+
+    probe = make_env(config.scenario, **config.env_options)
+    obs_dim = probe.obs_size
+    spec = WorkerSpec(config.scenario, config.env_options, config.algo, config.algo_config, obs_dim,
+                      len(FEATURES), N_OBJECTIVE)
+    try:
+        algorithm = make_algorithm(config.algo, obs_dim, len(FEATURES), N_OBJECTIVE, seed=config.seed,
+                                   **config.algo_config)
+    except ValueError as error:
+        raise UserError(str(error)) from None
+
+    iteration, env_steps, agent_steps, wall_before, best_success = 0, 0, 0, 0.0, -1.0
+    if resume:
+        algorithm.load_state_dict(state["algorithm"])
+        iteration, env_steps, agent_steps = state["iteration"], state["env_steps"], state["agent_steps"]
+        wall_before, best_success = state["wall_s"], state["best_success"]
+        _trim_progress(out / "progress.csv", iteration)
+        log.info("resumed at iteration %d, %d env steps", iteration, env_steps)
+    progress_csv = CsvAppender(out / "progress.csv")
+
+    def checkpoint(path: Path) -> None:
+        save_checkpoint(path, {
+            "config": dataclasses.asdict(config), "algorithm": algorithm.state_dict(),
+            "actor": algorithm.actor_state_dict(), "obs_dim": obs_dim, "iteration": iteration,
+            "env_steps": env_steps, "agent_steps": agent_steps, "wall_s": wall_before + time.perf_counter() - start,
+            "best_success": best_success,
+        })
+
+    start = time.perf_counter()
+    pool = WorkerPool(spec, config.workers)
+    bar = tqdm(total=config.steps, initial=min(env_steps, config.steps), unit="step", desc=f"train {config.algo}",
+               disable=not progress, dynamic_ncols=True)
+    try:
+        while env_steps < config.steps:
+            share = -(-config.steps_per_iteration // config.workers)
+            actor = algorithm.actor_state_dict()
+            tasks = [Task(actor, share, TRAIN_SEED_BASE * (config.seed + 1) + (iteration * config.workers + w) * SEEDS_PER_TASK,
+                          act_seed=config.seed * 1_000_003 + iteration * 101 + w) for w in range(config.workers)]
+            episodes, sample_wall = pool.collect(tasks)
+            if not episodes:
+                log.warning("iteration %d: no episode came back; sampling again", iteration)
+                continue
+            batch = to_batch(episodes)
+            stats = algorithm.update(batch)
+            iteration += 1
+            new_env_steps = sum(e.env_steps for e in episodes)
+            new_agent_steps = sum(e.agent_steps for e in episodes)
+            env_steps += new_env_steps
+            agent_steps += new_agent_steps
+            summary = _episode_summary(episodes)
+            row = {"iteration": iteration, "env_steps": env_steps, "agent_steps": agent_steps,
+                   "wall_s": round(wall_before + time.perf_counter() - start, 2),
+                   "agent_steps_per_s": new_agent_steps / max(sample_wall, 1e-9), "episodes": len(episodes),
+                   **summary, "workers_replaced": pool.replaced, **stats}
+            progress_csv.append([row])
+            if summary["success_rate"] > best_success:
+                best_success = summary["success_rate"]
+                checkpoint(best)
+            checkpoint(latest)
+            bar.update(min(new_env_steps, config.steps - bar.n))
+            bar.set_postfix(agent_steps_s=f"{row['agent_steps_per_s']:.0f}", success=f"{summary['success_rate']:.2f}")
+    except KeyboardInterrupt:
+        checkpoint(latest)
+        log.info("interrupted at iteration %d; checkpoint saved", iteration)
+        raise
+    finally:
+        bar.close()
+        pool.close()
+        if (out / "progress.csv").exists():
+            learning_curves(out / "progress.csv", out / "plots", title=f"{config.algo} on {config.scenario}")
+    log.info("finished: %d env steps in %d iterations", env_steps, iteration)
+    return out

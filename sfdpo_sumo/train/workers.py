@@ -1,0 +1,151 @@
+"""Rollout workers: one process and one SUMO each (libsumo runs one simulation per process).
+
+Each iteration the trainer sends every worker the current actor weights, a number of env steps and
+a block of traffic seeds; the worker plays whole episodes until it has the steps and sends them
+back. A worker that dies is replaced and what it was collecting is dropped; training goes on.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import signal
+import time
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+import numpy as np
+
+log = logging.getLogger("sfdpo_sumo.train")
+
+
+@dataclass
+class WorkerSpec:
+    """All a worker needs to build its env and algorithm (picklable; sent at spawn)."""
+
+    scenario: str
+    env_options: dict[str, Any]
+    algo: str
+    algo_config: dict[str, Any]
+    obs_dim: int
+    feature_dim: int
+    n_objective: int
+
+
+@dataclass
+class Task:
+    actor_state: dict
+    env_steps: int
+    first_seed: int  # traffic seeds first_seed, first_seed + 1, ... one per episode
+    act_seed: int  # seeds action sampling and LCF draws
+
+
+def _worker_main(index: int, spec: WorkerSpec, connection: Connection) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the trainer's to handle
+    import torch
+
+    torch.set_num_threads(1)
+    from sfdpo_sumo import make_env
+    from sfdpo_sumo.algos import make_algorithm
+    from sfdpo_sumo.train.rollout import play_episode
+
+    env = make_env(spec.scenario, **spec.env_options)
+    algorithm = make_algorithm(spec.algo, spec.obs_dim, spec.feature_dim, spec.n_objective, seed=index,
+                               **spec.algo_config)
+    try:
+        while True:
+            task: Task | None = connection.recv()
+            if task is None:
+                break
+            algorithm.load_actor_state_dict(task.actor_state)
+            algorithm.generator.manual_seed(task.act_seed)
+            rng = np.random.default_rng(task.act_seed)
+            episodes, steps, seed = [], 0, task.first_seed
+            start = time.perf_counter()
+            while steps < task.env_steps:
+                episode = play_episode(env, algorithm, seed, rng)
+                episodes.append(episode)
+                steps += episode.env_steps
+                seed += 1
+            connection.send((episodes, time.perf_counter() - start))
+    except (EOFError, KeyboardInterrupt, BrokenPipeError):
+        pass
+    finally:
+        env.close()
+
+
+class WorkerPool:
+    """Local rollout workers (multiprocessing, spawn: no state shared with the trainer)."""
+
+    def __init__(self, spec: WorkerSpec, n_workers: int) -> None:
+        self.spec = spec
+        self._context = mp.get_context("spawn")
+        self._workers: list[tuple[mp.Process, Connection] | None] = [None] * n_workers
+        self.replaced = 0
+        for index in range(n_workers):
+            self._start(index)
+
+    @property
+    def pids(self) -> list[int]:
+        return [w[0].pid for w in self._workers if w is not None]
+
+    def _start(self, index: int) -> None:
+        parent, child = self._context.Pipe()
+        process = self._context.Process(target=_worker_main, args=(index, self.spec, child), daemon=True,
+                                        name=f"rollout-worker-{index}")
+        process.start()
+        child.close()
+        self._workers[index] = (process, parent)
+        log.info("worker %d started (pid %d)", index, process.pid)
+
+    def _replace(self, index: int, why: str) -> None:
+        process, connection = self._workers[index]
+        log.warning("worker %d (pid %d) %s; replaced, its episodes dropped", index, process.pid, why)
+        connection.close()
+        if process.is_alive():
+            process.kill()
+        process.join(timeout=5)
+        self.replaced += 1
+        self._start(index)
+
+    def collect(self, tasks: list[Task]) -> tuple[list, float]:
+        """Run one task per worker; return the episodes of those that finished and their max wall time."""
+        pending: dict[Connection, int] = {}
+        for index, task in enumerate(tasks):
+            process, connection = self._workers[index]
+            try:
+                connection.send(task)
+                pending[connection] = index
+            except (BrokenPipeError, OSError):
+                self._replace(index, "was gone before its task")
+        episodes, wall = [], 0.0
+        while pending:
+            for connection in wait(list(pending), timeout=5.0):
+                index = pending.pop(connection)
+                try:
+                    result, seconds = connection.recv()
+                    episodes.extend(result)
+                    wall = max(wall, seconds)
+                except (EOFError, OSError, ConnectionResetError):
+                    self._replace(index, "died")
+            for connection, index in list(pending.items()):  # a killed worker may not close its pipe at once
+                if not self._workers[index][0].is_alive():
+                    pending.pop(connection)
+                    self._replace(index, "died")
+        return episodes, wall
+
+    def close(self) -> None:
+        for worker in self._workers:
+            if worker is None:
+                continue
+            process, connection = worker
+            try:
+                connection.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+        for worker in self._workers:
+            if worker is not None:
+                worker[0].join(timeout=10)
+                if worker[0].is_alive():
+                    worker[0].kill()
