@@ -5,11 +5,18 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 SCENARIO ?= crossing
 EPISODES ?= 3
-SEED ?= 1000
+SEED ?= 0
+EVAL_SEED ?= 1000
 POLICY ?= sumo
 OUT ?= runs
+ALGO ?= sfdpo
+STEPS ?= 150000
+WORKERS ?= 2
+EVAL_EPISODES ?= 20
+RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
+CHECKPOINT ?= $(RUN)/checkpoints/best.pt
 
-.PHONY: install test eval bench networks clean
+.PHONY: install test train eval eval-checkpoint bench networks clean
 
 install: $(STAMP)
 
@@ -24,8 +31,21 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m pytest -q
 
+# Trains ALGO on SCENARIO, then evaluates the best checkpoint on held-out traffic seeds (EVAL_SEED..).
+# A run folder that exists is resumed, so `make train` again continues it.
+train: $(STAMP)
+	$(PY) -m sfdpo_sumo train --scenario $(SCENARIO) --algo $(ALGO) --steps $(STEPS) --seed $(SEED) \
+		--workers $(WORKERS) --out $(RUN) $$(test -f $(RUN)/checkpoints/latest.pt && echo --resume)
+	$(PY) -m sfdpo_sumo evaluate --checkpoint $(CHECKPOINT) --scenario $(SCENARIO) --episodes $(EVAL_EPISODES) \
+		--seed $(EVAL_SEED) --out $(RUN)/eval-heldout
+
+# Held-out evaluation of a trained checkpoint (traffic seeds from EVAL_SEED, never used in training).
+eval-checkpoint: $(STAMP)
+	$(PY) -m sfdpo_sumo evaluate --checkpoint $(CHECKPOINT) --scenario $(SCENARIO) --episodes $(EVAL_EPISODES) \
+		--seed $(EVAL_SEED) --out $(RUN)/eval-heldout
+
 eval: $(STAMP)
-	$(PY) -m sfdpo_sumo evaluate --policy $(POLICY) --scenario $(SCENARIO) --episodes $(EPISODES) --seed $(SEED) --out $(OUT)/eval-$(POLICY)-$(SCENARIO)
+	$(PY) -m sfdpo_sumo evaluate --policy $(POLICY) --scenario $(SCENARIO) --episodes $(EPISODES) --seed $(EVAL_SEED) --out $(OUT)/eval-$(POLICY)-$(SCENARIO)
 
 bench: $(STAMP)
 	$(PY) -m sfdpo_sumo bench --scenario $(SCENARIO) --out $(OUT)/bench-$(SCENARIO).json

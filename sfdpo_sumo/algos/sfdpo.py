@@ -31,10 +31,13 @@ DEFAULT_FEATURE_NAMES = ("progress", "comfort", "safety", "goal", "courtesy", "h
 class SFDPOConfig(PPOConfig):
     omega_hidden_sizes: tuple[int, ...] = (64, 64)  # "a small network"
     omega_lr: float = 3e-4
-    # Objective weights = persona weight * (1 + objective_range * tanh(.)): Omega may re-balance the
-    # persona by at most +-50 % but never flip or erase it, so the persona stays the anchor (paper:
-    # w "best aligns with the personality of agent i").
-    objective_range: float = 0.5
+    # Objective weights = persona weight * (1 + objective_range * tanh(.)). Default 0: the objective
+    # weights are the persona's own and Omega learns only the subjective ones, as the paper puts it
+    # (2.3: "the main challenge ... is the acquisition of the weights of subjective driving
+    # features"). Measured on the crossing with 0.5: the preference term (min over the group of
+    # w . A^B) pushed the safety weight to its lower bound (5 -> 2.8 in 40 iterations), because
+    # the worst-off agent's safety advantage is negative; lowering a weight "raised" its advantage.
+    objective_range: float = 0.0
     # Subjective weights are what the socialised model must acquire (paper 2.3): learned freely in
     # [0, subjective_max]. Non-negative: courtesy and harmony are goods, never to be avoided.
     subjective_max: float = 1.0

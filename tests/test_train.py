@@ -1,0 +1,123 @@
+"""Training from the CLI on real SUMO: all three methods, checkpoints that evaluate, fault tolerance,
+SIGINT and SIGKILL + --resume."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import REPO, cli
+
+from sfdpo_sumo import make_env
+from sfdpo_sumo.algos import make_algorithm
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+from sfdpo_sumo.train.rollout import play_episode, to_batch
+
+
+def _train_command(out: Path, algo: str, steps: int, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "sfdpo_sumo", "train", "--algo", algo, "--steps", str(steps), "--workers", "2",
+            "--steps-per-iteration", "1000", "--out", str(out), *extra]
+
+
+def _progress(out: Path) -> pd.DataFrame:
+    return pd.read_csv(out / "progress.csv")
+
+
+def _wait_for_rows(out: Path, rows: int, process: subprocess.Popen, timeout: float = 300) -> None:
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        assert process.poll() is None, process.stderr.read() if process.stderr else "trainer exited early"
+        if (out / "progress.csv").exists() and len(_progress(out)) >= rows:
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"no {rows} progress rows within {timeout} s")
+
+
+def test_rollout_batch_from_real_episode_is_valid():
+    env = make_env("crossing")
+    try:
+        for name in ("ippo", "copo", "sfdpo"):
+            algorithm = make_algorithm(name, env.obs_size, len(FEATURES), N_OBJECTIVE, seed=0)
+            episode = play_episode(env, algorithm, seed=7, rng=np.random.default_rng(0))
+            batch = to_batch([episode])
+            batch.validate(env.obs_size, len(FEATURES), algorithm.context_dim)
+            assert episode.agent_steps == len(batch) and episode.metrics["n_av"] > 0
+            assert float(batch.done.sum()) == episode.metrics["n_av"]  # every trajectory ends
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
+def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):
+    out = tmp_path / algo
+    done = subprocess.run(_train_command(out, algo, 4000), capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    progress = _progress(out)
+    assert progress["env_steps"].iloc[-1] >= 4000
+    assert progress["env_steps"].is_monotonic_increasing
+    assert np.isfinite(progress["policy_loss"]).all()
+    for name in ("config.json", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
+        assert (out / name).is_file(), name
+    evaluation = tmp_path / f"{algo}-eval"
+    done = cli("evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2",
+               "--out", str(evaluation))
+    assert done.returncode == 0, done.stderr
+    episodes = pd.read_csv(evaluation / "episodes.csv")
+    assert len(episodes) == 2 and set(episodes["policy"]) == {algo}
+    assert len(pd.read_csv(evaluation / "vehicles.csv")) > 0
+
+
+def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
+    out = tmp_path / "run"
+    process = subprocess.Popen(_train_command(out, "ippo", 5000), cwd=REPO, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True)
+    _wait_for_rows(out, 1, process)
+    pids = [int(p) for p in re.findall(r"worker \d+ started \(pid (\d+)\)", (out / "train.log").read_text())]
+    os.kill(pids[0], signal.SIGKILL)
+    assert process.wait(timeout=600) == 0, process.stderr.read()[-2000:]
+    assert _progress(out)["env_steps"].iloc[-1] >= 5000
+    assert "replaced" in (out / "train.log").read_text()
+
+
+def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
+    out = tmp_path / "run"
+    process = subprocess.Popen(_train_command(out, "sfdpo", 6000), cwd=REPO, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True)
+    _wait_for_rows(out, 2, process)
+    process.kill()
+    process.wait(timeout=30)
+    done = subprocess.run(_train_command(out, "sfdpo", 6000, "--resume"), capture_output=True, text=True, cwd=REPO,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    steps = _progress(out)["env_steps"]
+    assert steps.iloc[-1] >= 6000
+    assert (np.diff(steps.to_numpy()) > 0).all(), "env_steps must strictly increase across the resume"
+    assert list(_progress(out)["iteration"]) == list(range(1, len(steps) + 1))
+
+
+def test_sigint_saves_and_exits_cleanly(tmp_path):
+    out = tmp_path / "run"
+    process = subprocess.Popen(_train_command(out, "ippo", 50000), cwd=REPO, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True)
+    _wait_for_rows(out, 1, process)
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=120) == 130
+    stderr = process.stderr.read()
+    assert "Traceback" not in stderr and "--resume" in stderr
+    assert (out / "checkpoints" / "latest.pt").is_file()
+
+
+def test_existing_run_needs_resume(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "progress.csv").write_text("iteration,env_steps\n1,10\n")
+    done = cli("train", "--algo", "ippo", "--steps", "10", "--out", str(out))
+    assert done.returncode == 2 and "--resume" in done.stderr and "Traceback" not in done.stderr
