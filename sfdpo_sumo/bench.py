@@ -7,6 +7,8 @@
 - env_s_per_sim_s: the same for the environment stepping with random actions.
 - ratio: env / raw, over the same seeds, runs interleaved so machine noise hits both alike.
 - growth: environment cost per decision with about 10, 50 and 200 vehicles in the network.
+- train_agent_steps_per_s_1w / _2w: sampling throughput of the training workers (IPPO policy,
+  batched inference, one SUMO per process) with 1 and 2 worker processes.
 """
 
 from __future__ import annotations
@@ -75,6 +77,9 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
         "replay_vehicles_mean": float(np.mean(replayed)),
         "growth": _growth(scenario, seed, growth_seconds, options),
     }
+    for workers in (1, 2):
+        result[f"train_agent_steps_per_s_{workers}w"] = _sampling_throughput(scenario, workers, options)
+    result["train_speedup_2w"] = result["train_agent_steps_per_s_2w"] / result["train_agent_steps_per_s_1w"]
     return result
 
 
@@ -99,3 +104,24 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
             "us_per_vehicle_decision": wall / max(sum(vehicles), 1) * 1e6,
         })
     return rows
+
+
+def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: int = 3000) -> float:
+    """Agent-steps per second of the rollout workers, after they have started (spawn not counted)."""
+    from sfdpo_sumo import make_env
+    from sfdpo_sumo.algos import make_algorithm
+    from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+    from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
+
+    obs_dim = make_env(scenario, **options).obs_size
+    spec = WorkerSpec(scenario, options, "ippo", {}, obs_dim, len(FEATURES), N_OBJECTIVE)
+    actor = make_algorithm("ippo", obs_dim, len(FEATURES), N_OBJECTIVE, seed=0).actor_state_dict()
+    pool = WorkerPool(spec, workers)
+    try:
+        pool.collect([Task(actor, 50, 10 * w, w) for w in range(workers)])  # warm up: imports, first load
+        start = time.perf_counter()
+        episodes, _ = pool.collect([Task(actor, env_steps // workers, 1000 + 100 * w, w) for w in range(workers)])
+        wall = time.perf_counter() - start
+    finally:
+        pool.close()
+    return sum(e.agent_steps for e in episodes) / wall

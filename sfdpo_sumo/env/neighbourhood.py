@@ -29,6 +29,7 @@ class Neighbourhood:
     heading_cos: np.ndarray  # [A, K] relative heading
     heading_sin: np.ndarray
     conflict: np.ndarray  # [A, K] paths conflict at the same next junction
+    ahead_in_lane: np.ndarray  # [A, K] in ego's lane (same edge and lane index) and ahead of it
     relevant: np.ndarray  # [A, K] ego's leader in its lane, or conflicting
     yields_to_ego: np.ndarray  # [A, K] follower in ego's lane, or conflicting: its braking may be ego's doing
     ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
@@ -76,7 +77,8 @@ def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray
                 & conflicts[ego_move, other_move])  # -1 indexes a real row; masked by the >= 0 terms
     same_lane = present & (view.road_code[agent_rows, None] == view.road_code[index]) & (
         state.lane_index[agent_rows, None] == state.lane_index[index])
-    relevant = conflict | (same_lane & (forward > 0))
+    ahead_in_lane = same_lane & (forward > 0)
+    relevant = conflict | ahead_in_lane
     yields = conflict | (same_lane & (forward < 0))
 
     # Closing speed along the line of sight, from the relative position and velocity (ego frame).
@@ -91,5 +93,5 @@ def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray
         index=np.where(present, index, -1), present=present, distance=dist, forward=forward, left=relative.imag,
         rel_forward_speed=relative_velocity.real, rel_left_speed=relative_velocity.imag,
         heading_cos=relative_heading.real, heading_sin=relative_heading.imag,
-        conflict=conflict, relevant=relevant, yields_to_ego=yields, ttc=ttc, agent_distance=agent_distance,
+        conflict=conflict, ahead_in_lane=ahead_in_lane, relevant=relevant, yields_to_ego=yields, ttc=ttc, agent_distance=agent_distance,
     )

@@ -16,10 +16,11 @@ from sfdpo_sumo.sim.kernel import VehicleState
 SPEED_SCALE = 20.0  # m/s
 ACCEL_SCALE = 5.0  # m/s^2
 JUNCTION_DISTANCE_SCALE = 100.0  # m
+TTC_OBSERVED = 10.0  # s; longer times to collision read as 1 (no threat)
 
 EGO_FIELDS = ("speed", "accel", "lane", "dist_to_entry", "dist_to_exit", "in_junction", "dist_to_goal",
               "turn_left", "turn_straight", "turn_right", "can_change_left", "can_change_right",
-              "time_in_network")
+              "time_in_network", "leader_gap", "leader_closing_speed", "min_ttc")
 NEIGHBOUR_FIELDS = ("forward", "left", "rel_forward_speed", "rel_left_speed", "heading_cos", "heading_sin",
                     "is_av", "dist_to_entry", "conflict", "present")
 EGO = {name: i for i, name in enumerate(EGO_FIELDS)}
@@ -50,6 +51,16 @@ def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray,
     obs[:, 10] = (mask >> (lane + 1)) & 1
     obs[:, 11] = (lane > 0) & (((mask >> np.maximum(lane - 1, 0)) & 1) == 1)
     obs[:, 12] = time_in_network / max_time
+    # The car ahead in ego's lane and the most urgent conflict, spelled out: with safe-speed checks
+    # off, following and yielding are the policy's job, and these make them learnable quickly.
+    leader_distance = np.where(near.ahead_in_lane, near.distance, np.inf)  # K >= 1 by Settings.validate
+    leader = np.argmin(leader_distance, axis=1)
+    gap = leader_distance[np.arange(a), leader]
+    has_leader = np.isfinite(gap)
+    closing = -near.rel_forward_speed[np.arange(a), leader]
+    obs[:, 13] = np.where(has_leader, gap / radius, 1.0)
+    obs[:, 14] = np.where(has_leader, closing / SPEED_SCALE, 0.0)
+    obs[:, 15] = near.ttc.min(axis=1, initial=TTC_OBSERVED) / TTC_OBSERVED
 
     safe = np.maximum(near.index, 0)
     blocks = np.empty((a, k, n_neighbour))  # NEIGHBOUR_FIELDS order
