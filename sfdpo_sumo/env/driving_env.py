@@ -102,7 +102,8 @@ class SumoDrivingEnv(ParallelEnv):
         rows = self._rows
         horizon_reached = now >= self.settings.horizon - 1e-9
         outcome: dict[str, str] = {}
-        for agent in live:
+        # Newcomers too: an AV inserted in the last step before the horizon ends with the others.
+        for agent in live + newcomers:
             slot = self.traffic.slot_of[agent]
             recorded = self.traffic.outcome[slot]
             if recorded in ("arrived", "collision"):
@@ -110,10 +111,10 @@ class SumoDrivingEnv(ParallelEnv):
             elif horizon_reached or now - self.traffic.depart[slot] >= self.settings.max_time_in_network:
                 outcome[agent] = "timeout"
                 self.traffic.finish(agent, "timeout", now)
-        features = self._terminal_features(live, outcome, view, rows)
+        features = self._terminal_features(live + newcomers, outcome, view, rows)
         # One neighbourhood for every agent still in the network: features and observations share it.
         driving = [a for a in live if a not in features and a in rows]
-        continuing = [a for a in live if a not in outcome] + newcomers
+        continuing = [a for a in live + newcomers if a not in outcome]
         union = driving + newcomers
         union_rows = np.array([rows[a] for a in union], dtype=np.int64)
         near_all = self._neighbourhood(state, view, union_rows)
@@ -134,9 +135,9 @@ class SumoDrivingEnv(ParallelEnv):
         for i, agent in enumerate(continuing):
             observations[agent] = obs_now[i]
             self._last_obs[agent] = obs_now[i]
-        for agent in live:
-            if agent in outcome:
-                observations[agent] = self._last_obs[agent]
+        for agent in outcome:
+            if agent not in observations:
+                observations[agent] = self._last_obs.get(agent, np.zeros(self.obs_size, np.float32))
         weights = self._agent_weights
         for agent in live + newcomers:
             f = features.get(agent, np.zeros(len(FEATURES)))
@@ -328,9 +329,11 @@ class SumoDrivingEnv(ParallelEnv):
             slot = traffic.slot_of[agent]
             if agent in rows:
                 progress.append(view.progress[rows[agent]])
-            else:  # arrived: it drove the rest of its route
+            elif outcome[agent] == "arrived":  # it drove the rest of its route
                 length = traffic.plans.length[traffic.plan[slot]]
-                progress.append(max(length - traffic.route_pos[slot], 0.0))
+                progress.append(max(length - np.nan_to_num(traffic.route_pos[slot]), 0.0))
+            else:  # crashed on insertion and already removed
+                progress.append(0.0)
         arrived = np.array([outcome[a] == "arrived" for a in ended])
         return dict(zip(ended, terminal_features(np.array(progress), arrived, ~arrived)))
 
