@@ -22,7 +22,7 @@ from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
-from sfdpo_sumo.sim.kernel import SumoKernel, VehicleState
+from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, YELLOW, SumoKernel, VehicleState
 
 GOAL = FEATURES.index("goal")
 LANE_INTENT = 0.5  # |a[1]| above this requests a lane change (left positive)
@@ -40,8 +40,11 @@ class SumoDrivingEnv(ParallelEnv):
         self.kernel = SumoKernel(
             self.scenario.net_file, self.scenario.route_files, s.step_length, backend=backend, gui=gui,
             output_dir=output_dir, extra_args=["--scale", f"{s.demand_scale}"],
+            signal_ids=self.network.signal_ids,
         )
         self.traffic = Traffic(self.network)
+        self._signal_links = [(m.signal, m.signal_link) for m in self.network.movements]
+        self._signal_codes = np.full(len(self.network.movements), -1, dtype=np.int64)
         self.deadlocks = DeadlockDetector(len(self.network.junction_ids), s.deadlock_time, s.deadlock_radius)
         self._persona_weights = np.array([p.weights for p in self.scenario.personas])
         probabilities = np.array([p.probability for p in self.scenario.personas])
@@ -239,12 +242,22 @@ class SumoDrivingEnv(ParallelEnv):
 
     def _read(self) -> tuple[VehicleState, TrafficView]:
         state = self.kernel.read()
-        view = self.traffic.view(state)
+        view = self.traffic.view(state, self._movement_signals() if self.network.signal_ids else None)
+        # Waiting at a red (or yellow) light is the signal's doing, not a deadlock.
+        held_by_signal = (view.signal_state >= YELLOW) & ~view.in_junction
         self.deadlocks.update(state.time, state.ids, view.next_junction, view.dist_to_entry, view.in_junction,
-                              view.standing_for, view.crossed_junctions)
+                              np.where(held_by_signal, 0.0, view.standing_for), view.crossed_junctions)
         self._state, self._view = state, view
         self._rows = dict(zip(state.ids, range(len(state))))
         return state, view
+
+    def _movement_signals(self) -> np.ndarray:
+        """GREEN / YELLOW / RED for every movement under a traffic light now, -1 for the others."""
+        states = self.kernel.signal_states()
+        codes = self._signal_codes
+        for i, (signal, link) in enumerate(self._signal_links):
+            codes[i] = SIGNAL_STATES.get(states[signal][link], RED) if signal >= 0 else -1
+        return codes
 
     def _observe_new(self, newcomers: list[str]):
         state, view, rows = self._state, self._view, self._rows

@@ -11,7 +11,7 @@ import numpy as np
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.scenario import MAX_WEIGHT
-from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.kernel import RED, YELLOW, VehicleState
 
 SPEED_SCALE = 20.0  # m/s
 ACCEL_SCALE = 5.0  # m/s^2
@@ -20,7 +20,8 @@ TTC_OBSERVED = 10.0  # s; longer times to collision read as 1 (no threat)
 
 EGO_FIELDS = ("speed", "accel", "lane", "dist_to_entry", "dist_to_exit", "in_junction", "dist_to_goal",
               "turn_left", "turn_straight", "turn_right", "can_change_left", "can_change_right",
-              "time_in_network", "leader_gap", "leader_closing_speed", "min_ttc")
+              "time_in_network", "leader_gap", "leader_closing_speed", "min_ttc",
+              "signal_distance", "signal_yellow", "signal_red")
 NEIGHBOUR_FIELDS = ("forward", "left", "rel_forward_speed", "rel_left_speed", "heading_cos", "heading_sin",
                     "is_av", "dist_to_entry", "conflict", "present")
 EGO = {name: i for i, name in enumerate(EGO_FIELDS)}
@@ -61,6 +62,10 @@ def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray,
     obs[:, 13] = np.where(has_leader, gap / radius, 1.0)
     obs[:, 14] = np.where(has_leader, closing / SPEED_SCALE, 0.0)
     obs[:, 15] = near.ttc.min(axis=1, initial=TTC_OBSERVED) / TTC_OBSERVED
+    signal = view.signal_state[rows]
+    obs[:, 16] = view.signal_distance[rows] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
+    obs[:, 17] = signal == YELLOW
+    obs[:, 18] = signal == RED
 
     safe = np.maximum(near.index, 0)
     blocks = np.empty((a, k, n_neighbour))  # NEIGHBOUR_FIELDS order

@@ -12,7 +12,7 @@ import numpy as np
 
 from sfdpo_sumo.env.routes import RoutePlans
 from sfdpo_sumo.scenario.network import RoadNetwork
-from sfdpo_sumo.sim.kernel import STANDING_SPEED, VehicleState
+from sfdpo_sumo.sim.kernel import RED, STANDING_SPEED, VehicleState
 
 
 @dataclass
@@ -36,6 +36,9 @@ class TrafficView:
     progress: np.ndarray  # m along the route since the previous read (0 on the first)
     previous_accel: np.ndarray  # m/s^2 at the previous read
     crossed_junctions: np.ndarray  # junctions some vehicle left since the last step (may repeat)
+    signal_distance: np.ndarray  # m to the next traffic light (inf: none ahead)
+    signal_state: np.ndarray  # GREEN / YELLOW / RED of the next signal on the route, -1 none
+    ran_red: np.ndarray  # rows that entered a junction against red since the previous read
 
 
 class Traffic:
@@ -71,12 +74,17 @@ class Traffic:
         self.time_loss = np.zeros(capacity)
         self.route_pos = np.full(capacity, np.nan)
         self.accel = np.zeros(capacity)
+        self.red_light_violations = np.zeros(capacity, dtype=np.int64)
+        self.last_signal = np.full(capacity, -1, dtype=np.int64)  # signal state ahead at the previous read
+        self.last_movement = np.full(capacity, -1, dtype=np.int64)
 
     def _grow(self) -> None:
         for name in ("is_av", "plan", "depart", "arrival", "offset", "crossings_done", "standing_since",
-                     "odometer", "waiting_time", "time_loss", "route_pos", "accel"):
+                     "odometer", "waiting_time", "time_loss", "route_pos", "accel", "red_light_violations", "last_signal",
+                     "last_movement"):
             array = getattr(self, name)
-            filler = {"arrival": np.nan, "offset": np.nan, "standing_since": np.nan, "route_pos": np.nan}.get(name, 0)
+            filler = {"arrival": np.nan, "offset": np.nan, "standing_since": np.nan, "route_pos": np.nan,
+                      "last_signal": -1, "last_movement": -1}.get(name, 0)
             setattr(self, name, np.concatenate([array, np.full_like(array, filler)]))
 
     def _new_road(self, road: str) -> int:
@@ -106,7 +114,8 @@ class Traffic:
             self.outcome[slot] = outcome
             self.arrival[slot] = time
 
-    def view(self, state: VehicleState) -> TrafficView:
+    def view(self, state: VehicleState, movement_signal: np.ndarray | None = None) -> TrafficView:
+        """movement_signal: the signal state (GREEN/YELLOW/RED, -1 none) of every movement now."""
         slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=len(state))
         # Roads (edges, or internal lanes of junctions) get a code on first sight; their facts are arrays.
         code_of = self._road_code
@@ -154,15 +163,30 @@ class Traffic:
         self.route_pos[slot] = route_pos
         self.accel[slot] = state.accel
         self.odometer[slot] = state.odometer
-        self.waiting_time[slot] = state.waiting_time
-        self.time_loss[slot] = state.time_loss
+        if movement_signal is None:
+            signal_state = np.full(len(state), -1, dtype=np.int64)
+            ran_red = np.zeros(0, dtype=np.int64)
+        else:
+            signal_state = np.where(movement >= 0, movement_signal[safe_movement], -1)
+            # Entered the junction it was approaching (it is inside, or already past it), with the
+            # light red at the previous read and still red now.
+            was = self.last_movement[slot]
+            entered = (was >= 0) & (in_junction | (movement != was))
+            ran_red = np.flatnonzero(entered & (self.last_signal[slot] == RED)
+                                     & (movement_signal[np.maximum(was, 0)] == RED))
+            self.red_light_violations[slot[ran_red]] += 1
+            approaching = ~in_junction
+            self.last_signal[slot] = np.where(approaching, signal_state, -1)
+            self.last_movement[slot] = np.where(approaching, movement, -1)
+        signal_distance = np.where(signal_state >= 0, dist_to_entry, np.inf)
         return TrafficView(
             slot=slot, is_av=self.is_av[slot], route_pos=route_pos, dist_to_entry=dist_to_entry,
             dist_to_exit=dist_to_exit, dist_to_goal=np.maximum(plans.length[plan] - route_pos, 0.0),
             next_junction=next_junction, next_movement=movement, direction=direction,
             in_junction=in_junction, lane_mask=lane_mask, road_code=road_code, speed_limit=speed_limit,
             standing_for=standing_for, progress=progress, previous_accel=previous_accel,
-            crossed_junctions=crossed,
+            crossed_junctions=crossed, signal_distance=signal_distance, signal_state=signal_state,
+            ran_red=ran_red,
         )
 
     def records(self, now: float) -> list[dict]:
@@ -183,6 +207,7 @@ class Traffic:
                 "mean_speed": float(self.odometer[slot] / travel_time) if travel_time > 0 else 0.0,
                 "time_loss": float(self.time_loss[slot]),
                 "waiting_time": float(self.waiting_time[slot]),
+                "red_light_violations": int(self.red_light_violations[slot]),
                 "outcome": self.outcome[slot],
             })
         return records

@@ -40,6 +40,7 @@ def episode_metrics(records: list[dict], deadlocks: int, collisions: int, sim_ti
         "mean_waiting_time_av": _mean([r["waiting_time"] for r in arrived_avs]),
         "mean_waiting_time_hv": _mean([r["waiting_time"] for r in hvs if r["outcome"] == "arrived"]),
         "mean_speed_av": _mean([r["mean_speed"] for r in avs]),
+        "red_light_violations": sum(r.get("red_light_violations", 0) for r in avs),
         "throughput_veh_h": len(arrived) / sim_time * 3600.0 if sim_time > 0 else 0.0,
         "sim_time": float(sim_time),
     }

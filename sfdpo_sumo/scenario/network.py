@@ -29,6 +29,8 @@ class Movement:
     internal_length: float  # length of the path through the junction (m)
     from_lanes: int  # bitmask of the incoming lanes that connect to to_edge
     link_indices: list[int] = field(default_factory=list)
+    signal: int = -1  # index into RoadNetwork.signal_ids, -1 if no traffic light controls it
+    signal_link: int = -1  # its link index in that light's state string
 
 
 class RoadNetwork:
@@ -47,14 +49,16 @@ class RoadNetwork:
         self.edge_lanes: dict[str, int] = {}
         self.edge_speed: dict[str, float] = {}
         for edge in net.getEdges(withInternal=False):
-            if edge.getFunction() == "internal":
-                continue
+            if edge.getFunction() == "internal" or not edge.allows("passenger"):
+                continue  # only what cars may drive on
             self.edge_length[edge.getID()] = float(edge.getLength())
             self.edge_lanes[edge.getID()] = len(edge.getLanes())
             self.edge_speed[edge.getID()] = float(edge.getSpeed())
         if not self.edge_length:
-            raise ScenarioError(f"network {net_file} has no drivable edges; build it with netconvert")
+            raise ScenarioError(f"network {net_file} has no drivable edges (none allows passenger cars); "
+                                "give it roads with netedit or netconvert")
 
+        self.signal_ids: list[str] = []
         self.junction_ids: list[str] = []
         self.junction_xy: list[tuple[float, float]] = []
         self.movements: list[Movement] = []
@@ -82,6 +86,11 @@ class RoadNetwork:
                     foes_of.append(node)
                 movement = self.movements[index]
                 movement.from_lanes |= 1 << connection.getFromLane().getIndex()
+                if connection.getTLSID() and movement.signal < 0:
+                    if connection.getTLSID() not in self.signal_ids:
+                        self.signal_ids.append(connection.getTLSID())
+                    movement.signal = self.signal_ids.index(connection.getTLSID())
+                    movement.signal_link = connection.getTLLinkIndex()
                 if connection.getJunctionIndex() >= 0:
                     movement.link_indices.append(connection.getJunctionIndex())
         if not self.movements:

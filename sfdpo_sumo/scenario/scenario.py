@@ -32,8 +32,11 @@ class Persona:
     weights: tuple[float, ...]  # one per FEATURES entry
 
 
+# For scenarios without a scenario.toml (and the crossing's own, which spells them out).
 DEFAULT_PERSONAS = (
-    Persona("normal", 1.0, (1.0, 1.0, 5.0, 2.0, 1.0, 1.0)),
+    Persona("cautious", 0.3, (0.8, 2.0, 8.0, 2.0, 1.5, 1.0)),
+    Persona("normal", 0.5, (1.0, 1.0, 5.0, 2.0, 1.0, 1.0)),
+    Persona("assertive", 0.2, (1.5, 0.5, 4.0, 2.0, 0.5, 0.5)),
 )
 
 
@@ -57,6 +60,8 @@ class Settings:
     deadlock_time: float = 10.0  # s standing before a standstill counts as a deadlock
     deadlock_radius: float = 30.0  # m before a junction's entry that counts as "near it"
     demand_scale: float = 1.0  # multiplies the HV flows (SUMO --scale)
+    vehicles_per_hour: float = 1000.0  # HV demand when the scenario has no .rou.xml and it is generated
+    demand_seed: int = 0  # seeds the routes of generated demand
     av_control: str = "learner"  # "learner": the actions drive the AVs; "sumo": SUMO's driver model does
 
     def validate(self) -> None:
@@ -106,45 +111,86 @@ class Scenario:
 
 
 def known_scenarios() -> list[str]:
+    """Scenario folders shipped under networks/."""
     if not REPO_NETWORKS.is_dir():
         return []
     return sorted(p.name for p in REPO_NETWORKS.iterdir() if p.is_dir() and any(p.glob("*.net.xml")))
 
 
-def resolve_folder(name_or_path: str | Path) -> Path:
+def _resolve(name_or_path: str | Path) -> tuple[Path, Path | None, list[Path] | None]:
+    """(folder, net file, route files) for a name, folder, .sumocfg or .net.xml; None where the
+    folder's own files are to be used. A bare .net.xml brings no demand and no settings."""
     path = Path(name_or_path)
+    text = str(name_or_path)
     if path.is_dir():
-        return path.resolve()
-    if (REPO_NETWORKS / str(name_or_path)).is_dir():
-        return (REPO_NETWORKS / str(name_or_path)).resolve()
+        return path.resolve(), None, None
+    if text.endswith(".net.xml") or text.endswith(".net.xml.gz"):
+        if not path.is_file():
+            raise ScenarioError(f"no network file at {path}")
+        return path.resolve().parent, path.resolve(), []
+    if text.endswith(".sumocfg"):
+        return _read_sumocfg(path)
+    if (REPO_NETWORKS / text).is_dir():
+        return (REPO_NETWORKS / text).resolve(), None, None
     known = ", ".join(known_scenarios()) or "none found"
-    raise ScenarioError(f"unknown scenario {str(name_or_path)!r}; known scenarios: {known} (or give a scenario folder)")
+    raise ScenarioError(f"unknown scenario {text!r}; known scenarios: {known} "
+                        "(or give a scenario folder, a .sumocfg or a .net.xml)")
+
+
+def _read_sumocfg(path: Path) -> tuple[Path, Path, list[Path]]:
+    if not path.is_file():
+        raise ScenarioError(f"no SUMO configuration at {path}")
+    try:
+        root = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as error:
+        raise ScenarioError(f"cannot read {path}: {error}") from None
+    net = root.find(".//net-file")
+    if net is None or not net.get("value"):
+        raise ScenarioError(f"{path} names no <net-file>; add one in its <input> section")
+    base = path.resolve().parent
+    routes = root.find(".//route-files")
+    route_files = [base / r.strip() for r in routes.get("value", "").split(",") if r.strip()] if routes is not None else []
+    for file in [base / net.get("value"), *route_files]:
+        if not file.is_file():
+            raise ScenarioError(f"{path} refers to {file.name}, which does not exist next to it")
+    return base, base / net.get("value"), route_files
 
 
 def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
-    """Load and validate a scenario; `options` override settings by name."""
-    folder = resolve_folder(name_or_path)
-    nets = sorted(folder.glob("*.net.xml"))
-    if len(nets) != 1:
-        raise ScenarioError(f"scenario folder {folder} must hold exactly one .net.xml, found {len(nets)}")
-    route_files = sorted(folder.glob("*.rou.xml"))
-    if not route_files:
-        raise ScenarioError(f"scenario folder {folder} has no .rou.xml demand file")
-    raw = _read_toml(folder / "scenario.toml")
+    """Load and validate a scenario (a name under networks/, a folder, a .sumocfg or a bare .net.xml);
+    `options` override settings by name. Missing demand is generated, missing settings default."""
+    folder, net_file, route_files = _resolve(name_or_path)
+    name = folder.name if net_file is None else Path(net_file).name
+    if net_file is None:
+        nets = sorted(folder.glob("*.net.xml"))
+        if len(nets) != 1:
+            raise ScenarioError(f"scenario folder {folder} must hold exactly one .net.xml, found {len(nets)}")
+        net_file = nets[0]
+        route_files = sorted(folder.glob("*.rou.xml"))
+        raw = _read_toml(folder / "scenario.toml")
+    else:  # a .sumocfg or a bare .net.xml: the settings are the defaults and the options
+        raw = {}
     personas = _personas(raw.pop("personas", None), folder)
     settings = _settings(raw, options)
-    network = RoadNetwork(nets[0])
+    network = RoadNetwork(net_file)
+    if not route_files:
+        from sfdpo_sumo.scenario.demand import generate_demand
+
+        route_files = [generate_demand(net_file, network, settings.vehicles_per_hour, settings.demand_seed,
+                                       settings.av_type)]
     routes = _read_routes(route_files)
     for route_id, edges in routes.items():
         missing = [e for e in edges if not network.has_edge(e)]
         if missing:
-            raise ScenarioError(f"route {route_id!r} uses edge {missing[0]!r}, which is not in {nets[0].name}")
-    scenario = Scenario(folder.name, folder, nets[0], route_files, settings, personas, routes, network)
+            raise ScenarioError(f"route {route_id!r} uses edge {missing[0]!r}, which is not in {net_file.name}")
+    scenario = Scenario(name, folder, net_file, route_files, settings, personas, routes, network)
     for route_id in scenario.av_routes:
         if route_id not in routes:
-            raise ScenarioError(f"av_routes names route {route_id!r}, which no .rou.xml in {folder} defines")
-    if not scenario.av_routes:
-        raise ScenarioError(f"the demand in {folder} defines no <route> for AVs to take")
+            raise ScenarioError(f"av_routes names route {route_id!r}, which no demand file of {name} defines")
+    crossing = [r for r in scenario.av_routes if any(network.movement(a, b) for a, b in zip(routes[r][:-1], routes[r][1:]))]
+    if not crossing:
+        raise ScenarioError(f"no AV route of {name} crosses a junction, so the demand leaves no AV to train; "
+                            "give routes through an intersection (or drop the .rou.xml to generate them)")
     return scenario
 
 

@@ -26,6 +26,8 @@ AV_SPEED_MODE = 0b100110  # = 38
 # avoiding only immediate collisions (bits 8-9 = 1).
 AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
 STANDING_SPEED = 0.1  # m/s, SUMO's own threshold for "waiting"
+GREEN, YELLOW, RED = 0, 1, 2
+SIGNAL_STATES = {"G": GREEN, "g": GREEN, "s": GREEN, "y": YELLOW, "Y": YELLOW, "r": RED, "R": RED, "u": RED}
 
 
 @dataclass
@@ -72,6 +74,7 @@ class SumoKernel:
         gui: bool = False,
         output_dir: Path | None = None,
         extra_args: Sequence[str] = (),
+        signal_ids: Sequence[str] = (),
     ) -> None:
         self.net_file = Path(net_file)
         self.route_files = [Path(p) for p in route_files]
@@ -95,6 +98,7 @@ class SumoKernel:
             c.VAR_TIMELOSS,
             c.VAR_ROAD_ID,
         )
+        self.signal_ids = list(signal_ids)  # traffic lights whose states `signal_states` reads
         self._started = False
         self.time = 0.0
         # When recording (for the bench), every command sent to SUMO, grouped by the advance it precedes.
@@ -235,6 +239,11 @@ class SumoKernel:
             lane_index=table[:, 5].astype(np.int64), lane_pos=table[:, 6], odometer=table[:, 7],
             waiting_time=table[:, 8], time_loss=table[:, 9], road=road,
         )
+
+    def signal_states(self) -> list[str]:
+        """Each traffic light's current state string (one char per link), one call per light."""
+        get = self._sumo.trafficlight.getRedYellowGreenState
+        return [get(tls_id) for tls_id in self.signal_ids]
 
     def bare_loop(self, recording: list[list[tuple]], steps_per_decision: int) -> list[int]:
         """The yardstick for the environment's overhead: replay the same SUMO commands a recorded

@@ -1,0 +1,149 @@
+"""Any SUMO network: shipped scenarios, bare .net.xml files from outside the project (signalised,
+unsignalised, grids), a .sumocfg, generated demand, signals in observations and metrics, bad input."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import REPO, constant, run_episode
+from test_cli import _one_line_error
+from conftest import cli
+
+from sfdpo_sumo import make_env
+from sfdpo_sumo.env.observations import EGO
+from sfdpo_sumo.sim.backend import sumo_binary
+
+
+@pytest.fixture(autouse=True)
+def demand_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("SFDPO_SUMO_CACHE", str(tmp_path / "cache"))
+
+
+def _netconvert(folder, nodes: str, edges: str, name: str = "net") -> str:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f"{name}.nod.xml").write_text(f"<nodes>{nodes}</nodes>")
+    (folder / f"{name}.edg.xml").write_text(f"<edges>{edges}</edges>")
+    subprocess.run([sumo_binary("netconvert"), "-n", f"{name}.nod.xml", "-e", f"{name}.edg.xml", "-o", f"{name}.net.xml"],
+                   cwd=folder, check=True, capture_output=True)
+    return str(folder / f"{name}.net.xml")
+
+
+def _signalised_crossing(folder) -> str:
+    nodes = ('<node id="C" x="0" y="0" type="traffic_light"/>' + "".join(
+        f'<node id="{n}" x="{x}" y="{y}"/>' for n, x, y in (("N", 0, 120), ("S", 0, -120), ("E", 120, 0), ("W", -120, 0))))
+    edges = "".join(f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="1" speed="13.9"/>'
+                    for n in "NSEW" for a, b in ((n, "C"), ("C", n)))
+    return _netconvert(folder, nodes, edges, "signals")
+
+
+def _grid(folder) -> str:
+    folder.mkdir(parents=True, exist_ok=True)
+    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "120",
+                    "--default-junction-type", "right_before_left", "-o", "grid.net.xml"],
+                   cwd=folder, check=True, capture_output=True)
+    return str(folder / "grid.net.xml")
+
+
+@pytest.mark.parametrize("scenario", ["crossing", "tjunction", "corridor", "grid"])
+def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
+    out = tmp_path / "run"
+    done = cli("train", "--scenario", scenario, "--algo", "sfdpo", "--steps", "400", "--workers", "1",
+               "--steps-per-iteration", "400", "--out", str(out))
+    assert done.returncode == 0, done.stderr[-1500:]
+    for policy_args, folder in ((["--checkpoint", str(out / "checkpoints" / "latest.pt")], "learned"),
+                                (["--policy", "sumo"], "sumo")):
+        done = cli("evaluate", *policy_args, "--scenario", scenario, "--episodes", "1", "--out", str(tmp_path / folder))
+        assert done.returncode == 0, done.stderr[-1500:]
+        vehicles = pd.read_csv(tmp_path / folder / "vehicles.csv")
+        assert set(vehicles["kind"]) == {"av", "hv"}
+
+
+@pytest.mark.parametrize("make_net", [_signalised_crossing, _grid], ids=["signalised-crossing", "grid"])
+def test_bare_network_from_outside_trains_2000_steps_and_evaluates(tmp_path, make_net):
+    net = make_net(tmp_path / "elsewhere")
+    out = tmp_path / "run"
+    done = cli("train", "--scenario", net, "--algo", "ippo", "--steps", "2000", "--workers", "2",
+               "--steps-per-iteration", "1000", "--out", str(out))
+    assert done.returncode == 0, done.stderr[-1500:]
+    assert pd.read_csv(out / "progress.csv")["env_steps"].iloc[-1] >= 2000
+    done = cli("evaluate", "--policy", "sumo", "--scenario", net, "--episodes", "2", "--out", str(tmp_path / "eval"))
+    assert done.returncode == 0, done.stderr[-1500:]
+    episodes = pd.read_csv(tmp_path / "eval" / "episodes.csv")
+    assert (episodes["n_av"] > 0).all() and (episodes["n_hv"] > 0).all()
+    assert (episodes["collisions"] == 0).all()
+
+
+def test_a_grid_without_dead_end_fringe_gets_demand(tmp_path):
+    # netgenerate's random networks have no dead-end fringe in general: any edge may start a route.
+    folder = tmp_path / "random"
+    folder.mkdir()
+    subprocess.run([sumo_binary("netgenerate"), "--rand", "--rand.iterations", "30", "--seed", "3",
+                    "--no-turnarounds", "true", "-o", "rand.net.xml"], cwd=folder, check=True, capture_output=True)
+    env = make_env(str(folder / "rand.net.xml"), av_count=4, horizon=80.0, av_control="sumo")
+    try:
+        metrics = run_episode(env, constant((0.0, 0.0)), seed=0)
+    finally:
+        env.close()
+    assert metrics["n_av"] > 0 and metrics["n_hv"] > 0
+
+
+def test_signals_are_observed_and_red_light_running_counts(tmp_path):
+    env = make_env("corridor", av_count=8)
+    seen_red = False
+    try:
+        violations = 0
+        for seed in (0, 1):
+            observations, _ = env.reset(seed=seed)
+            while env.agents:
+                seen_red |= any(o[EGO["signal_red"]] > 0 for o in observations.values())
+                observations, *_ = env.step(constant((1.0, 0.0))(observations))
+            violations += env.episode_metrics()["red_light_violations"]
+    finally:
+        env.close()
+    assert seen_red, "a red light ahead must show in the observation"
+    assert violations > 0, "AVs at full throttle through signalised crossings must run reds"
+    env = make_env("corridor", av_control="sumo")
+    try:
+        assert run_episode(env, constant((0.0, 0.0)), seed=0)["red_light_violations"] == 0
+    finally:
+        env.close()
+
+
+def test_sumocfg_is_a_scenario(tmp_path):
+    folder = tmp_path / "cfg"
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    (folder / "run.sumocfg").write_text('<configuration><input><net-file value="crossing.net.xml"/>'
+                                        '<route-files value="crossing.rou.xml"/></input></configuration>')
+    env = make_env(str(folder / "run.sumocfg"))
+    assert env.scenario.route_files[0].name == "crossing.rou.xml"
+    env.close()
+
+
+def test_network_without_drivable_edges(tmp_path):
+    net = _netconvert(tmp_path / "walk", '<node id="a" x="0" y="0"/><node id="b" x="100" y="0"/>'
+                      '<node id="c" x="100" y="100"/>',
+                      '<edge id="ab" from="a" to="b" allow="pedestrian"/><edge id="bc" from="b" to="c" allow="pedestrian"/>')
+    _one_line_error(cli("evaluate", "--scenario", net), "no drivable edges")
+
+
+def test_demand_that_leaves_no_av(tmp_path):
+    folder = tmp_path / "nocross"
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    demand = folder / "crossing.rou.xml"
+    text = demand.read_text()
+    for route in ("W_E", "W_N", "W_S", "E_W", "E_S", "E_N", "N_S", "N_E", "N_W", "S_N", "S_W", "S_E"):
+        text = text.replace(f'<route id="{route}" edges="', f'<route id="{route}" edges="X ')
+    demand.write_text(text.replace('edges="X ', 'edges="').replace(' E_out"/>', '"/>').replace(' N_out"/>', '"/>')
+                      .replace(' S_out"/>', '"/>').replace(' W_out"/>', '"/>'))
+    _one_line_error(cli("evaluate", "--scenario", str(folder)), "no AV")
+
+
+def test_unreadable_demand(tmp_path):
+    folder = tmp_path / "badxml"
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    (folder / "crossing.rou.xml").write_text("<routes><route id=")
+    _one_line_error(cli("evaluate", "--scenario", str(folder)), "cannot read demand")
