@@ -77,7 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", type=Path, default=Path("runs/bench.json"))
     bench.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
 
-    commands.add_parser("networks", help="rebuild every networks/*/<name>.net.xml with netconvert")
+    networks = commands.add_parser("networks", help="rebuild .net.xml files from plain-XML sources with netconvert")
+    networks.add_argument("folders", nargs="*", type=Path, help="scenario folders (default: every networks/*/)")
 
     train = commands.add_parser("train", help="train IPPO, CoPO or SFDPO with parallel SUMO workers")
     train.add_argument("--scenario", default="crossing")
@@ -135,9 +136,12 @@ def run(argv: Sequence[str] | None = None) -> int:
         print(f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
               f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}")
     elif args.command == "networks":
-        from sfdpo_sumo.networks import build_all
+        from sfdpo_sumo.networks import build_all, build_network
 
-        for path in build_all():
+        built = [build_network(folder) for folder in args.folders] if args.folders else build_all()
+        for folder, path in zip(args.folders or built, built):
+            if path is None:
+                raise UserError(f"{folder} has no .nod.xml and .edg.xml to build a network from")
             print(f"built {path}")
     return 0
 

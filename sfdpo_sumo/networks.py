@@ -13,11 +13,15 @@ from sfdpo_sumo.sim.backend import sumo_binary
 
 def build_network(folder: Path) -> Path | None:
     """netconvert the folder's sources into <name>.net.xml; None if it has no plain-XML sources."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ScenarioError(f"no folder {folder}")
     nodes = sorted(folder.glob("*.nod.xml"))
     edges = sorted(folder.glob("*.edg.xml"))
     if not nodes or not edges:
         return None
-    output = folder / f"{folder.name}.net.xml"
+    existing = sorted(folder.glob("*.net.xml"))
+    output = existing[0] if len(existing) == 1 else folder / f"{folder.name}.net.xml"
     # Relative names, run inside the folder: the header netconvert writes stays machine-independent.
     command = [sumo_binary("netconvert"), "--node-files", ",".join(p.name for p in nodes),
                "--edge-files", ",".join(p.name for p in edges), "--output-file", output.name,

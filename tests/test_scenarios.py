@@ -147,3 +147,22 @@ def test_unreadable_demand(tmp_path):
     shutil.copytree(REPO / "networks" / "crossing", folder)
     (folder / "crossing.rou.xml").write_text("<routes><route id=")
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "cannot read demand")
+
+
+def test_add_an_intersection_as_the_readme_says(tmp_path):
+    """README "Add an intersection": copy a scenario, add a fifth arm to the crossing's plain XML,
+    rebuild with `networks FOLDER`, drop the old demand so it is generated, evaluate, read the CSV."""
+    folder = tmp_path / "fivearm"
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    nodes = folder / "crossing.nod.xml"
+    nodes.write_text(nodes.read_text().replace("</nodes>", '    <node id="NE" x="110" y="110" type="dead_end"/>\n</nodes>'))
+    edges = folder / "crossing.edg.xml"
+    edges.write_text(edges.read_text().replace("</edges>", '    <edge id="NE_in" from="NE" to="C" numLanes="1" speed="13.89"/>\n'
+                                               '    <edge id="NE_out" from="C" to="NE" numLanes="1" speed="13.89"/>\n</edges>'))
+    assert cli("networks", str(folder)).returncode == 0
+    (folder / "crossing.rou.xml").unlink()
+    done = cli("evaluate", "--policy", "sumo", "--scenario", str(folder), "--episodes", "1", "--out", str(tmp_path / "eval"))
+    assert done.returncode == 0, done.stderr[-1500:]
+    vehicles = pd.read_csv(tmp_path / "eval" / "vehicles.csv")
+    assert vehicles["vehicle_id"].str.startswith("hv_").any()
+    assert "NE_in" in (folder / "crossing.net.xml").read_text()

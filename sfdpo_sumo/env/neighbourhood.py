@@ -34,6 +34,9 @@ class Neighbourhood:
     yields_to_ego: np.ndarray  # [A, K] follower in ego's lane, or conflicting: its braking may be ego's doing
     ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
     agent_distance: np.ndarray  # [A, A] distances between agents (inf beyond the radius)
+    # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
+    conflict_time: np.ndarray  # [A] s until the soonest of them reaches the junction (0 if one is in it)
+    conflict_inside: np.ndarray  # [A] one of them is inside the junction now
 
     def take(self, selection: np.ndarray) -> "Neighbourhood":
         """The same neighbourhood for a subset of its agents."""
@@ -89,9 +92,18 @@ def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray
 
     agent_distance = distance[:, agent_rows]
     agent_distance[agent_axis, agent_axis] = 0.0
+
+    # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
+    all_conflict = ((ego_move >= 0) & (movement[None, :] >= 0) & (junction[agent_rows, None] == junction[None, :])
+                    & conflicts[ego_move, movement[None, :]])
+    all_conflict[agent_axis, agent_rows] = False
+    arrival = np.where(view.in_junction, 0.0, view.dist_to_entry / np.maximum(state.speed, 1.0))
+    conflict_time = np.where(all_conflict, arrival[None, :], np.inf).min(axis=1, initial=np.inf)
+    conflict_inside = (all_conflict & view.in_junction[None, :]).any(axis=1)
     return Neighbourhood(
         index=np.where(present, index, -1), present=present, distance=dist, forward=forward, left=relative.imag,
         rel_forward_speed=relative_velocity.real, rel_left_speed=relative_velocity.imag,
         heading_cos=relative_heading.real, heading_sin=relative_heading.imag,
-        conflict=conflict, ahead_in_lane=ahead_in_lane, relevant=relevant, yields_to_ego=yields, ttc=ttc, agent_distance=agent_distance,
+        conflict=conflict, ahead_in_lane=ahead_in_lane, relevant=relevant, yields_to_ego=yields, ttc=ttc,
+        agent_distance=agent_distance, conflict_time=conflict_time, conflict_inside=conflict_inside,
     )

@@ -17,11 +17,13 @@ SPEED_SCALE = 20.0  # m/s
 ACCEL_SCALE = 5.0  # m/s^2
 JUNCTION_DISTANCE_SCALE = 100.0  # m
 TTC_OBSERVED = 10.0  # s; longer times to collision read as 1 (no threat)
+TIME_SCALE = 10.0  # s; times to reach a junction, saturating at 1
 
 EGO_FIELDS = ("speed", "accel", "lane", "dist_to_entry", "dist_to_exit", "in_junction", "dist_to_goal",
               "turn_left", "turn_straight", "turn_right", "can_change_left", "can_change_right",
               "time_in_network", "leader_gap", "leader_closing_speed", "min_ttc",
-              "signal_distance", "signal_yellow", "signal_red")
+              "signal_distance", "signal_yellow", "signal_red",
+              "time_to_entry", "conflict_time_to_entry", "conflict_in_junction")
 NEIGHBOUR_FIELDS = ("forward", "left", "rel_forward_speed", "rel_left_speed", "heading_cos", "heading_sin",
                     "is_av", "dist_to_entry", "conflict", "present")
 EGO = {name: i for i, name in enumerate(EGO_FIELDS)}
@@ -66,6 +68,11 @@ def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray,
     obs[:, 16] = view.signal_distance[rows] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
     obs[:, 17] = signal == YELLOW
     obs[:, 18] = signal == RED
+    # Gap acceptance: when ego reaches its junction, and when the soonest conflicting vehicle does.
+    obs[:, 19] = np.where(view.in_junction[rows], 0.0,
+                          view.dist_to_entry[rows] / np.maximum(state.speed[rows], 1.0)) / TIME_SCALE
+    obs[:, 20] = near.conflict_time / TIME_SCALE
+    obs[:, 21] = near.conflict_inside
 
     safe = np.maximum(near.index, 0)
     blocks = np.empty((a, k, n_neighbour))  # NEIGHBOUR_FIELDS order
