@@ -2,8 +2,12 @@
 
 Objective: progress, comfort, safety, goal. Subjective (social): courtesy, harmony. Each is scaled
 so that unit weights give a sensible reward: a whole trip of progress is worth about 3, reaching the
-goal 1, a collision -1 (personas weigh safety several times that), and comfort, courtesy and
-harmony are small per-step costs. The reward is persona_weights . B.
+goal 1, and comfort, courtesy and harmony are small per-step costs. The reward is persona_weights . B.
+
+A collision is worth -5 in the safety feature, so that with the personas' safety weights (4 to 8) a
+crash costs 20-40, several times a whole trip's progress and goal (about 5): the reward's price of
+risk. At -1 it cost about one trip, and trained policies settled at ~10 % collisions (measured on the
+crossing, IPPO and SFDPO alike), the rate at which taking the gap paid off.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.scenario import FEATURES
 
 PROGRESS_SCALE = 100.0  # m of route per unit of progress
+COLLISION_PENALTY = 5.0  # safety feature on the step of a collision
 # Per-second rates, multiplied by the decision interval, so the decision rate does not change the task.
 COMFORT_RATE = 0.04  # per s at full braking
 TTC_RATE = 0.1  # per s at TTC 0 (below the threshold, linear in TTC)
@@ -47,5 +52,5 @@ def terminal_features(progress_m: np.ndarray, arrived: np.ndarray, collided: np.
     b = np.zeros((len(progress_m), len(FEATURES)))
     b[:, INDEX["progress"]] = progress_m / PROGRESS_SCALE
     b[:, INDEX["goal"]] = arrived.astype(float)
-    b[:, INDEX["safety"]] = -collided.astype(float)
+    b[:, INDEX["safety"]] = -COLLISION_PENALTY * collided.astype(float)
     return b
