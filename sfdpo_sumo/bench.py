@@ -20,7 +20,10 @@ import numpy as np
 
 from sfdpo_sumo.policies import RandomPolicy
 
-GROWTH_DEMAND_SCALES = (0.5, 4.0, 30.0)  # HV demand multipliers that give ~10, ~50, ~200 vehicles
+# Growth runs on the 2 x 2 grid (the crossing saturates near 80 vehicles, and SUMO's insertion
+# backlog then dominates); these HV demand multipliers aim at about 10, 50 and 200 vehicles.
+GROWTH_SCENARIO = "grid"
+GROWTH_DEMAND_SCALES = (0.6, 4.0, 24.0)
 
 
 def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
@@ -42,7 +45,7 @@ def _raw_episode(env, seed: int, recording: list) -> tuple[float, float, list[in
     return time.perf_counter() - start, env.kernel.time - start_sim, counts
 
 
-def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 110.0,
+def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 200.0,
               **options: Any) -> dict[str, Any]:
     from sfdpo_sumo import make_env
 
@@ -75,7 +78,8 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
         "agents_mean": float(np.mean(agents)),
         # The replay reproduces the episode's traffic: same vehicle count at every decision.
         "replay_vehicles_mean": float(np.mean(replayed)),
-        "growth": _growth(scenario, seed, growth_seconds, options),
+        "growth_scenario": GROWTH_SCENARIO,
+        "growth": _growth(GROWTH_SCENARIO, seed, growth_seconds, options),
     }
     for workers in (1, 2):
         result[f"train_agent_steps_per_s_{workers}w"] = _sampling_throughput(scenario, workers, options)
@@ -88,8 +92,11 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
 
     rows = []
     for scale in GROWTH_DEMAND_SCALES:
-        env = make_env(scenario, seed=seed, demand_scale=scale, horizon=max(seconds, 50.0),
-                       **{k: v for k, v in options.items() if k not in ("demand_scale", "horizon")})
+        # AVs keep arriving over the whole span, so the episode lasts until the horizon.
+        env = make_env(scenario, seed=seed, demand_scale=scale, horizon=seconds,
+                       av_depart_window=(0.0, 0.8 * seconds), max_time_in_network=seconds,
+                       **{k: v for k, v in options.items()
+                          if k not in ("demand_scale", "horizon", "av_depart_window", "max_time_in_network")})
         policy = RandomPolicy(seed)
         try:
             wall, sim, vehicles, _ = _env_episode(env, seed, policy)

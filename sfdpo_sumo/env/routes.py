@@ -3,6 +3,11 @@
 A plan is computed once per distinct route (vehicles share them) and stored as padded numpy
 arrays, so "which junction is next, how far to its entry and exit" is a vectorised lookup per step.
 Positions are metres along the route from the start of its first edge.
+
+`crossing_where[plan, k]` (entry, exit: metres) and `crossing_what[plan, k]` (movement, junction,
+direction, lanes that lead into the movement) describe the k-th junction of a plan; the row after
+the last crossing is a sentinel (inf, inf | -1, -1, -1, 0), so "the next crossing" is two gathers
+with no masking.
 """
 
 from __future__ import annotations
@@ -10,6 +15,10 @@ from __future__ import annotations
 import numpy as np
 
 from sfdpo_sumo.scenario.network import RoadNetwork
+
+
+ENTRY, EXIT = range(2)  # columns of crossing_where
+MOVEMENT, JUNCTION, DIRECTION, LANES = range(4)  # columns of crossing_what
 
 
 class RoutePlans:
@@ -22,6 +31,8 @@ class RoutePlans:
         self.movement = np.zeros((0, max_crossings), dtype=np.int64)
         self.length = np.zeros(0)
         self.n_crossings = np.zeros(0, dtype=np.int64)
+        self.crossing_where = np.zeros((0, max_crossings + 1, 2))
+        self.crossing_what = np.zeros((0, max_crossings + 1, 4), dtype=np.int64)
 
     def plan_of(self, edges: tuple[str, ...]) -> int:
         index = self._index.get(edges)
@@ -51,5 +62,13 @@ class RoutePlans:
         self.movement = np.vstack([self.movement, movement])
         self.length = np.append(self.length, s)
         self.n_crossings = np.append(self.n_crossings, k)
+        where = np.full((k_max + 1, 2), np.inf)
+        what = np.tile(np.array([-1, -1, -1, 0], dtype=np.int64), (k_max + 1, 1))
+        for i in range(k):
+            m = self.network.movements[movement[i]]
+            where[i] = entry[i], exit_[i]
+            what[i] = m.index, m.junction, m.direction, m.from_lanes
+        self.crossing_where = np.concatenate([self.crossing_where, where[None]])
+        self.crossing_what = np.concatenate([self.crossing_what, what[None]])
         self._index[edges] = len(self.length) - 1
         return len(self.length) - 1

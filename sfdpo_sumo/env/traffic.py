@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sfdpo_sumo.env.routes import RoutePlans
+from sfdpo_sumo.env.routes import DIRECTION, ENTRY, EXIT, JUNCTION, LANES, MOVEMENT, RoutePlans
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.sim.kernel import RED, STANDING_SPEED, VehicleState
 
@@ -45,11 +45,9 @@ class Traffic:
     def __init__(self, network: RoadNetwork) -> None:
         self.network = network
         self.plans = RoutePlans(network)
-        self._movement_junction = np.array([m.junction for m in network.movements], dtype=np.int64)
-        self._movement_direction = np.array([m.direction for m in network.movements], dtype=np.int64)
-        self._movement_lanes = np.array([m.from_lanes for m in network.movements], dtype=np.int64)
         self._edge_lane_mask = {e: (1 << n) - 1 for e, n in network.edge_lanes.items()}
         self._top_speed = max(network.edge_speed.values())
+        self._no_rows = np.zeros(0, dtype=np.int64)
         self._road_code: dict[str, int] = {}
         self._road_internal = np.zeros(0, dtype=bool)
         self._road_lanes = np.zeros(0, dtype=np.int64)
@@ -126,29 +124,26 @@ class Traffic:
         speed_limit = self._road_speed[road_code]
         # The first read after departure fixes where on its first edge the vehicle started.
         fresh = np.isnan(self.offset[slot])
-        self.offset[slot[fresh]] = state.lane_pos[fresh] - state.odometer[fresh]
+        if fresh.any():
+            self.offset[slot[fresh]] = state.lane_pos[fresh] - state.odometer[fresh]
         route_pos = state.odometer + self.offset[slot]
 
         plans = self.plans
         plan = self.plan[slot]
-        done = (plans.exit[plan] <= route_pos[:, None]).sum(axis=1)
-        has_next = done < plans.n_crossings[plan]
-        k = np.minimum(done, plans.max_crossings - 1)
-        movement = np.where(has_next, plans.movement[plan, k], -1)
-        dist_to_entry = np.where(has_next, np.maximum(plans.entry[plan, k] - route_pos, 0.0), np.inf)
-        dist_to_exit = np.where(has_next, np.maximum(plans.exit[plan, k] - route_pos, 0.0), np.inf)
+        done = (plans.exit[plan] <= route_pos[:, None]).sum(axis=1)  # junctions already crossed
+        where = plans.crossing_where[plan, done]  # the next crossing, or the sentinel row
+        what = plans.crossing_what[plan, done]
+        movement, next_junction, direction = what[:, MOVEMENT], what[:, JUNCTION], what[:, DIRECTION]
+        dist_to_entry = np.maximum(where[:, ENTRY] - route_pos, 0.0)  # inf when none is ahead
+        dist_to_exit = np.maximum(where[:, EXIT] - route_pos, 0.0)
         safe_movement = np.maximum(movement, 0)
-        next_junction = np.where(has_next, self._movement_junction[safe_movement], -1)
-        direction = np.where(has_next, self._movement_direction[safe_movement], -1)
-
         # Lanes of the current edge that lead on along the route; on the last edge, all of them.
-        lane_mask = np.where(has_next & ~in_junction, self._movement_lanes[safe_movement], edge_mask)
+        lane_mask = np.where((movement >= 0) & ~in_junction, what[:, LANES], edge_mask)
 
         newly_crossed = np.flatnonzero(done > self.crossings_done[slot])
         crossed = np.zeros(0, dtype=np.int64)
         if newly_crossed.size:  # rare: only the steps where some vehicle leaves a junction
-            last_k = np.minimum(done[newly_crossed] - 1, plans.max_crossings - 1)
-            crossed = self._movement_junction[plans.movement[plan[newly_crossed], last_k]]
+            crossed = plans.crossing_what[plan[newly_crossed], done[newly_crossed] - 1, JUNCTION]
             self.crossings_done[slot] = done
 
         standing = state.speed < STANDING_SPEED
@@ -165,7 +160,8 @@ class Traffic:
         self.odometer[slot] = state.odometer
         if movement_signal is None:
             signal_state = np.full(len(state), -1, dtype=np.int64)
-            ran_red = np.zeros(0, dtype=np.int64)
+            ran_red = self._no_rows
+            signal_distance = np.full(len(state), np.inf)
         else:
             signal_state = np.where(movement >= 0, movement_signal[safe_movement], -1)
             # Entered the junction it was approaching (it is inside, or already past it), with the
@@ -178,7 +174,7 @@ class Traffic:
             approaching = ~in_junction
             self.last_signal[slot] = np.where(approaching, signal_state, -1)
             self.last_movement[slot] = np.where(approaching, movement, -1)
-        signal_distance = np.where(signal_state >= 0, dist_to_entry, np.inf)
+            signal_distance = np.where(signal_state >= 0, dist_to_entry, np.inf)
         return TrafficView(
             slot=slot, is_av=self.is_av[slot], route_pos=route_pos, dist_to_entry=dist_to_entry,
             dist_to_exit=dist_to_exit, dist_to_goal=np.maximum(plans.length[plan] - route_pos, 0.0),
