@@ -113,7 +113,7 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
     return rows
 
 
-def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: int = 3000) -> float:
+def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: int = 6000) -> float:
     """Agent-steps per second of the rollout workers, after they have started (spawn not counted)."""
     from sfdpo_sumo import make_env
     from sfdpo_sumo.algos import make_algorithm
