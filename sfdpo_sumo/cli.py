@@ -69,6 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--seed", type=_non_negative_int, default=1000, help="traffic seed of the first episode")
     evaluate.add_argument("--out", type=Path, default=Path("runs/eval"))
     evaluate.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
+    evaluate.add_argument("--sumo-outputs", action="store_true",
+                          help="also keep SUMO's tripinfo, SSM, fcd and statistic files under OUT/sumo/ and write conflicts.csv")
 
     bench = commands.add_parser("bench", help="environment overhead against a bare libsumo loop")
     bench.add_argument("--scenario", default="crossing")
@@ -110,9 +112,12 @@ def run(argv: Sequence[str] | None = None) -> int:
             name = args.policy
             policy = REFERENCE_POLICIES[name]() if name == "sumo" else REFERENCE_POLICIES[name](args.seed)
         args.out.mkdir(parents=True, exist_ok=True)
-        rows = evaluate(policy, name, args.scenario, args.episodes, args.seed, args.out, **options)
+        rows = evaluate(policy, name, args.scenario, args.episodes, args.seed, args.out,
+                        sumo_outputs=args.sumo_outputs, **options)
         print(summary_table(rows))
-        print(f"wrote {args.out / 'episodes.csv'} and {args.out / 'vehicles.csv'}")
+        written = ", ".join(name for name in ("episodes.csv", "vehicles.csv", "junctions.csv", "conflicts.csv")
+                            if (args.out / name).exists())
+        print(f"wrote {written} in {args.out}" + (f" and SUMO's files in {args.out / 'sumo'}" if args.sumo_outputs else ""))
     elif args.command == "bench":
         from sfdpo_sumo.bench import run_bench
 

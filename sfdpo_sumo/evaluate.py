@@ -24,16 +24,24 @@ SUMMARY_KEYS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "t
                 "mean_travel_time_av", "mean_travel_time_hv", "throughput_veh_h")
 
 
-def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, seed: int, out: Path | None,
-             progress: bool = True, **options: Any) -> list[dict]:
-    from sfdpo_sumo import make_env
+CSV_FILES = ("episodes.csv", "vehicles.csv", "junctions.csv", "conflicts.csv")
 
-    env = make_env(scenario, seed=seed, av_control=policy.av_control, **options)
-    episode_csv = CsvAppender(out / "episodes.csv") if out else None
-    vehicle_csv = CsvAppender(out / "vehicles.csv") if out else None
-    if out:
-        for path in (out / "episodes.csv", out / "vehicles.csv"):
-            path.unlink(missing_ok=True)  # an evaluation folder holds one evaluation
+
+def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, seed: int, out: Path | None,
+             progress: bool = True, sumo_outputs: bool = False, **options: Any) -> list[dict]:
+    """Write episodes.csv, vehicles.csv and junctions.csv (and, with sumo_outputs, SUMO's own files
+    under out/sumo/ plus conflicts.csv from the SSM device) into `out`."""
+    from sfdpo_sumo import make_env
+    from sfdpo_sumo.metrics.sumo_outputs import read_conflicts
+
+    if sumo_outputs and out is None:
+        raise ValueError("sumo_outputs needs an output folder")
+    env = make_env(scenario, seed=seed, av_control=policy.av_control,
+                   sumo_outputs=str(out / "sumo") if sumo_outputs else None, **options)
+    csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}
+    for name in csv:
+        (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
+    ttc_threshold = env.settings.ttc_threshold
     rows = []
     try:
         for episode in tqdm(range(episodes), desc=f"evaluate {policy_name}", unit="episode", disable=not progress):
@@ -42,12 +50,24 @@ def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, see
                 policy.begin_episode(seed + episode)
             while env.agents:
                 observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+            files = env.finish_outputs() if sumo_outputs else None
             row = {"episode": episode, "seed": seed + episode, "policy": policy_name,
                    "scenario": env.scenario.name, **env.episode_metrics()}
             rows.append(row)
-            if out:
-                episode_csv.append([row])
-                vehicle_csv.append({"episode": episode, **record} for record in env.vehicle_records())
+            if not out:
+                continue
+            records = env.vehicle_records()
+            junctions = env.junction_records()
+            if files:
+                kinds = {r["vehicle_id"]: r["kind"] for r in records}
+                conflicts = read_conflicts(files["ssm"], kinds, env.network.junction_ids, env.network.junction_xy)
+                csv["conflicts.csv"].append({"episode": episode, **c} for c in conflicts)
+                for junction in junctions:
+                    junction["conflicts_below_ttc"] = sum(
+                        c["junction"] == junction["junction"] and c["min_ttc"] < ttc_threshold for c in conflicts)
+            csv["episodes.csv"].append([row])
+            csv["vehicles.csv"].append({"episode": episode, **record} for record in records)
+            csv["junctions.csv"].append({"episode": episode, **junction} for junction in junctions)
     finally:
         env.close()
     return rows

@@ -9,6 +9,7 @@ collides or times out; HVs are never agents.
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,14 +33,16 @@ class SumoDrivingEnv(ParallelEnv):
     metadata = {"name": "sfdpo_sumo_driving", "render_modes": []}
 
     def __init__(self, scenario: str | Scenario, seed: int | None = None, backend: str = "libsumo",
-                 gui: bool = False, output_dir: str | None = None, **options: Any) -> None:
+                 gui: bool = False, sumo_outputs: str | None = None, **options: Any) -> None:
+        """sumo_outputs: a folder for SUMO's own files per episode (tripinfo, SSM, fcd, statistic);
+        then `finish_outputs()` after an episode flushes them, and vehicle records use tripinfo."""
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, **options)
         self.settings = self.scenario.settings
         self.network = self.scenario.network
         s = self.settings
         self.kernel = SumoKernel(
             self.scenario.net_file, self.scenario.route_files, s.step_length, backend=backend, gui=gui,
-            output_dir=output_dir, extra_args=["--scale", f"{s.demand_scale}"],
+            output_dir=sumo_outputs, extra_args=["--scale", f"{s.demand_scale}"], ssm_ttc=s.ttc_threshold,
             signal_ids=self.network.signal_ids,
         )
         self.traffic = Traffic(self.network)
@@ -77,7 +80,12 @@ class SumoDrivingEnv(ParallelEnv):
         """Start an episode with traffic seed `seed` (default: the previous episode's seed + 1)."""
         self.episode_seed = self._next_seed if seed is None else int(seed)
         self._next_seed = self.episode_seed + 1
-        self.kernel.reset(self.episode_seed)
+        self.kernel.reset(self.episode_seed, tag=f"seed{self.episode_seed}")
+        self._tripinfo: dict[str, dict] | None = None
+        n_junctions = len(self.network.junction_ids)
+        self._junction_crossings = np.zeros(n_junctions, dtype=np.int64)
+        self._junction_standing_s = np.zeros(n_junctions)  # vehicle-seconds standing near each junction
+        self._junction_max_queue = np.zeros(n_junctions, dtype=np.int64)
         self._accel_max, self._decel = self.kernel.vtype_limits(self.settings.av_type)
         self.traffic.reset()
         self.deadlocks.reset(self.kernel.time)
@@ -185,7 +193,44 @@ class SumoDrivingEnv(ParallelEnv):
                                self.kernel.time)
 
     def vehicle_records(self) -> list[dict]:
-        return self.traffic.records(self.kernel.time)
+        """One record per vehicle. After finish_outputs(), travel_time, time_loss, waiting_time,
+        route_length and arrival are SUMO's tripinfo values (the same accounting)."""
+        records = self.traffic.records(self.kernel.time)
+        if self._tripinfo:
+            for record in records:
+                trip = self._tripinfo.get(record["vehicle_id"])
+                if trip is not None:
+                    record.update(travel_time=trip["duration"], time_loss=trip["timeLoss"],
+                                  waiting_time=trip["waitingTime"], route_length=trip["routeLength"])
+                    if record["outcome"] != "arrived" and not np.isnan(record["arrival"]):
+                        record["arrival"] = record["depart"] + trip["duration"]  # removal or episode end
+                    distance = record["distance"]
+                    record["mean_speed"] = distance / trip["duration"] if trip["duration"] > 0 else 0.0
+        return records
+
+    def junction_records(self) -> list[dict]:
+        """Per junction of this episode: throughput, mean delay standing near it, longest queue, deadlocks."""
+        hours = max(self.kernel.time, 1e-9) / 3600.0
+        deadlocks = np.bincount([e.junction for e in self.deadlocks.events], minlength=len(self.network.junction_ids))
+        return [{
+            "junction": junction_id,
+            "signalised": any(m.signal >= 0 for m in self.network.movements if m.junction == j),
+            "crossings": int(self._junction_crossings[j]),
+            "throughput_veh_h": self._junction_crossings[j] / hours,
+            "mean_delay_s": self._junction_standing_s[j] / max(self._junction_crossings[j], 1),
+            "max_queue": int(self._junction_max_queue[j]),
+            "deadlocks": int(deadlocks[j]),
+        } for j, junction_id in enumerate(self.network.junction_ids)]
+
+    def finish_outputs(self) -> dict[str, Path]:
+        """Close SUMO so that this episode's output files are complete (the next reset starts it
+        again), and read tripinfo for the vehicle records. Returns the episode's files."""
+        from sfdpo_sumo.metrics.sumo_outputs import read_tripinfo
+
+        files = self.kernel.output_files(f"seed{self.episode_seed}")
+        self.kernel.close()
+        self._tripinfo = read_tripinfo(files["tripinfo"])
+        return files
 
     def _collisions_pairs(self) -> set[frozenset]:
         return {frozenset(c[:2]) for c in self._collisions}
@@ -209,10 +254,10 @@ class SumoDrivingEnv(ParallelEnv):
         """Step SUMO; register departures, arrivals and collisions; return the new agents."""
         events = self.kernel.advance(n_steps)
         newcomers = []
-        for vehicle_id in events.departed:
+        for vehicle_id, time in events.departed.items():
             is_av = vehicle_id in self._pending
             self.traffic.register(vehicle_id, self.kernel.route_of(vehicle_id), self.kernel.type_of(vehicle_id),
-                                  is_av, self.kernel.time)
+                                  is_av, time)
             if is_av:
                 self._pending.discard(vehicle_id)
                 newcomers.append(vehicle_id)
@@ -243,6 +288,7 @@ class SumoDrivingEnv(ParallelEnv):
     def _read(self) -> tuple[VehicleState, TrafficView]:
         state = self.kernel.read()
         view = self.traffic.view(state, self._movement_signals() if self.network.signal_ids else None)
+        self._junction_statistics(state, view)
         # Waiting at a red (or yellow) light is the signal's doing, not a deadlock.
         held_by_signal = (view.signal_state >= YELLOW) & ~view.in_junction
         self.deadlocks.update(state.time, state.ids, view.next_junction, view.dist_to_entry, view.in_junction,
@@ -250,6 +296,17 @@ class SumoDrivingEnv(ParallelEnv):
         self._state, self._view = state, view
         self._rows = dict(zip(state.ids, range(len(state))))
         return state, view
+
+    def _junction_statistics(self, state: VehicleState, view: TrafficView) -> None:
+        """Per junction: vehicles that crossed it, and the queue standing within deadlock_radius of it."""
+        n = len(self.network.junction_ids)
+        if view.crossed_junctions.size:
+            self._junction_crossings += np.bincount(view.crossed_junctions, minlength=n)
+        queued = ((view.next_junction >= 0) & (state.speed < 0.1)
+                  & ((view.dist_to_entry <= self.settings.deadlock_radius) | view.in_junction))
+        queue = np.bincount(view.next_junction[queued], minlength=n)
+        self._junction_standing_s += queue * self.settings.decision_interval
+        np.maximum(self._junction_max_queue, queue, out=self._junction_max_queue)
 
     def _movement_signals(self) -> np.ndarray:
         """GREEN / YELLOW / RED for every movement under a traffic light now, -1 for the others."""

@@ -34,7 +34,7 @@ SIGNAL_STATES = {"G": GREEN, "g": GREEN, "s": GREEN, "y": YELLOW, "Y": YELLOW, "
 class StepEvents:
     """What happened during `advance`: every SUMO step's departures, arrivals and collisions."""
 
-    departed: list[str] = field(default_factory=list)
+    departed: dict[str, float] = field(default_factory=dict)  # id -> departure time
     arrived: dict[str, float] = field(default_factory=dict)  # id -> arrival time
     # (collider, victim, collision type, time); SUMO reports a pair at every step it overlaps
     collisions: list[tuple[str, str, str, float]] = field(default_factory=list)
@@ -75,6 +75,7 @@ class SumoKernel:
         output_dir: Path | None = None,
         extra_args: Sequence[str] = (),
         signal_ids: Sequence[str] = (),
+        ssm_ttc: float = 3.0,
     ) -> None:
         self.net_file = Path(net_file)
         self.route_files = [Path(p) for p in route_files]
@@ -82,6 +83,8 @@ class SumoKernel:
         self.backend_name = backend
         self.gui = gui
         self.output_dir = Path(output_dir) if output_dir else None
+        self.ssm_ttc = ssm_ttc
+        self._prefix = f"pid{os.getpid()}_"
         self.extra_args = list(extra_args)
         self._sumo = load_backend(backend)
         c = self._sumo.constants
@@ -106,7 +109,24 @@ class SumoKernel:
         self._commands: list[tuple] = []
 
     # -- life cycle -------------------------------------------------------------------------
-    def _arguments(self, seed: int) -> list[str]:
+    def _output_arguments(self, tag: str) -> list[str]:
+        """SUMO's own measures for one episode, each in <output_dir>/<tag>.<kind>.xml: tripinfo (with
+        vehicles still driving at the end), the SSM device on every vehicle (TTC, DRAC, PET conflicts),
+        fcd trajectories (replayable in sumo-gui) and statistic output."""
+        folder = self.output_dir
+        folder.mkdir(parents=True, exist_ok=True)
+        return [
+            "--tripinfo-output", str(folder / f"{tag}.tripinfo.xml"), "--tripinfo-output.write-unfinished", "true",
+            "--device.ssm.probability", "1", "--device.ssm.measures", "TTC DRAC PET",
+            "--device.ssm.thresholds", f"{self.ssm_ttc:g} 3.0 2.0", "--device.ssm.file", str(folder / f"{tag}.ssm.xml"),
+            "--fcd-output", str(folder / f"{tag}.fcd.xml"),
+            "--statistic-output", str(folder / f"{tag}.statistic.xml"),
+        ]
+
+    def output_files(self, tag: str) -> dict[str, Path]:
+        return {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in ("tripinfo", "ssm", "fcd", "statistic")}
+
+    def _arguments(self, seed: int, tag: str | None = None) -> list[str]:
         args = [
             "-n", str(self.net_file),
             "-r", ",".join(str(p) for p in self.route_files),
@@ -123,15 +143,16 @@ class SumoKernel:
             "--no-warnings", "true",
             "--duration-log.disable", "true",
         ]
-        if self.output_dir is not None:
-            # Several workers may share an output folder: a per-process prefix keeps files apart.
-            self.output_dir.mkdir(parents=True, exist_ok=True)
-            args += ["--output-prefix", f"{self.output_dir}{os.sep}pid{os.getpid()}_"]
+        if self.output_dir is not None and tag is not None:
+            # Several processes may share an output folder: SUMO prepends a per-process prefix to
+            # every output file name (output_files() knows it).
+            args += ["--output-prefix", self._prefix] + self._output_arguments(tag)
         return args + self.extra_args
 
-    def reset(self, seed: int) -> None:
-        """Start SUMO, or reload it in place (cheaper than close + start), with a new seed."""
-        args = self._arguments(seed)
+    def reset(self, seed: int, tag: str | None = None) -> None:
+        """Start SUMO, or reload it in place (cheaper than close + start), with a new seed; with an
+        output_dir, SUMO's output files of this episode are named after `tag`."""
+        args = self._arguments(seed, tag)
         self._drop_subscriptions()
         try:
             if not self._started:
@@ -211,7 +232,7 @@ class SumoKernel:
             departed = sumo.simulation.getDepartedIDList()
             for vehicle_id in departed:
                 subscribe(vehicle_id, variables)
-            events.departed.extend(departed)
+                events.departed[vehicle_id] = now
             for vehicle_id in sumo.simulation.getArrivedIDList():
                 events.arrived[vehicle_id] = now
             if sumo.simulation.getCollidingVehiclesNumber():

@@ -1,0 +1,37 @@
+"""SUMO's own outputs: tripinfo agrees with vehicles.csv, SSM conflicts land in conflicts.csv, every
+junction gets its row in junctions.csv."""
+
+from __future__ import annotations
+
+import pandas as pd
+from conftest import cli
+
+from sfdpo_sumo.metrics.sumo_outputs import read_tripinfo
+
+
+def test_evaluation_with_sumo_outputs(tmp_path):
+    done = cli("evaluate", "--policy", "random", "--scenario", "corridor", "--episodes", "2", "--seed", "5",
+               "--sumo-outputs", "--out", str(tmp_path))
+    assert done.returncode == 0, done.stderr[-1500:]
+    vehicles = pd.read_csv(tmp_path / "vehicles.csv")
+    for episode, seed in ((0, 5), (1, 6)):
+        files = {kind: next((tmp_path / "sumo").glob(f"*seed{seed}.{kind}.xml")) for kind in ("tripinfo", "ssm", "fcd", "statistic")}
+        assert all(path.stat().st_size > 0 for path in files.values())
+        trips = read_tripinfo(files["tripinfo"])
+        ours = vehicles[vehicles["episode"] == episode].set_index("vehicle_id")
+        assert set(ours.index) == set(trips), "every vehicle in vehicles.csv has its tripinfo line and back"
+        for vehicle_id, row in ours.iterrows():
+            trip = trips[vehicle_id]
+            assert abs(row["depart"] - trip["depart"]) <= 0.1 + 1e-6  # within one SUMO step
+            assert abs(row["travel_time"] - trip["duration"]) <= 0.1 + 1e-6
+            assert abs(row["time_loss"] - trip["timeLoss"]) <= 0.1 + 1e-6
+            assert abs(row["waiting_time"] - trip["waitingTime"]) <= 0.1 + 1e-6
+            if row["outcome"] == "arrived":
+                assert abs(row["arrival"] - trip["arrival"]) <= 0.1 + 1e-6
+    conflicts = pd.read_csv(tmp_path / "conflicts.csv")
+    assert len(conflicts) > 0 and conflicts["min_ttc"].notna().any()
+    assert set(conflicts["ego_kind"].dropna()) <= {"av", "hv"}
+    junctions = pd.read_csv(tmp_path / "junctions.csv")
+    assert sorted(junctions["junction"].unique()) == ["J1", "J2"]
+    assert len(junctions) == 4 and (junctions["crossings"] > 0).all()
+    assert junctions["signalised"].all()
