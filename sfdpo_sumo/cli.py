@@ -82,6 +82,19 @@ def build_parser() -> argparse.ArgumentParser:
     networks = commands.add_parser("networks", help="rebuild .net.xml files from plain-XML sources with netconvert")
     networks.add_argument("folders", nargs="*", type=Path, help="scenario folders (default: every networks/*/)")
 
+    report = commands.add_parser("report", help="figures and report.md for an evaluation or run folder")
+    report.add_argument("folder", type=Path)
+
+    compare = commands.add_parser("compare", help="evaluations side by side on their common traffic seeds")
+    compare.add_argument("folders", nargs="+", type=Path)
+    compare.add_argument("--out", type=Path, default=Path("runs/compare"))
+
+    replay = commands.add_parser("replay", help="drive a trained policy through SUMO over TraCI, in sumo-gui with --gui")
+    replay.add_argument("--checkpoint", type=Path, required=True)
+    replay.add_argument("--scenario", default="crossing")
+    replay.add_argument("--seed", type=_non_negative_int, default=1000)
+    replay.add_argument("--gui", action="store_true", help="show the episode in sumo-gui (needs a display)")
+
     train = commands.add_parser("train", help="train IPPO, CoPO or SFDPO with parallel SUMO workers")
     train.add_argument("--scenario", default="crossing")
     train.add_argument("--algo", choices=["ippo", "copo", "sfdpo"], default="sfdpo")
@@ -140,6 +153,17 @@ def run(argv: Sequence[str] | None = None) -> int:
             return 130
         print(f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
               f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}")
+    elif args.command == "report":
+        from sfdpo_sumo.metrics.report import build_report
+
+        print(f"wrote {build_report(args.folder)}")
+    elif args.command == "compare":
+        from sfdpo_sumo.metrics.compare import compare
+
+        for path in compare(args.folders, args.out):
+            print(f"wrote {path}")
+    elif args.command == "replay":
+        _replay(args)
     elif args.command == "networks":
         from sfdpo_sumo.networks import build_all, build_network
 
@@ -149,6 +173,28 @@ def run(argv: Sequence[str] | None = None) -> int:
                 raise UserError(f"{folder} has no .nod.xml and .edg.xml to build a network from")
             print(f"built {path}")
     return 0
+
+
+def _replay(args: argparse.Namespace) -> None:
+    import os
+
+    from sfdpo_sumo import make_env
+    from sfdpo_sumo.train.policy import CheckpointPolicy
+
+    if args.gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise UserError("no display for sumo-gui (DISPLAY is not set); run it where there is one (or under xvfb-run), "
+                        "or replay without --gui: the same seed gives the same episode")
+    policy = CheckpointPolicy(args.checkpoint, seed=args.seed)
+    env = make_env(args.scenario, backend="traci", gui=args.gui, **policy.env_options)
+    try:
+        observations, _ = env.reset(seed=args.seed)
+        policy.begin_episode(args.seed)
+        while env.agents:
+            observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+        metrics = env.episode_metrics()
+    finally:
+        env.close()
+    print(" ".join(f"{k}={metrics[k]:.3g}" for k in ("success_rate", "disparity_ratio", "deadlocks", "collisions")))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -5,6 +5,7 @@ Episode k uses traffic seed `seed + k`, so two evaluations with the same seed se
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -41,6 +42,10 @@ def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, see
     csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}
     for name in csv:
         (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
+    if out:
+        (out / "evaluation.json").write_text(json.dumps({
+            "policy": policy_name, "scenario": scenario, "net_file": str(env.scenario.net_file),
+            "episodes": episodes, "first_seed": seed, "options": options}, indent=2, default=str) + "\n")
     ttc_threshold = env.settings.ttc_threshold
     rows = []
     try:

@@ -1,0 +1,187 @@
+"""`report DIR`: figures and a short report.md for an evaluation folder or a training run folder.
+
+Pictures (each drawn only when its input exists): learning curves (progress.csv), the paper's three
+metrics per policy (episodes.csv), AV and HV speed and travel-time distributions (vehicles.csv),
+time-space diagrams per approach (SUMO's fcd output), and a conflict map over the network's geometry
+(conflicts.csv, sumolib shapes).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from sfdpo_sumo.errors import UserError  # noqa: E402
+from sfdpo_sumo.metrics.plots import learning_curves  # noqa: E402
+
+PAPER_METRICS = (("success_rate", "success rate", "fraction of AVs"), ("disparity_ratio", "disparity ratio", "max / min AV speed"),
+                 ("deadlocks", "deadlocks", "per episode"))
+
+
+def _evaluation_folders(folder: Path) -> list[Path]:
+    """The folder itself if it holds episodes.csv, else its sub-folders that do (a run's eval-*)."""
+    if (folder / "episodes.csv").exists():
+        return [folder]
+    return sorted(p.parent for p in folder.glob("*/episodes.csv"))
+
+
+def paper_metrics(episodes: pd.DataFrame, out: Path) -> Path:
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    policies = list(dict.fromkeys(episodes["policy"]))
+    for axis, (column, title, unit) in zip(axes, PAPER_METRICS):
+        means = [episodes.loc[episodes["policy"] == p, column].mean() for p in policies]
+        stds = [episodes.loc[episodes["policy"] == p, column].std(ddof=0) for p in policies]
+        axis.bar(policies, means, yerr=stds, capsize=4, color="tab:blue", alpha=0.8)
+        axis.set_title(f"{title} ({unit})", fontsize=10)
+        axis.grid(axis="y", alpha=0.3)
+    figure.suptitle("the paper's three metrics, mean and std over episodes", fontsize=11)
+    figure.tight_layout()
+    path = out / "paper_metrics.png"
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def distributions(vehicles: pd.DataFrame, out: Path) -> Path:
+    figure, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    arrived = vehicles[vehicles["outcome"] == "arrived"]
+    for kind, colour in (("av", "tab:red"), ("hv", "tab:blue")):
+        group = vehicles[vehicles["kind"] == kind]
+        axes[0].hist(group["mean_speed"], bins=20, alpha=0.6, color=colour, label=f"{kind.upper()} (n={len(group)})")
+        done = arrived[arrived["kind"] == kind]
+        axes[1].hist(done["travel_time"], bins=20, alpha=0.6, color=colour, label=f"{kind.upper()} (n={len(done)})")
+    axes[0].set(title="mean speed per vehicle", xlabel="m/s", ylabel="vehicles")
+    axes[1].set(title="travel time of arrived vehicles", xlabel="s", ylabel="vehicles")
+    for axis in axes:
+        axis.legend()
+        axis.grid(alpha=0.3)
+    figure.tight_layout()
+    path = out / "speed_travel_time.png"
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def read_fcd(path: Path) -> pd.DataFrame:
+    rows = []
+    for timestep in ElementTree.parse(path).getroot().iter("timestep"):
+        time = float(timestep.get("time"))
+        for vehicle in timestep.iter("vehicle"):
+            rows.append((time, vehicle.get("id"), vehicle.get("lane"), float(vehicle.get("pos")), float(vehicle.get("speed"))))
+    return pd.DataFrame(rows, columns=["time", "vehicle_id", "lane", "pos", "speed"])
+
+
+def time_space(fcd: pd.DataFrame, out: Path, approaches: list[str] | None = None, max_panels: int = 8) -> Path:
+    """One panel per approach (an edge leading into a junction), position along it against time."""
+    fcd = fcd.assign(edge=fcd["lane"].str.rsplit("_", n=1).str[0])
+    present = set(fcd["edge"])
+    approaches = [e for e in (approaches or dict.fromkeys(fcd["edge"])) if e in present and not e.startswith(":")][:max_panels]
+    columns = min(4, len(approaches))
+    rows = -(-len(approaches) // columns)
+    figure, axes = plt.subplots(rows, columns, figsize=(4.2 * columns, 3.4 * rows), squeeze=False,
+                                constrained_layout=True)
+    for axis, edge in zip(axes.flat, approaches):
+        on_edge = fcd[fcd["edge"] == edge]
+        scatter = axis.scatter(on_edge["time"], on_edge["pos"], c=on_edge["speed"], s=2, cmap="viridis", vmin=0, vmax=15)
+        axis.set(title=f"approach {edge}", xlabel="time (s)", ylabel="position on edge (m)")
+    for axis in list(axes.flat)[len(approaches):]:
+        axis.axis("off")
+    figure.colorbar(scatter, ax=axes, label="speed (m/s)", shrink=0.8)
+    figure.suptitle("time-space diagrams per approach (first episode, SUMO fcd)", fontsize=11)
+    path = out / "time_space.png"
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def conflict_map(conflicts: pd.DataFrame, net_file: Path, out: Path, ttc_threshold: float = 3.0) -> Path:
+    import sumolib
+
+    net = sumolib.net.readNet(str(net_file))
+    figure, axis = plt.subplots(figsize=(7, 7))
+    for edge in net.getEdges():
+        for lane in edge.getLanes():
+            x, y = zip(*lane.getShape())
+            axis.plot(x, y, color="0.75", linewidth=2, zorder=1)
+    serious = conflicts["min_ttc"] < ttc_threshold
+    axis.scatter(conflicts.loc[~serious, "x"], conflicts.loc[~serious, "y"], s=10, color="tab:orange",
+                 label=f"conflict, min TTC >= {ttc_threshold:g} s or n/a", zorder=2)
+    axis.scatter(conflicts.loc[serious, "x"], conflicts.loc[serious, "y"], s=18, color="tab:red",
+                 label=f"min TTC < {ttc_threshold:g} s", zorder=3)
+    axis.set(title=f"SSM conflicts over the network ({len(conflicts)})", xlabel="x (m)", ylabel="y (m)")
+    axis.set_aspect("equal")
+    axis.legend(loc="upper right", fontsize=8)
+    path = out / "conflict_map.png"
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def folder_of_net(evaluation: Path) -> Path | None:
+    """The network an evaluation ran on, from the evaluation.json that evaluate writes."""
+    import json
+
+    described = evaluation / "evaluation.json"
+    if not described.exists():
+        return None
+    net = Path(json.loads(described.read_text())["net_file"])
+    return net if net.exists() else None
+
+
+def build_report(folder: Path) -> Path:
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise UserError(f"no folder {folder}; give an evaluation folder or a run folder")
+    out = folder / "report"
+    out.mkdir(exist_ok=True)
+    figures: list[tuple[str, Path]] = []
+    lines = [f"# Report: {folder.name}", ""]
+    if (folder / "progress.csv").exists():
+        figures.append(("Learning curves", learning_curves(folder / "progress.csv", out, title=folder.name)))
+        last = pd.read_csv(folder / "progress.csv").iloc[-1]
+        lines += [f"Training: {int(last['env_steps'])} env steps, {int(last['agent_steps'])} agent steps in "
+                  f"{last['wall_s']:.0f} s; last iteration's success rate {last['success_rate']:.3f}.", ""]
+    evaluations = _evaluation_folders(folder)
+    if not evaluations and not figures:
+        raise UserError(f"{folder} holds neither progress.csv nor episodes.csv; run train or evaluate first")
+    if evaluations:
+        episodes = pd.concat([pd.read_csv(f / "episodes.csv") for f in evaluations], ignore_index=True)
+        vehicles = pd.concat([pd.read_csv(f / "vehicles.csv") for f in evaluations if (f / "vehicles.csv").exists()],
+                             ignore_index=True)
+        figures.append(("The paper's three metrics", paper_metrics(episodes, out)))
+        if len(vehicles):
+            figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
+        summary = episodes.groupby("policy")[["success_rate", "disparity_ratio", "deadlocks", "collisions",
+                                              "mean_travel_time_av", "mean_travel_time_hv"]].mean()
+        lines += ["| policy | success rate | disparity ratio | deadlocks | collisions | AV travel time (s) | HV travel time (s) |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {p} | {r.success_rate:.3f} | {r.disparity_ratio:.2f} | {r.deadlocks:.2f} | {r.collisions:.2f} | "
+                  f"{r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |" for p, r in summary.iterrows()]
+        lines += ["", f"Episodes: {len(episodes)} (traffic seeds {episodes['seed'].min()}-{episodes['seed'].max()}).", ""]
+        fcd_files = sorted(p for f in evaluations for p in (f / "sumo").glob("*.fcd.xml"))
+        if fcd_files:
+            net = folder_of_net(evaluations[0])
+            approaches = None
+            if net is not None:
+                from sfdpo_sumo.scenario.network import RoadNetwork
+
+                approaches = list(dict.fromkeys(m.from_edge for m in RoadNetwork(net).movements))
+            figures.append(("Time-space diagrams per approach", time_space(read_fcd(fcd_files[0]), out, approaches)))
+        conflict_files = [f / "conflicts.csv" for f in evaluations if (f / "conflicts.csv").exists()]
+        if conflict_files:
+            conflicts = pd.concat([pd.read_csv(p) for p in conflict_files], ignore_index=True)
+            described = folder_of_net(evaluations[0])
+            if len(conflicts) and described is not None:
+                figures.append(("Conflict map", conflict_map(conflicts, described, out)))
+    for title, path in figures:
+        lines += [f"## {title}", "", f"![{title}]({path.name})", ""]
+    report = out / "report.md"
+    report.write_text("\n".join(lines))
+    return report

@@ -1,0 +1,56 @@
+"""report, compare and replay on real evaluations: every picture is drawn and not empty."""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib.image
+import pandas as pd
+from conftest import cli
+
+
+def _not_empty(path) -> None:
+    assert path.is_file() and path.stat().st_size > 5000, path
+    image = matplotlib.image.imread(path)
+    assert image.std() > 0.01, f"{path} is blank"
+
+
+def test_report_compare_and_replay(tmp_path):
+    sumo, random = tmp_path / "sumo", tmp_path / "random"
+    for policy, folder in (("sumo", sumo), ("random", random)):
+        done = cli("evaluate", "--policy", policy, "--episodes", "2", "--seed", "7", "--sumo-outputs", "--out", str(folder))
+        assert done.returncode == 0, done.stderr[-1500:]
+    run = tmp_path / "run"
+    assert cli("train", "--algo", "ippo", "--steps", "600", "--workers", "1", "--steps-per-iteration", "300",
+               "--out", str(run)).returncode == 0
+    assert cli("evaluate", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--episodes", "1",
+               "--out", str(run / "eval-heldout")).returncode == 0
+
+    done = cli("report", str(random))
+    assert done.returncode == 0, done.stderr[-1500:]
+    for picture in ("paper_metrics.png", "speed_travel_time.png", "time_space.png", "conflict_map.png"):
+        _not_empty(random / "report" / picture)
+    markdown = (random / "report" / "report.md").read_text()
+    assert "conflict_map.png" in markdown and "| random |" in markdown
+
+    done = cli("report", str(run))
+    assert done.returncode == 0, done.stderr[-1500:]
+    _not_empty(run / "report" / "learning_curves.png")
+    _not_empty(run / "report" / "paper_metrics.png")
+
+    done = cli("compare", str(sumo), str(random), "--out", str(tmp_path / "compare"))
+    assert done.returncode == 0, done.stderr[-1500:]
+    table = pd.read_csv(tmp_path / "compare" / "comparison.csv")
+    assert list(table["policy"]) == ["sumo", "random"] and (table["episodes"] == 2).all()
+    _not_empty(tmp_path / "compare" / "comparison.png")
+
+    done = cli("replay", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--seed", "7")
+    assert done.returncode == 0 and "success_rate=" in done.stdout, done.stderr[-1500:]
+    if not os.environ.get("DISPLAY"):
+        done = cli("replay", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--gui")
+        assert done.returncode == 2 and "no display" in done.stderr
+
+
+def test_report_of_an_empty_folder_is_one_line(tmp_path):
+    done = cli("report", str(tmp_path))
+    assert done.returncode == 2 and done.stderr.startswith("error: ") and "Traceback" not in done.stderr
