@@ -16,7 +16,7 @@ EVAL_EPISODES ?= 20
 RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/best.pt
 
-.PHONY: install test train eval eval-checkpoint bench networks clean
+.PHONY: install test train eval eval-checkpoint bench networks table1 table1-eval clean
 
 install: $(STAMP)
 
@@ -49,6 +49,14 @@ eval: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m sfdpo_sumo bench --scenario $(SCENARIO) --out $(OUT)/bench-$(SCENARIO).json
+
+# The paper's Table 1 on the crossing (experiments/table1/): trains what is not committed yet.
+table1: $(STAMP)
+	$(PY) experiments/table1/run.py
+
+# Re-evaluates the committed policies and regenerates experiments/results/table1.csv in minutes.
+table1-eval: $(STAMP)
+	$(PY) experiments/table1/run.py --eval
 
 networks: $(STAMP)
 	$(PY) -m sfdpo_sumo networks

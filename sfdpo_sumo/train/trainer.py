@@ -13,6 +13,7 @@ import dataclasses
 import json
 import logging
 import platform
+import signal
 import time
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -125,6 +126,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
     (out / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config), "versions": _versions()},
                                                 indent=2) + "\n")
 
+    # SIGINT must reach us as KeyboardInterrupt (save, then exit), even when started from a shell
+    # that set it to "ignore" for background jobs.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     torch.manual_seed(config.seed)
     torch.set_num_threads(2)
     # The obs size depends on the scenario's settings; one env (no SUMO start) tells it.

@@ -1,0 +1,167 @@
+"""Reproduce Table 1 on the crossing: train each method on 3 seeds, evaluate each run's best policy on
+held-out traffic, add the sumo policy as reference, and write experiments/results/table1.{csv,md,png}.
+
+    python experiments/table1/run.py            # train what is missing, evaluate, tabulate (make table1)
+    python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
+    python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
+
+Runs whose results are committed under experiments/results/crossing/<method>/<seed>/ are skipped, so
+the study can be spread over several sittings; each finished run is written there at once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pandas as pd
+import torch
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+RESULTS = REPO / "experiments" / "results"
+METRICS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "mean_travel_time_av", "mean_travel_time_hv")
+
+
+def sh(*args: str) -> None:
+    subprocess.run([sys.executable, "-m", "sfdpo_sumo", *args], check=True, cwd=REPO)
+
+
+def policy_file(checkpoint: Path, target: Path) -> None:
+    """Keep what evaluation needs (config, actor weights): a small file fit to commit."""
+    state = torch.load(checkpoint, map_location="cpu", weights_only=False)
+    keep = {k: state[k] for k in ("config", "actor", "obs_dim", "iteration", "env_steps", "agent_steps", "wall_s")}
+    torch.save(keep, target)
+
+
+def train_run(config: dict, name: str, method: dict, seed: int) -> None:
+    folder = RESULTS / config["scenario"] / name / str(seed)
+    if (folder / "best_policy.pt").exists():
+        print(f"{name} seed {seed}: committed, skipped")
+        return
+    run = REPO / "runs" / "table1" / f"{name}-s{seed}"
+    args = ["train", "--scenario", config["scenario"], "--algo", method["algo"], "--seed", str(seed),
+            "--steps", str(config["steps"]), "--workers", str(config["workers"]),
+            "--steps-per-iteration", str(config["steps_per_iteration"]), "--out", str(run)]
+    if method.get("algo_config"):
+        args += ["--algo-set", *(f"{k}={json.dumps(v)}" for k, v in method["algo_config"].items())]
+    if (run / "checkpoints" / "latest.pt").exists():
+        args.append("--resume")
+    sh(*args)
+    folder.mkdir(parents=True, exist_ok=True)
+    shutil.copy(run / "progress.csv", folder / "progress.csv")
+    policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
+
+
+def evaluate_all(config: dict, eval_seed: int, out_name: str) -> None:
+    for name in config["methods"]:
+        for seed in config["seeds"]:
+            folder = RESULTS / config["scenario"] / name / str(seed)
+            if (folder / "best_policy.pt").exists():
+                sh("evaluate", "--checkpoint", str(folder / "best_policy.pt"), "--scenario", config["scenario"],
+                   "--episodes", str(config["eval_episodes"]), "--seed", str(eval_seed), "--out", str(folder / out_name))
+    sh("evaluate", "--policy", "sumo", "--scenario", config["scenario"], "--episodes", str(config["eval_episodes"]),
+       "--seed", str(eval_seed), "--out", str(RESULTS / config["scenario"] / "sumo" / out_name))
+
+
+def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
+    rows = []
+    scenario = RESULTS / config["scenario"]
+    for name in [*config["methods"], "sumo"]:
+        per_seed = []
+        seeds = config["seeds"] if name != "sumo" else ["-"]
+        for seed in seeds:
+            folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
+            episodes = folder / out_name / "episodes.csv"
+            if not episodes.exists():
+                continue
+            means = pd.read_csv(episodes)[list(METRICS)].mean()
+            if name != "sumo":
+                last = pd.read_csv(folder / "progress.csv").iloc[-1]
+                means["train_wall_s"], means["train_agent_steps"] = last["wall_s"], last["agent_steps"]
+            per_seed.append(means)
+        if not per_seed:
+            continue
+        frame = pd.DataFrame(per_seed)
+        row = {"method": name, "runs": len(per_seed)}
+        for column in frame:
+            row[f"{column}_mean"] = frame[column].mean()
+            row[f"{column}_std"] = frame[column].std(ddof=0)
+        paper = config["paper"].get(name, {})
+        for metric in ("success_rate", "disparity_ratio", "deadlocks"):
+            row[f"paper_{metric}"] = paper.get(metric, float("nan"))
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    table.to_csv(RESULTS / f"table1{suffix}.csv", index=False)
+    _markdown(table, config, RESULTS / f"table1{suffix}.md", out_name)
+    _figure(table, RESULTS / f"table1{suffix}.png")
+    return table
+
+
+def _cell(row, metric: str, digits: int, percent: bool = False) -> str:
+    mean, std = row[f"{metric}_mean"], row[f"{metric}_std"]
+    if percent:
+        return f"{100 * mean:.1f} ± {100 * std:.1f}"
+    return f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
+def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> None:
+    lines = [f"# Table 1 on the {config['scenario']}", "",
+             f"Held-out traffic seeds {config['eval_seed'] if out_name == 'eval' else out_name}: {config['eval_episodes']} "
+             f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
+             f"{config['workers']} workers). Paper values (its Table 1) beside ours.", "",
+             "| method | success rate (%) | paper | disparity ratio | paper | deadlocks / episode | paper | collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for _, row in table.iterrows():
+        paper = lambda m, scale=1.0: "" if pd.isna(row[f"paper_{m}"]) else f"{scale * row[f'paper_{m}']:.2f}"  # noqa: E731
+        train = (f"{row['train_wall_s_mean']:.0f}", f"{row['train_agent_steps_mean']:.0f}") if "train_wall_s_mean" in row and not pd.isna(row["train_wall_s_mean"]) else ("", "")
+        lines.append(f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {paper('success_rate', 100)} | "
+                     f"{_cell(row, 'disparity_ratio', 2)} | {paper('disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
+                     f"{paper('deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'mean_travel_time_av', 1)} | "
+                     f"{_cell(row, 'mean_travel_time_hv', 1)} | {train[0]} | {train[1]} |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _figure(table: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, 3, figsize=(14, 4))
+    for axis, metric, title in zip(axes, ("success_rate", "disparity_ratio", "deadlocks"),
+                                   ("success rate", "disparity ratio (max/min AV speed)", "deadlocks per episode")):
+        axis.bar(table["method"], table[f"{metric}_mean"], yerr=table[f"{metric}_std"], capsize=4, alpha=0.85)
+        axis.set_title(title, fontsize=10)
+        axis.tick_params(axis="x", labelrotation=30, labelsize=8)
+        axis.grid(axis="y", alpha=0.3)
+    figure.suptitle("held-out evaluation, mean and std over training seeds", fontsize=11)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
+    parser.add_argument("--eval-seed", type=int, default=None, help="first held-out traffic seed (default: config)")
+    args = parser.parse_args()
+    config = tomllib.loads((HERE / "config.toml").read_text())
+    eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
+    out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
+    if not args.eval:
+        for name, method in config["methods"].items():
+            for seed in config["seeds"]:
+                train_run(config, name, method, seed)
+    evaluate_all(config, eval_seed, out_name)
+    table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
+    print(table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()
