@@ -47,6 +47,11 @@ def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, see
             "policy": policy_name, "scenario": scenario, "net_file": str(env.scenario.net_file),
             "episodes": episodes, "first_seed": seed, "options": options}, indent=2, default=str) + "\n")
     ttc_threshold = env.settings.ttc_threshold
+    if sumo_outputs:
+        from sfdpo_sumo.metrics.sumo_outputs import write_vtypes
+
+        (out / "sumo").mkdir(parents=True, exist_ok=True)
+        write_vtypes(env.scenario.route_files, out / "sumo" / "vtypes.add.xml")
     rows = []
     try:
         for episode in tqdm(range(episodes), desc=f"evaluate {policy_name}", unit="episode", disable=not progress):

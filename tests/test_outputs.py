@@ -4,7 +4,7 @@ junction gets its row in junctions.csv."""
 from __future__ import annotations
 
 import pandas as pd
-from conftest import cli
+from conftest import REPO, cli
 
 from sfdpo_sumo.metrics.sumo_outputs import read_tripinfo
 
@@ -35,3 +35,21 @@ def test_evaluation_with_sumo_outputs(tmp_path):
     assert sorted(junctions["junction"].unique()) == ["J1", "J2"]
     assert len(junctions) == 4 and (junctions["crossings"] > 0).all()
     assert junctions["signalised"].all()
+
+
+def test_fcd_replays_in_sumo_as_the_readme_says(tmp_path):
+    import subprocess
+
+    from sfdpo_sumo.sim.backend import sumo_binary
+
+    assert cli("evaluate", "--policy", "sumo", "--episodes", "1", "--seed", "3", "--sumo-outputs",
+               "--out", str(tmp_path)).returncode == 0
+    fcd = next((tmp_path / "sumo").glob("*.fcd.xml"))
+    replayed = tmp_path / "replayed.fcd.xml"
+    # The README's sumo-gui command, with sumo (no display here) and an fcd output to look at.
+    done = subprocess.run([sumo_binary("sumo"), "-n", "networks/crossing/crossing.net.xml", "-a",
+                           str(tmp_path / "sumo" / "vtypes.add.xml"), "--device.fcd-replay.files", str(fcd),
+                           "--step-length", "0.1", "--end", "30", "--fcd-output", str(replayed)],
+                          capture_output=True, text=True, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+    assert replayed.read_text().count("<vehicle ") > 100

@@ -65,3 +65,15 @@ def read_conflicts(path: Path, kinds: dict[str, str], junction_ids: list[str],
             "x": x, "y": y, "junction": junction,
         })
     return rows
+
+
+def write_vtypes(route_files: list[Path], target: Path) -> Path:
+    """The demand's vTypes alone (no routes, no flows), so that an fcd file can be replayed:
+    sumo-gui -n NET -a vtypes.add.xml --device.fcd-replay.files EPISODE.fcd.xml"""
+    root = ElementTree.Element("additional")
+    for path in route_files:
+        for element in ElementTree.parse(path).getroot():
+            if element.tag in ("vType", "vTypeDistribution"):
+                root.append(element)
+    ElementTree.ElementTree(root).write(target, encoding="unicode")
+    return target
