@@ -40,6 +40,14 @@ def _signalised_crossing(folder) -> str:
     return _netconvert(folder, nodes, edges, "signals")
 
 
+def _unsignalised_junction(folder) -> str:
+    nodes = ('<node id="C" x="0" y="0" type="priority"/>' + "".join(
+        f'<node id="{n}" x="{x}" y="{y}"/>' for n, x, y in (("S", 0, -120), ("E", 120, 0), ("W", -120, 0))))
+    edges = "".join(f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="1" speed="13.9" priority="{2 if "S" not in a + b else 1}"/>'
+                    for n in "SEW" for a, b in ((n, "C"), ("C", n)))
+    return _netconvert(folder, nodes, edges, "tee")
+
+
 def _grid(folder) -> str:
     folder.mkdir(parents=True, exist_ok=True)
     subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "120",
@@ -62,7 +70,8 @@ def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
         assert set(vehicles["kind"]) == {"av", "hv"}
 
 
-@pytest.mark.parametrize("make_net", [_signalised_crossing, _grid], ids=["signalised-crossing", "grid"])
+@pytest.mark.parametrize("make_net", [_signalised_crossing, _unsignalised_junction, _grid],
+                         ids=["signalised-crossing", "unsignalised-t", "grid"])
 def test_bare_network_from_outside_trains_2000_steps_and_evaluates(tmp_path, make_net):
     net = make_net(tmp_path / "elsewhere")
     out = tmp_path / "run"
