@@ -16,7 +16,7 @@ EVAL_EPISODES ?= 20
 RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/best.pt
 
-.PHONY: install test train eval eval-checkpoint bench networks table1 table1-eval clean
+.PHONY: install install-ray test train eval eval-checkpoint bench networks table1 table1-eval clean
 
 install: $(STAMP)
 
@@ -27,6 +27,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q torch==2.13.0
 	$(PY) -m pip install -q -e '.[dev]'
 	touch $(STAMP)
+
+# Ray, for `train --backend ray` (an optional extra).
+install-ray: $(STAMP)
+	$(PY) -m pip install -q -e '.[dev,ray]'
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -84,6 +84,12 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
     for workers in (1, 2):
         result[f"train_agent_steps_per_s_{workers}w"] = _sampling_throughput(scenario, workers, options)
     result["train_speedup_2w"] = result["train_agent_steps_per_s_2w"] / result["train_agent_steps_per_s_1w"]
+    try:  # the Ray backend side by side, where Ray is installed
+        import ray  # noqa: F401
+
+        result["train_agent_steps_per_s_2w_ray"] = _sampling_throughput(scenario, 2, options, backend="ray")
+    except ImportError:
+        result["train_agent_steps_per_s_2w_ray"] = None
     return result
 
 
@@ -113,7 +119,8 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
     return rows
 
 
-def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: int = 6000) -> float:
+def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: int = 6000,
+                         backend: str = "local") -> float:
     """Agent-steps per second of the rollout workers, after they have started (spawn not counted)."""
     from sfdpo_sumo import make_env
     from sfdpo_sumo.algos import make_algorithm
@@ -123,7 +130,12 @@ def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: 
     obs_dim = make_env(scenario, **options).obs_size
     spec = WorkerSpec(scenario, options, "ippo", {}, obs_dim, len(FEATURES), N_OBJECTIVE)
     actor = make_algorithm("ippo", obs_dim, len(FEATURES), N_OBJECTIVE, seed=0).actor_state_dict()
-    pool = WorkerPool(spec, workers)
+    if backend == "ray":
+        from sfdpo_sumo.train.ray_workers import RayWorkerPool
+
+        pool = RayWorkerPool(spec, workers)
+    else:
+        pool = WorkerPool(spec, workers)
     try:
         pool.collect([Task(actor, 50, 10 * w, w) for w in range(workers)])  # warm up: imports, first load
         start = time.perf_counter()

@@ -102,6 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--steps-per-iteration", type=_positive_int, default=TrainConfig.steps_per_iteration)
     train.add_argument("--out", type=Path, default=None, help="run folder (default runs/<algo>-<scenario>-s<seed>)")
     train.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    train.add_argument("--backend", choices=["local", "ray"], default="local",
+                       help="rollout workers as local processes or as Ray actors")
+    train.add_argument("--ray-address", default=None, help="join this Ray cluster (default: start a local Ray)")
     train.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
     train.add_argument("--algo-set", nargs="*", default=[], metavar="KEY=VALUE", help="override the method's config")
     return parser
@@ -142,7 +145,8 @@ def run(argv: Sequence[str] | None = None) -> int:
         out = args.out or Path("runs") / f"{args.algo}-{Path(args.scenario).name}-s{args.seed}"
         config = TrainConfig(scenario=args.scenario, algo=args.algo, seed=args.seed, steps=args.steps,
                              workers=args.workers, out=str(out), steps_per_iteration=args.steps_per_iteration,
-                             env_options=_settings(args.set), algo_config=_settings(args.algo_set))
+                             env_options=_settings(args.set), algo_config=_settings(args.algo_set),
+                             backend=args.backend, ray_address=args.ray_address)
         try:
             run_dir = train(config, resume=args.resume)
         except KeyboardInterrupt:

@@ -54,8 +54,12 @@ class TrainConfig:
     steps_per_iteration: int = 2000  # env steps per update, split over the workers
     env_options: dict[str, Any] = field(default_factory=dict)
     algo_config: dict[str, Any] = field(default_factory=dict)
+    backend: str = "local"  # "local": worker processes; "ray": Ray actors (pip install -e '.[ray]')
+    ray_address: str | None = None  # join this Ray cluster; None: start a local Ray for the run
 
     def validate(self) -> None:
+        if self.backend not in ("local", "ray"):
+            raise UserError(f"--backend must be 'local' or 'ray', got {self.backend!r}")
         if self.algo not in ALGORITHMS:
             raise UserError(f"unknown algorithm {self.algo!r}; choose one of {', '.join(sorted(ALGORITHMS))}")
         for name in ("steps", "workers", "steps_per_iteration"):
@@ -118,7 +122,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         if (saved.algo, saved.scenario) != (config.algo, config.scenario):
             raise UserError(f"--resume: {out} holds a {saved.algo} run on {saved.scenario}; "
                             f"asked for {config.algo} on {config.scenario}")
-        config = dataclasses.replace(saved, steps=config.steps, workers=config.workers, out=config.out)
+        config = dataclasses.replace(saved, steps=config.steps, workers=config.workers, out=config.out,
+                                     backend=config.backend, ray_address=config.ray_address)
     elif (out / "progress.csv").exists():
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
@@ -162,7 +167,12 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         })
 
     start = time.perf_counter()
-    pool = WorkerPool(spec, config.workers)
+    if config.backend == "ray":
+        from sfdpo_sumo.train.ray_workers import RayWorkerPool
+
+        pool = RayWorkerPool(spec, config.workers, config.ray_address)
+    else:
+        pool = WorkerPool(spec, config.workers)
     bar = tqdm(total=config.steps, initial=min(env_steps, config.steps), unit="step", desc=f"train {config.algo}",
                disable=not progress, dynamic_ncols=True)
     try:

@@ -41,34 +41,46 @@ class Task:
     act_seed: int  # seeds action sampling and LCF draws
 
 
-def _worker_main(index: int, spec: WorkerSpec, connection: Connection) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the trainer's to handle
+def build_worker(index: int, spec: WorkerSpec):
+    """The env and algorithm of one rollout worker (in its own process)."""
     import torch
 
     torch.set_num_threads(1)
     from sfdpo_sumo import make_env
     from sfdpo_sumo.algos import make_algorithm
-    from sfdpo_sumo.train.rollout import play_episode
 
     env = make_env(spec.scenario, **spec.env_options)
     algorithm = make_algorithm(spec.algo, spec.obs_dim, spec.feature_dim, spec.n_objective, seed=index,
                                **spec.algo_config)
+    return env, algorithm
+
+
+def run_task(env, algorithm, task: Task) -> tuple[list, float]:
+    """Play whole episodes with the task's weights until it has its env steps."""
+    from sfdpo_sumo.train.rollout import play_episode
+
+    algorithm.load_actor_state_dict(task.actor_state)
+    algorithm.generator.manual_seed(task.act_seed)
+    rng = np.random.default_rng(task.act_seed)
+    episodes, steps, seed = [], 0, task.first_seed
+    start = time.perf_counter()
+    while steps < task.env_steps:
+        episode = play_episode(env, algorithm, seed, rng)
+        episodes.append(episode)
+        steps += episode.env_steps
+        seed += 1
+    return episodes, time.perf_counter() - start
+
+
+def _worker_main(index: int, spec: WorkerSpec, connection: Connection) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the trainer's to handle
+    env, algorithm = build_worker(index, spec)
     try:
         while True:
             task: Task | None = connection.recv()
             if task is None:
                 break
-            algorithm.load_actor_state_dict(task.actor_state)
-            algorithm.generator.manual_seed(task.act_seed)
-            rng = np.random.default_rng(task.act_seed)
-            episodes, steps, seed = [], 0, task.first_seed
-            start = time.perf_counter()
-            while steps < task.env_steps:
-                episode = play_episode(env, algorithm, seed, rng)
-                episodes.append(episode)
-                steps += episode.env_steps
-                seed += 1
-            connection.send((episodes, time.perf_counter() - start))
+            connection.send(run_task(env, algorithm, task))
     except (EOFError, KeyboardInterrupt, BrokenPipeError):
         pass
     finally:

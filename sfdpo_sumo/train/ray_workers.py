@@ -1,0 +1,124 @@
+"""Rollout workers as Ray actors, one SUMO each, with the local pool's interface (`collect`,
+`close`, `pids`, `replaced`), so the learner does not know which backend runs.
+
+The scenario's files (network, demand, settings) travel to every actor as bytes: a cluster needs
+no shared filesystem. A dead actor is replaced and its episodes dropped, as on the local backend.
+Without an address the pool starts a local Ray (no dashboard) and shuts it down on close.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import tempfile
+from pathlib import Path
+
+from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, run_task
+
+log = logging.getLogger("sfdpo_sumo.train")
+INSTALL_HINT = "--backend ray needs Ray: pip install -e '.[ray]' (or make install-ray)"
+
+
+def _import_ray():
+    try:
+        import ray
+    except ImportError:
+        raise UserError(INSTALL_HINT) from None
+    return ray
+
+
+def scenario_files(scenario: str, env_options: dict) -> dict[str, bytes]:
+    """The files that make the scenario, by the names they get in the actor's scenario folder."""
+    from sfdpo_sumo.scenario import load_scenario
+
+    loaded = load_scenario(scenario, **env_options)
+    files = {f"{loaded.name.removesuffix('.net.xml')}.net.xml": loaded.net_file.read_bytes()}
+    for i, route_file in enumerate(loaded.route_files):
+        files[f"demand{i}.rou.xml"] = route_file.read_bytes()
+    settings = loaded.folder / "scenario.toml"
+    if settings.exists() and loaded.net_file.parent == loaded.folder:
+        files["scenario.toml"] = settings.read_bytes()
+    return files
+
+
+class _RolloutActor:
+    """Body of the Ray actor (wrapped with ray.remote when the pool starts)."""
+
+    def __init__(self, index: int, spec: WorkerSpec, files: dict[str, bytes]) -> None:
+        import dataclasses
+
+        # Named like the scenario, so its name in the results stays the same.
+        folder = Path(tempfile.mkdtemp(prefix="sfdpo-scenario-")) / Path(spec.scenario).name.removesuffix(".net.xml")
+        folder.mkdir()
+        for name, content in files.items():
+            (folder / name).write_bytes(content)
+        spec = dataclasses.replace(spec, scenario=str(folder))
+        self.env, self.algorithm = build_worker(index, spec)
+
+    def pid(self) -> int:
+        return os.getpid()
+
+    def collect(self, task: Task) -> tuple[list, float]:
+        return run_task(self.env, self.algorithm, task)
+
+
+class RayWorkerPool:
+    def __init__(self, spec: WorkerSpec, n_workers: int, address: str | None = None) -> None:
+        ray = self._ray = _import_ray()
+        self._owns_ray = not ray.is_initialized() and address is None
+        if not ray.is_initialized():
+            ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                     ignore_reinit_error=True, **({} if address else {"num_cpus": max(n_workers, 1)}))
+        self.spec = spec
+        self._files = scenario_files(spec.scenario, spec.env_options)
+        self._actor_class = ray.remote(num_cpus=1, max_restarts=0)(_RolloutActor)
+        self._actors: list = [None] * n_workers
+        self._pids: list[int] = [0] * n_workers
+        self.replaced = 0
+        for index in range(n_workers):  # all actors start at once; then each reports its pid
+            self._actors[index] = self._actor_class.remote(index, self.spec, self._files)
+        for index, pid in enumerate(ray.get([a.pid.remote() for a in self._actors])):
+            self._pids[index] = pid
+            log.info("worker %d started (pid %d, ray actor)", index, pid)
+
+    @property
+    def pids(self) -> list[int]:
+        return list(self._pids)
+
+    def _start(self, index: int) -> None:
+        actor = self._actor_class.remote(index, self.spec, self._files)
+        self._pids[index] = self._ray.get(actor.pid.remote())
+        self._actors[index] = actor
+        log.info("worker %d started (pid %d, ray actor)", index, self._pids[index])
+
+    def _replace(self, index: int, why: str) -> None:
+        log.warning("worker %d (pid %d) %s; replaced, its episodes dropped", index, self._pids[index], why)
+        try:
+            self._ray.kill(self._actors[index])
+        except Exception:  # noqa: BLE001  already gone
+            pass
+        self.replaced += 1
+        self._start(index)
+
+    def collect(self, tasks: list[Task]) -> tuple[list, float]:
+        ray = self._ray
+        futures = {self._actors[i].collect.remote(task): i for i, task in enumerate(tasks)}
+        episodes, wall = [], 0.0
+        for future, index in futures.items():
+            try:
+                result, seconds = ray.get(future)
+                episodes.extend(result)
+                wall = max(wall, seconds)
+            except (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError):
+                self._replace(index, "died")
+        return episodes, wall
+
+    def close(self) -> None:
+        for actor in self._actors:
+            try:
+                self._ray.kill(actor)
+            except Exception:  # noqa: BLE001
+                pass
+        if self._owns_ray:
+            self._ray.shutdown()
