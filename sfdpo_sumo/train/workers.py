@@ -131,13 +131,13 @@ class WorkerPool:
                 pending[connection] = index
             except (BrokenPipeError, OSError):
                 self._replace(index, "was gone before its task")
-        episodes, wall = [], 0.0
+        results: dict[int, list] = {}
+        wall = 0.0
         while pending:
             for connection in wait(list(pending), timeout=5.0):
                 index = pending.pop(connection)
                 try:
-                    result, seconds = connection.recv()
-                    episodes.extend(result)
+                    results[index], seconds = connection.recv()
                     wall = max(wall, seconds)
                 except (EOFError, OSError, ConnectionResetError):
                     self._replace(index, "died")
@@ -145,6 +145,8 @@ class WorkerPool:
                 if not self._workers[index][0].is_alive():
                     pending.pop(connection)
                     self._replace(index, "died")
+        # In worker order, not arrival order: the same seed gives the same batch, row for row.
+        episodes = [episode for index in sorted(results) for episode in results[index]]
         return episodes, wall
 
     def close(self) -> None:
