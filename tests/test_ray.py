@@ -14,7 +14,6 @@ import pandas as pd
 import pytest
 from conftest import REPO
 
-pytest.importorskip("ray", reason="the Ray backend is an optional extra: pip install -e '.[ray]'")
 
 
 def _train(out, backend: str, steps: int, *extra: str) -> list[str]:
@@ -23,6 +22,7 @@ def _train(out, backend: str, steps: int, *extra: str) -> list[str]:
 
 
 def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
+    pytest.importorskip("ray", reason="the Ray backend is an optional extra: pip install -e '.[ray]'")
     local, ray_run = tmp_path / "local", tmp_path / "ray"
     assert subprocess.run(_train(local, "local", 1000), cwd=REPO, capture_output=True).returncode == 0
     process = subprocess.Popen(_train(ray_run, "ray", 4000), cwd=REPO, stdout=subprocess.DEVNULL,
@@ -44,3 +44,12 @@ def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
     first_local, first_ray = pd.read_csv(local / "progress.csv").iloc[0], progress.iloc[0]
     for column in ("env_steps", "agent_steps", "episodes", "success_rate", "collisions", "reward_mean"):
         assert first_local[column] == pytest.approx(first_ray[column], rel=1e-6), column
+
+
+def test_without_ray_the_backend_says_how_to_install(monkeypatch):
+    from sfdpo_sumo.errors import UserError
+    from sfdpo_sumo.train import ray_workers
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # as if Ray were not installed
+    with pytest.raises(UserError, match=r"pip install -e '\.\[ray\]'"):
+        ray_workers._import_ray()
