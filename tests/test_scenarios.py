@@ -6,7 +6,6 @@ from __future__ import annotations
 import shutil
 import subprocess
 
-import numpy as np
 import pandas as pd
 import pytest
 from conftest import REPO, constant, run_episode
