@@ -14,16 +14,18 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from sfdpo_sumo.policies import RandomPolicy
 
-# Growth runs on the 2 x 2 grid (the crossing saturates near 80 vehicles, and SUMO's insertion
-# backlog then dominates); these HV demand multipliers aim at about 10, 50 and 200 vehicles.
-GROWTH_SCENARIO = "grid"
-GROWTH_DEMAND_SCALES = (0.6, 4.0, 24.0)
+# Growth runs on a 5 x 5 two-lane grid from netgenerate (the crossing saturates near 80 vehicles and
+# SUMO's insertion backlog then dominates) with generated demand of 1500 HV/h x these multipliers,
+# which give about 10, 50 and 200 vehicles on average over the run.
+GROWTH_DEMAND_SCALES = (0.3, 1.6, 7.5)
+GROWTH_VEHICLES_PER_HOUR = 1500.0
 
 
 def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
@@ -45,7 +47,7 @@ def _raw_episode(env, seed: int, recording: list) -> tuple[float, float, list[in
     return time.perf_counter() - start, env.kernel.time - start_sim, counts
 
 
-def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 200.0,
+def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 150.0,
               **options: Any) -> dict[str, Any]:
     from sfdpo_sumo import make_env
 
@@ -78,8 +80,9 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
         "agents_mean": float(np.mean(agents)),
         # The replay reproduces the episode's traffic: same vehicle count at every decision.
         "replay_vehicles_mean": float(np.mean(replayed)),
-        "growth_scenario": GROWTH_SCENARIO,
-        "growth": _growth(GROWTH_SCENARIO, seed, growth_seconds, options),
+        "growth_scenario": "netgenerate 5x5 grid",
+        "growth": _growth(str(_growth_network()), seed, growth_seconds,
+                          {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}),
     }
     for workers in (1, 2):
         result[f"train_agent_steps_per_s_{workers}w"] = _sampling_throughput(scenario, workers, options)
@@ -91,6 +94,13 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
     except ImportError:
         result["train_agent_steps_per_s_2w_ray"] = None
     return result
+
+
+def _growth_network() -> Path:
+    from sfdpo_sumo.networks import generated_grid
+    from sfdpo_sumo.scenario.demand import cache_folder
+
+    return generated_grid(cache_folder() / "bench")
 
 
 def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dict[str, float]]:

@@ -38,3 +38,17 @@ def build_network(folder: Path) -> Path | None:
 
 def build_all(root: Path = REPO_NETWORKS) -> list[Path]:
     return [p for p in (build_network(folder) for folder in sorted(root.iterdir()) if folder.is_dir()) if p]
+
+
+def generated_grid(folder: Path, size: int = 5, length: float = 150.0) -> Path:
+    """A size x size two-lane grid from SUMO's netgenerate (for scaling measurements); built once."""
+    output = Path(folder) / f"grid{size}x{size}.net.xml"
+    if not output.exists():
+        output.parent.mkdir(parents=True, exist_ok=True)
+        done = subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", str(size), "--grid.length",
+                               f"{length:g}", "--grid.attach-length", "100", "--default.lanenumber", "2",
+                               "--no-turnarounds", "true", "-o", output.name], capture_output=True, text=True,
+                              cwd=output.parent)
+        if done.returncode != 0:
+            raise ScenarioError(f"netgenerate failed: {' '.join(done.stderr.split())[:300]}")
+    return output
