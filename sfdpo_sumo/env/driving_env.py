@@ -423,12 +423,7 @@ class SumoDrivingEnv(ParallelEnv):
         close = near.agent_distance <= self.settings.neighbour_radius
         np.fill_diagonal(close, False)
         movement = view.next_movement[rows]
-        junction = view.next_junction[rows]
-        valid = movement >= 0
-        safe = np.maximum(movement, 0)
-        group = self.network.conflicts[safe[:, None], safe[None, :]]
-        group &= valid[:, None] & valid[None, :] & (junction[:, None] == junction[None, :])
-        group |= close
+        group = self.network.conflicts[movement[:, None], movement[None, :]] | close
         np.fill_diagonal(group, True)
         names = np.array(agents, dtype=object)
         return {agent: {"neighbours": names[close[i]].tolist(), "group": names[group[i]].tolist()}

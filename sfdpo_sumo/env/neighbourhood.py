@@ -74,10 +74,9 @@ def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray
     relative_heading = heading[index] * to_ego_frame
     forward = relative.real
 
-    movement, junction = view.next_movement, view.next_junction
-    ego_move, other_move = movement[agent_rows, None], movement[index]
-    conflict = (present & (ego_move >= 0) & (other_move >= 0) & (junction[agent_rows, None] == junction[index])
-                & conflicts[ego_move, other_move])  # -1 indexes a real row; masked by the >= 0 terms
+    movement = view.next_movement
+    ego_move = movement[agent_rows, None]
+    conflict = present & conflicts[ego_move, movement[index]]  # -1 (none ahead) hits the all-False row
     same_lane = present & (view.road_code[agent_rows, None] == view.road_code[index]) & (
         state.lane_index[agent_rows, None] == state.lane_index[index])
     ahead_in_lane = same_lane & (forward > 0)
@@ -94,8 +93,7 @@ def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray
     agent_distance[agent_axis, agent_axis] = 0.0
 
     # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
-    all_conflict = ((ego_move >= 0) & (movement[None, :] >= 0) & (junction[agent_rows, None] == junction[None, :])
-                    & conflicts[ego_move, movement[None, :]])
+    all_conflict = conflicts[ego_move, movement[None, :]]
     all_conflict[agent_axis, agent_rows] = False
     arrival = np.where(view.in_junction, 0.0, view.dist_to_entry / np.maximum(state.speed, 1.0))
     conflict_time = np.where(all_conflict, arrival[None, :], np.inf).min(axis=1, initial=np.inf)

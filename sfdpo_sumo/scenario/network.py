@@ -102,9 +102,14 @@ class RoadNetwork:
         self.max_lanes = max(self.edge_lanes.values())
 
     def _conflict_matrix(self, node_of_movement: list) -> np.ndarray:
-        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes)."""
+        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes).
+
+        One extra last row and column, all False, stand for "no movement" (index -1): a vehicle with
+        no junction ahead conflicts with nobody, and lookups need no masking. Movements at different
+        junctions never conflict, so a conflict also means "the same next junction".
+        """
         n = len(self.movements)
-        conflicts = np.zeros((n, n), dtype=bool)
+        conflicts = np.zeros((n + 1, n + 1), dtype=bool)
         for a in range(n):
             for b in range(a + 1, n):
                 ma, mb = self.movements[a], self.movements[b]
