@@ -112,7 +112,7 @@ def _cell(row, metric: str, digits: int, percent: bool = False) -> str:
 
 def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> None:
     lines = [f"# Table 1 on the {config['scenario']}", "",
-             f"Held-out traffic seeds {config['eval_seed'] if out_name == 'eval' else out_name}: {config['eval_episodes']} "
+             f"Held-out traffic seeds from {config['eval_seed'] if out_name == 'eval' else out_name}: {config['eval_episodes']} "
              f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
              f"{config['workers']} workers). Paper values (its Table 1) beside ours.", "",
              "| method | success rate (%) | paper | disparity ratio | paper | deadlocks / episode | paper | collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
