@@ -38,6 +38,13 @@ def test_report_compare_and_replay(tmp_path):
     _not_empty(run / "report" / "learning_curves.png")
     _not_empty(run / "report" / "paper_metrics.png")
 
+    runs = tmp_path / "runs"  # several runs side by side: a folder of run folders
+    for name in ("seed0", "seed1"):
+        (runs / name).mkdir(parents=True)
+        (runs / name / "progress.csv").write_text((run / "progress.csv").read_text())
+    assert cli("report", str(runs)).returncode == 0
+    _not_empty(runs / "report" / "learning_curves.png")
+
     done = cli("compare", str(sumo), str(random), "--out", str(tmp_path / "compare"))
     assert done.returncode == 0, done.stderr[-1500:]
     table = pd.read_csv(tmp_path / "compare" / "comparison.csv")

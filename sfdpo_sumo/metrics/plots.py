@@ -18,15 +18,21 @@ PANELS = (
 )
 
 
-def learning_curves(progress_csv: Path, out_dir: Path, title: str = "") -> Path:
-    progress = pd.read_csv(progress_csv)
+def learning_curves(progress_csv: Path | dict[str, Path], out_dir: Path, title: str = "") -> Path:
+    """One run's curves, or several runs side by side ({label: progress.csv})."""
+    runs = progress_csv if isinstance(progress_csv, dict) else {"": progress_csv}
+    tables = {label: pd.read_csv(path) for label, path in runs.items()}
+    progress = next(iter(tables.values()))
     out_dir.mkdir(parents=True, exist_ok=True)
     figure, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     for axis, (column, label, description) in zip(axes.flat, PANELS):
-        if column in progress:
-            axis.plot(progress["env_steps"], progress[column], marker=".", linewidth=1)
+        for run, table in tables.items():
+            if column in table:
+                axis.plot(table["env_steps"], table[column], marker=".", linewidth=1, label=run or None)
         axis.set_title(f"{label}\n{description}", fontsize=9)
         axis.grid(alpha=0.3)
+        if len(tables) > 1:
+            axis.legend(fontsize=7)
     for axis in axes[1]:
         axis.set_xlabel("env steps (decisions)")
     figure.suptitle(title or "learning curves", fontsize=11)

@@ -142,12 +142,16 @@ def build_report(folder: Path) -> Path:
     out.mkdir(exist_ok=True)
     figures: list[tuple[str, Path]] = []
     lines = [f"# Report: {folder.name}", ""]
+    runs = {p.parent.name: p for p in sorted(folder.glob("*/progress.csv"))}
+    if runs and not (folder / "progress.csv").exists():  # several runs side by side (e.g. seeds)
+        figures.append(("Learning curves, runs side by side", learning_curves(runs, out, title=folder.name)))
     if (folder / "progress.csv").exists():
         figures.append(("Learning curves", learning_curves(folder / "progress.csv", out, title=folder.name)))
         last = pd.read_csv(folder / "progress.csv").iloc[-1]
         lines += [f"Training: {int(last['env_steps'])} env steps, {int(last['agent_steps'])} agent steps in "
                   f"{last['wall_s']:.0f} s; last iteration's success rate {last['success_rate']:.3f}.", ""]
     evaluations = _evaluation_folders(folder)
+    evaluations += sorted(p.parent for p in folder.glob("*/*/episodes.csv")) if not evaluations else []
     if not evaluations and not figures:
         raise UserError(f"{folder} holds neither progress.csv nor episodes.csv; run train or evaluate first")
     if evaluations:
