@@ -44,7 +44,7 @@ def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, see
         (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
     if out:
         (out / "evaluation.json").write_text(json.dumps({
-            "policy": policy_name, "scenario": scenario, "net_file": str(env.scenario.net_file),
+            "policy": policy_name, "scenario": scenario, "net_file": _portable(env.scenario.net_file),
             "episodes": episodes, "first_seed": seed, "options": options}, indent=2, default=str) + "\n")
     ttc_threshold = env.settings.ttc_threshold
     if sumo_outputs:
@@ -81,6 +81,14 @@ def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, see
     finally:
         env.close()
     return rows
+
+
+def _portable(path: Path) -> str:
+    """Relative to the working directory where it lies below it, so committed records stay valid."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def summary_table(rows: list[dict]) -> str:
