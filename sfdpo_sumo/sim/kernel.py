@@ -202,10 +202,6 @@ class SumoKernel:
         """(max acceleration, comfortable deceleration) of a vType, in m/s^2."""
         return float(self._sumo.vehicletype.getAccel(type_id)), float(self._sumo.vehicletype.getDecel(type_id))
 
-    def pending_vehicles(self) -> int:
-        """Vehicles loaded but not yet inserted, plus those still to come from flows."""
-        return int(self._sumo.simulation.getMinExpectedNumber()) - len(self._sumo.vehicle.getIDList())
-
     # -- stepping and reading ---------------------------------------------------------------
     def start_recording(self) -> None:
         self._recording, self._commands = [], []
