@@ -36,3 +36,12 @@ def crossing_env():
 
 def constant(action: tuple[float, float]):
     return lambda observations: {a: np.array(action, dtype=np.float32) for a in observations}
+
+
+def crossing_copy(tmp_path: Path, name: str) -> Path:
+    """A private copy of the shipped crossing's folder, for tests that edit or break its files."""
+    import shutil
+
+    folder = tmp_path / name
+    shutil.copytree(REPO / "networks" / "crossing", folder)
+    return folder

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import shutil
 
 import pandas as pd
-from conftest import REPO, cli
+from conftest import cli, crossing_copy
 
 
 def _one_line_error(done, *fragments):
@@ -44,8 +43,7 @@ def test_bad_option_values():
 
 
 def test_unreadable_network(tmp_path):
-    folder = tmp_path / "broken"
-    shutil.copytree(REPO / "networks" / "crossing", folder)
+    folder = crossing_copy(tmp_path, "broken")
     (folder / "crossing.net.xml").write_text("<net><edge id=")
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "cannot read network")
 
@@ -65,8 +63,7 @@ def test_network_without_a_junction(tmp_path):
 
 
 def test_route_over_a_missing_edge(tmp_path):
-    folder = tmp_path / "misrouted"
-    shutil.copytree(REPO / "networks" / "crossing", folder)
+    folder = crossing_copy(tmp_path, "misrouted")
     demand = folder / "crossing.rou.xml"
     demand.write_text(demand.read_text().replace('edges="W_in E_out"', 'edges="W_in Nowhere_out"'))
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "Nowhere_out")

@@ -3,12 +3,11 @@ unsignalised, grids), a .sumocfg, generated demand, signals in observations and 
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 
 import pandas as pd
 import pytest
-from conftest import REPO, constant, run_episode
+from conftest import constant, crossing_copy, run_episode
 from test_cli import _one_line_error
 from conftest import cli
 
@@ -122,8 +121,7 @@ def test_signals_are_observed_and_red_light_running_counts(tmp_path):
 
 
 def test_sumocfg_is_a_scenario(tmp_path):
-    folder = tmp_path / "cfg"
-    shutil.copytree(REPO / "networks" / "crossing", folder)
+    folder = crossing_copy(tmp_path, "cfg")
     (folder / "run.sumocfg").write_text('<configuration><input><net-file value="crossing.net.xml"/>'
                                         '<route-files value="crossing.rou.xml"/></input></configuration>')
     env = make_env(str(folder / "run.sumocfg"))
@@ -139,8 +137,7 @@ def test_network_without_drivable_edges(tmp_path):
 
 
 def test_demand_that_leaves_no_av(tmp_path):
-    folder = tmp_path / "nocross"
-    shutil.copytree(REPO / "networks" / "crossing", folder)
+    folder = crossing_copy(tmp_path, "nocross")
     demand = folder / "crossing.rou.xml"
     text = demand.read_text()
     for route in ("W_E", "W_N", "W_S", "E_W", "E_S", "E_N", "N_S", "N_E", "N_W", "S_N", "S_W", "S_E"):
@@ -151,8 +148,7 @@ def test_demand_that_leaves_no_av(tmp_path):
 
 
 def test_unreadable_demand(tmp_path):
-    folder = tmp_path / "badxml"
-    shutil.copytree(REPO / "networks" / "crossing", folder)
+    folder = crossing_copy(tmp_path, "badxml")
     (folder / "crossing.rou.xml").write_text("<routes><route id=")
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "cannot read demand")
 
@@ -160,8 +156,7 @@ def test_unreadable_demand(tmp_path):
 def test_add_an_intersection_as_the_readme_says(tmp_path):
     """README "Add an intersection": copy a scenario, add a fifth arm to the crossing's plain XML,
     rebuild with `networks FOLDER`, drop the old demand so it is generated, evaluate, read the CSV."""
-    folder = tmp_path / "fivearm"
-    shutil.copytree(REPO / "networks" / "crossing", folder)
+    folder = crossing_copy(tmp_path, "fivearm")
     nodes = folder / "crossing.nod.xml"
     nodes.write_text(nodes.read_text().replace("</nodes>", '    <node id="NE" x="110" y="110" type="dead_end"/>\n</nodes>'))
     edges = folder / "crossing.edg.xml"
