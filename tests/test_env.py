@@ -95,3 +95,37 @@ def test_bad_settings_are_refused():
         make_env("crossing", no_such_setting=1)
     with pytest.raises(UserError, match="multiple of step_length"):
         make_env("crossing", decision_interval=0.25, step_length=0.1)
+
+
+def test_neighbours_are_the_nearest_distinct_vehicles_within_the_radius(crossing_env):
+    """Each agent observes min(K, vehicles within the radius) neighbours, no vehicle twice, itself
+    never, checked against the positions SUMO reported (also while fewer than K vehicles are in)."""
+    from sfdpo_sumo.env.observations import NEIGHBOUR_FIELDS, NEIGHBOURS_START
+
+    k, radius = crossing_env.settings.neighbours, crossing_env.settings.observation_radius
+    present_at = [NEIGHBOURS_START + slot * len(NEIGHBOUR_FIELDS) + NEIGHBOUR_FIELDS.index("present")
+                  for slot in range(k)]
+    observations, _ = crossing_env.reset(seed=3)
+    checked_sparse = 0
+    while crossing_env.agents:
+        state = crossing_env._state
+        position = np.stack([state.x, state.y], axis=1)
+        for agent in crossing_env.agents:
+            ego = state.ids.index(agent)
+            others = np.delete(np.linalg.norm(position - position[ego], axis=1), ego)
+            expected = min(k, int((others <= radius).sum()))
+            assert observations[agent][present_at].sum() == expected, agent
+            rows = crossing_env._neighbourhood(state, crossing_env._view, np.array([ego])).index[0]
+            rows = rows[rows >= 0]
+            assert len(set(rows.tolist())) == len(rows) == expected and ego not in rows
+            checked_sparse += len(state) <= k
+        observations, *_ = crossing_env.step({a: np.array([0.3, 0.0]) for a in crossing_env.agents})
+    assert checked_sparse > 0, "the episode never had fewer vehicles than K"
+
+
+def test_vehicle_records_carry_sumo_time_loss_and_waiting_time(crossing_env):
+    run_episode(crossing_env, constant((0.2, 0.0)), seed=4)
+    records = [r for r in crossing_env.vehicle_records() if r["outcome"] == "arrived"]
+    assert any(r["time_loss"] > 0 for r in records)
+    assert any(r["waiting_time"] > 0 for r in records)
+    assert all(0 <= r["waiting_time"] <= r["time_loss"] + 1.0 <= r["travel_time"] + 1.0 for r in records)

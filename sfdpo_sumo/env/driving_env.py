@@ -16,17 +16,17 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from sfdpo_sumo.env.actions import commands
 from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, terminal_features
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
 from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
-from sfdpo_sumo.sim.deadlock import DeadlockDetector
-from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, YELLOW, SumoKernel, VehicleState
+from sfdpo_sumo.sim.deadlock import DeadlockDetector, count_near_junctions
+from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, STANDING_SPEED, YELLOW, SumoKernel, VehicleState
 
 GOAL = FEATURES.index("goal")
-LANE_INTENT = 0.5  # |a[1]| above this requests a lane change (left positive)
 
 
 class SumoDrivingEnv(ParallelEnv):
@@ -302,9 +302,8 @@ class SumoDrivingEnv(ParallelEnv):
         n = len(self.network.junction_ids)
         if view.crossed_junctions.size:
             self._junction_crossings += np.bincount(view.crossed_junctions, minlength=n)
-        queued = ((view.next_junction >= 0) & (state.speed < 0.1)
-                  & ((view.dist_to_entry <= self.settings.deadlock_radius) | view.in_junction))
-        queue = np.bincount(view.next_junction[queued], minlength=n)
+        queue = count_near_junctions(view.next_junction, view.dist_to_entry, view.in_junction,
+                                     state.speed < STANDING_SPEED, self.settings.deadlock_radius, n)
         self._junction_standing_s += queue * self.settings.decision_interval
         np.maximum(self._junction_max_queue, queue, out=self._junction_max_queue)
 
@@ -353,20 +352,11 @@ class SumoDrivingEnv(ParallelEnv):
         if len(rows) < len(live) or not all(a in rows for a in live):  # rare: an agent left with no step
             present = [i for i, a in enumerate(live) if a in rows]
             live, action = [live[i] for i in present], action[present]
-        agents = live
-        r = np.fromiter(map(rows.__getitem__, agents), dtype=np.int64, count=len(agents))
-        accel_max, decel = self._accel_max, self._decel
-        acceleration = np.where(action[:, 0] >= 0, action[:, 0] * accel_max, action[:, 0] * decel)
-        # Safe-speed checks are off, so SUMO would let an AV speed; the learner may not exceed the limit.
-        headroom = (view.speed_limit[r] - state.speed[r]) / self.settings.decision_interval
-        acceleration = np.minimum(acceleration, np.maximum(headroom, -decel))
-        lane = state.lane_index[r]
-        wish = np.where(action[:, 1] > LANE_INTENT, 1, np.where(action[:, 1] < -LANE_INTENT, -1, 0))
-        target = lane + wish
-        # Only to lanes from which the route goes on: a turn lane change would strand the vehicle.
-        allowed = (wish != 0) & (target >= 0) & (((view.lane_mask[r] >> np.maximum(target, 0)) & 1) == 1)
-        allowed &= ~view.in_junction[r]
-        self.kernel.apply(agents, acceleration, np.where(allowed, target, -1), self.settings.decision_interval)
+        r = np.fromiter(map(rows.__getitem__, live), dtype=np.int64, count=len(live))
+        acceleration, target_lane = commands(action, r, state.speed, view.speed_limit, state.lane_index, view.lane_mask,
+                                             view.in_junction, self._accel_max, self._decel,
+                                             self.settings.decision_interval)
+        self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, state: VehicleState, view: TrafficView, rows: np.ndarray) -> Neighbourhood | None:
         if len(rows) == 0:
@@ -420,14 +410,18 @@ class SumoDrivingEnv(ParallelEnv):
         whose paths conflict at the same next junction), per agent, including itself in its group."""
         if not agents or near is None:
             return {}
-        close = near.agent_distance <= self.settings.neighbour_radius
-        np.fill_diagonal(close, False)
         movement = view.next_movement[rows]
-        group = self.network.conflicts[movement[:, None], movement[None, :]] | close
-        np.fill_diagonal(group, True)
-        names = np.array(agents, dtype=object)
-        return {agent: {"neighbours": names[close[i]].tolist(), "group": names[group[i]].tolist()}
-                for i, agent in enumerate(agents)}
+        close = (near.agent_distance <= self.settings.neighbour_radius).tolist()
+        conflicting = self.network.conflicts[np.ix_(movement, movement)].tolist()
+        # Plain lists: with a handful of agents, Python beats numpy's per-call cost here.
+        groups = {}
+        for i, agent in enumerate(agents):
+            near_i, conflict_i = close[i], conflicting[i]
+            groups[agent] = {
+                "neighbours": [other for j, other in enumerate(agents) if near_i[j] and j != i],
+                "group": [other for j, other in enumerate(agents) if near_i[j] or conflict_i[j] or j == i],
+            }
+        return groups
 
     def _finish_episode(self) -> None:
         now = self.kernel.time

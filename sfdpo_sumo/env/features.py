@@ -13,6 +13,7 @@ crossing, IPPO and SFDPO alike), the rate at which taking the gap paid off.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.scenario import FEATURES
@@ -27,23 +28,42 @@ HARMONY_RATE = 0.04  # per s at a 20 m/s speed difference to the neighbours' mea
 HARD_BRAKING = 0.5  # m/s^2: decelerations milder than this are ordinary driving, not forced
 BRAKING_SCALE = 4.5  # m/s^2, a passenger car's comfortable decel
 INDEX = {name: i for i, name in enumerate(FEATURES)}
+N_FEATURES = len(FEATURES)
+PROGRESS, COMFORT, SAFETY, COURTESY, HARMONY = (INDEX[f] for f in ("progress", "comfort", "safety", "courtesy", "harmony"))
 
 
 def driving_features(progress_m: np.ndarray, accel: np.ndarray, previous_accel: np.ndarray, decel: float,
                      near: Neighbourhood, neighbour_speed: np.ndarray, neighbour_accel: np.ndarray,
                      ego_speed: np.ndarray, ttc_threshold: float, dt: float) -> np.ndarray:
     """Features of agents still driving after the step (no collision, no arrival)."""
-    b = np.zeros((len(progress_m), len(FEATURES)))
-    b[:, INDEX["progress"]] = progress_m / PROGRESS_SCALE
-    jerk = (accel - previous_accel) / dt
-    b[:, INDEX["comfort"]] = -COMFORT_RATE * dt * ((accel / decel) ** 2 + 0.5 * (jerk / decel) ** 2)
-    min_ttc = near.ttc.min(axis=1, initial=np.inf)
-    b[:, INDEX["safety"]] = -TTC_RATE * dt * np.clip(1.0 - min_ttc / ttc_threshold, 0.0, 1.0)
-    braking = np.clip((-neighbour_accel - HARD_BRAKING) / BRAKING_SCALE, 0.0, 1.0) * near.yields_to_ego
-    b[:, INDEX["courtesy"]] = -COURTESY_RATE * dt * braking.max(axis=1, initial=0.0)
-    count = near.present.sum(axis=1)
-    mean_speed = (neighbour_speed * near.present).sum(axis=1) / np.maximum(count, 1)
-    b[:, INDEX["harmony"]] = np.where(count > 0, -HARMONY_RATE * dt * np.abs(ego_speed - mean_speed) / 20.0, 0.0)
+    return _driving_features(np.asarray(progress_m, dtype=np.float64), np.asarray(accel, dtype=np.float64),
+                             np.asarray(previous_accel, dtype=np.float64), float(decel), near.ttc,
+                             near.yields_to_ego, near.present, np.ascontiguousarray(neighbour_speed, dtype=np.float64),
+                             np.ascontiguousarray(neighbour_accel, dtype=np.float64),
+                             np.asarray(ego_speed, dtype=np.float64), float(ttc_threshold), float(dt))
+
+
+@njit(cache=True)
+def _driving_features(progress_m, accel, previous_accel, decel, ttc, yields_to_ego, present, neighbour_speed,
+                      neighbour_accel, ego_speed, ttc_threshold, dt):
+    a, k = ttc.shape
+    b = np.zeros((a, N_FEATURES))
+    for i in range(a):
+        b[i, PROGRESS] = progress_m[i] / PROGRESS_SCALE
+        jerk = (accel[i] - previous_accel[i]) / dt
+        b[i, COMFORT] = -COMFORT_RATE * dt * ((accel[i] / decel) ** 2 + 0.5 * (jerk / decel) ** 2)
+        min_ttc, braking, speed_sum, count = np.inf, 0.0, 0.0, 0
+        for slot in range(k):
+            min_ttc = min(min_ttc, ttc[i, slot])
+            if yields_to_ego[i, slot]:  # hard braking of a neighbour that gives way to ego
+                braking = max(braking, min(max((-neighbour_accel[i, slot] - HARD_BRAKING) / BRAKING_SCALE, 0.0), 1.0))
+            if present[i, slot]:
+                speed_sum += neighbour_speed[i, slot]
+                count += 1
+        b[i, SAFETY] = -TTC_RATE * dt * min(max(1.0 - min_ttc / ttc_threshold, 0.0), 1.0)
+        b[i, COURTESY] = -COURTESY_RATE * dt * braking
+        if count > 0:
+            b[i, HARMONY] = -HARMONY_RATE * dt * abs(ego_speed[i] - speed_sum / count) / 20.0
     return b
 
 

@@ -1,24 +1,32 @@
-"""Who is near whom, computed once per step for all agents at once (numpy, no per-agent loops).
+"""Who is near whom, computed once per step for all agents at once, in one compiled pass.
 
 For each agent: its K nearest vehicles within the observation radius, their position and velocity
 in the ego frame, whether their path through the junction conflicts with ego's (SUMO foes), which
 of them matter for safety (the leader in ego's lane, or a conflicting vehicle), and TTC to those.
+
+The loops run under numba: with a dozen vehicles, the same work as numpy expressions costs a
+microsecond or two per call for each of some fifty calls, more than the arithmetic itself.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.sim.kernel import VehicleState
 
 VEHICLE_LENGTH = 5.0  # m, subtracted from centre distances for gaps (SUMO's default passenger car)
+CLOSING_MIN = 0.1  # m/s; slower closing is not a threat (TTC stays inf)
 
 
 @dataclass
 class Neighbourhood:
+    """Per agent and neighbour slot; slots past the agent's neighbours are absent (index -1, zeros)."""
+
     index: np.ndarray  # [A, K] rows into the VehicleState, -1 padded
     present: np.ndarray  # [A, K] bool
     distance: np.ndarray  # [A, K]
@@ -47,61 +55,93 @@ class Neighbourhood:
 
 def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray, k: int, radius: float,
                   conflicts: np.ndarray) -> Neighbourhood:
+    """conflicts: [M + 1, M + 1] movement foes, the last row and column (movement -1) all False."""
+    fields = _neighbourhood(state.x, state.y, state.speed, state.angle, state.lane_index, view.road_code,
+                            view.next_movement, view.in_junction, view.dist_to_entry,
+                            np.ascontiguousarray(agent_rows, dtype=np.int64), int(k), float(radius), conflicts)
+    return Neighbourhood(*fields)
+
+
+@njit(cache=True)
+def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junction, dist_to_entry,
+                   agent_rows, k, radius, conflicts):
+    n, a = x.size, agent_rows.size
     # Positions, headings and velocities as complex numbers: rotating into the ego frame is one
     # multiplication by the conjugate ego heading (real part = ahead, imaginary part = to the left).
-    a = len(agent_rows)
-    radians = np.deg2rad(state.angle)
-    heading = np.sin(radians) + 1j * np.cos(radians)  # SUMO angle: 0 = north, clockwise
-    position = state.x + 1j * state.y
-    velocity = state.speed * heading
-    offset = position[None, :] - position[agent_rows, None]  # [A, N]
-    distance = np.abs(offset)
-    agent_axis = np.arange(a)
-    distance[agent_axis, agent_rows] = np.inf  # not one's own neighbour
-    distance[distance > radius] = np.inf
-    # K nearest, nearest first (N is small: a full sort beats argpartition); padded past N - 1.
-    k_eff = min(k, len(state) - 1)
-    index = np.zeros((a, k), dtype=np.int64)
-    if k_eff > 0:
-        index[:, :k_eff] = np.argsort(distance, axis=1)[:, :k_eff]
-    rows = agent_axis[:, None]
-    dist = distance[rows, index]
-    present = np.isfinite(dist)
-    dist[~present] = 0.0
-    to_ego_frame = np.conj(heading[agent_rows])[:, None]
-    relative = offset[rows, index] * to_ego_frame
-    relative_velocity = (velocity[index] - velocity[agent_rows, None]) * to_ego_frame
-    relative_heading = heading[index] * to_ego_frame
-    forward = relative.real
+    heading = np.empty(n, np.complex128)
+    position = np.empty(n, np.complex128)
+    for j in range(n):
+        radians = angle[j] * (math.pi / 180.0)
+        heading[j] = complex(math.sin(radians), math.cos(radians))  # SUMO angle: 0 = north, clockwise
+        position[j] = complex(x[j], y[j])
+    velocity = speed * heading
+    # Time for each vehicle to reach its next junction (0 inside it), for gap acceptance.
+    arrival = np.empty(n)
+    for j in range(n):
+        arrival[j] = 0.0 if in_junction[j] else dist_to_entry[j] / max(speed[j], 1.0)
 
-    movement = view.next_movement
-    ego_move = movement[agent_rows, None]
-    conflict = present & conflicts[ego_move, movement[index]]  # -1 (none ahead) hits the all-False row
-    same_lane = present & (view.road_code[agent_rows, None] == view.road_code[index]) & (
-        state.lane_index[agent_rows, None] == state.lane_index[index])
-    ahead_in_lane = same_lane & (forward > 0)
-    relevant = conflict | ahead_in_lane
-    yields = conflict | (same_lane & (forward < 0))
-
-    # Closing speed along the line of sight, from the relative position and velocity (ego frame).
-    closing = -(relative * np.conj(relative_velocity)).real / np.maximum(dist, 1e-6)
-    ttc = np.full(dist.shape, np.inf)
-    closing_in = relevant & (closing > 0.1)
-    ttc[closing_in] = np.maximum(dist[closing_in] - VEHICLE_LENGTH, 0.0) / closing[closing_in]
-
-    agent_distance = distance[:, agent_rows]
-    agent_distance[agent_axis, agent_axis] = 0.0
-
-    # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
-    all_conflict = conflicts[ego_move, movement[None, :]]
-    all_conflict[agent_axis, agent_rows] = False
-    arrival = np.where(view.in_junction, 0.0, view.dist_to_entry / np.maximum(state.speed, 1.0))
-    conflict_time = np.where(all_conflict, arrival[None, :], np.inf).min(axis=1, initial=np.inf)
-    conflict_inside = (all_conflict & view.in_junction[None, :]).any(axis=1)
-    return Neighbourhood(
-        index=np.where(present, index, -1), present=present, distance=dist, forward=forward, left=relative.imag,
-        rel_forward_speed=relative_velocity.real, rel_left_speed=relative_velocity.imag,
-        heading_cos=relative_heading.real, heading_sin=relative_heading.imag,
-        conflict=conflict, ahead_in_lane=ahead_in_lane, relevant=relevant, yields_to_ego=yields, ttc=ttc,
-        agent_distance=agent_distance, conflict_time=conflict_time, conflict_inside=conflict_inside,
-    )
+    index = np.full((a, k), -1, np.int64)
+    present = np.zeros((a, k), np.bool_)
+    dist = np.zeros((a, k))
+    forward = np.zeros((a, k))
+    left = np.zeros((a, k))
+    rel_forward = np.zeros((a, k))
+    rel_left = np.zeros((a, k))
+    heading_cos = np.zeros((a, k))
+    heading_sin = np.zeros((a, k))
+    conflict = np.zeros((a, k), np.bool_)
+    ahead_in_lane = np.zeros((a, k), np.bool_)
+    relevant = np.zeros((a, k), np.bool_)
+    yields = np.zeros((a, k), np.bool_)
+    ttc = np.full((a, k), np.inf)
+    agent_distance = np.empty((a, a))
+    conflict_time = np.full(a, np.inf)
+    conflict_inside = np.zeros(a, np.bool_)
+    distance = np.empty(n)
+    taken = np.zeros(n, np.bool_)
+    for i in range(a):
+        ego = agent_rows[i]
+        ego_move = movement[ego]
+        for j in range(n):
+            d = abs(position[j] - position[ego])
+            distance[j] = d if (j != ego and d <= radius) else np.inf
+            taken[j] = False
+            # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
+            if j != ego and ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]:
+                conflict_time[i] = min(conflict_time[i], arrival[j])
+                conflict_inside[i] |= in_junction[j]
+        for i2 in range(a):
+            agent_distance[i, i2] = 0.0 if i2 == i else distance[agent_rows[i2]]
+        to_ego_frame = heading[ego].conjugate()
+        # K nearest, nearest first, by selection (K is small); ties go to the lower row.
+        for slot in range(k):
+            best, best_distance = -1, np.inf
+            for j in range(n):
+                if not taken[j] and distance[j] < best_distance:
+                    best, best_distance = j, distance[j]
+            if best < 0:
+                break
+            taken[best] = True
+            j = best
+            index[i, slot] = j
+            present[i, slot] = True
+            dist[i, slot] = best_distance
+            relative = (position[j] - position[ego]) * to_ego_frame
+            relative_velocity = (velocity[j] - velocity[ego]) * to_ego_frame
+            relative_heading = heading[j] * to_ego_frame
+            forward[i, slot], left[i, slot] = relative.real, relative.imag
+            rel_forward[i, slot], rel_left[i, slot] = relative_velocity.real, relative_velocity.imag
+            heading_cos[i, slot], heading_sin[i, slot] = relative_heading.real, relative_heading.imag
+            conflicting = ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]
+            same_lane = road_code[ego] == road_code[j] and lane_index[ego] == lane_index[j]
+            ahead = same_lane and relative.real > 0
+            conflict[i, slot] = conflicting
+            ahead_in_lane[i, slot] = ahead
+            relevant[i, slot] = conflicting or ahead
+            yields[i, slot] = conflicting or (same_lane and relative.real < 0)
+            # Closing speed along the line of sight, from the relative position and velocity.
+            closing = -(relative * relative_velocity.conjugate()).real / max(best_distance, 1e-6)
+            if (conflicting or ahead) and closing > CLOSING_MIN:
+                ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
+    return (index, present, dist, forward, left, rel_forward, rel_left, heading_cos, heading_sin, conflict,
+            ahead_in_lane, relevant, yields, ttc, agent_distance, conflict_time, conflict_inside)

@@ -2,11 +2,13 @@
 
 Layout (names in EGO_FIELDS / NEIGHBOUR_FIELDS): ego state, then K neighbour blocks (nearest
 first, zero-padded, with a `present` mask entry), then the agent's persona weights / MAX_WEIGHT.
+One compiled pass per step writes every agent's row (see neighbourhood.py for why compiled).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.env.traffic import TrafficView
@@ -37,57 +39,83 @@ def observation_size(k: int, n_features: int) -> int:
 def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray, near: Neighbourhood,
                        weights: np.ndarray, max_lanes: int, radius: float, max_time: float,
                        time_in_network: np.ndarray, route_length: np.ndarray) -> np.ndarray:
-    a, k = near.index.shape
-    n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
-    obs = np.empty((a, n_ego + k * n_neighbour + weights.shape[1]))
-    lane = state.lane_index[rows]
-    mask = view.lane_mask[rows]
-    direction = view.direction[rows]
-    obs[:, 0] = state.speed[rows] / SPEED_SCALE  # EGO_FIELDS order from here
-    obs[:, 1] = state.accel[rows] / ACCEL_SCALE
-    obs[:, 2] = lane / max(max_lanes - 1, 1)
-    obs[:, 3] = view.dist_to_entry[rows] / JUNCTION_DISTANCE_SCALE
-    obs[:, 4] = view.dist_to_exit[rows] / JUNCTION_DISTANCE_SCALE
-    obs[:, 5] = view.in_junction[rows]
-    obs[:, 6] = view.dist_to_goal[rows] / np.maximum(route_length, 1.0)
-    obs[:, 7:10] = direction[:, None] == np.arange(3)  # left, straight, right
-    obs[:, 10] = (mask >> (lane + 1)) & 1
-    obs[:, 11] = (lane > 0) & (((mask >> np.maximum(lane - 1, 0)) & 1) == 1)
-    obs[:, 12] = time_in_network / max_time
-    # The car ahead in ego's lane and the most urgent conflict, spelled out: with safe-speed checks
-    # off, following and yielding are the policy's job, and these make them learnable quickly.
-    leader_distance = np.where(near.ahead_in_lane, near.distance, np.inf)  # K >= 1 by Settings.validate
-    leader = np.argmin(leader_distance, axis=1)
-    gap = leader_distance[np.arange(a), leader]
-    has_leader = np.isfinite(gap)
-    closing = -near.rel_forward_speed[np.arange(a), leader]
-    obs[:, 13] = np.where(has_leader, gap / radius, 1.0)
-    obs[:, 14] = np.where(has_leader, closing / SPEED_SCALE, 0.0)
-    obs[:, 15] = near.ttc.min(axis=1, initial=TTC_OBSERVED) / TTC_OBSERVED
-    signal = view.signal_state[rows]
-    obs[:, 16] = view.signal_distance[rows] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
-    obs[:, 17] = signal == YELLOW
-    obs[:, 18] = signal == RED
-    # Gap acceptance: when ego reaches its junction, and when the soonest conflicting vehicle does.
-    obs[:, 19] = np.where(view.in_junction[rows], 0.0,
-                          view.dist_to_entry[rows] / np.maximum(state.speed[rows], 1.0)) / TIME_SCALE
-    obs[:, 20] = near.conflict_time / TIME_SCALE
-    obs[:, 21] = near.conflict_inside
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    return _observations(
+        rows, state.speed, state.accel, state.lane_index, view.lane_mask, view.direction, view.dist_to_entry,
+        view.dist_to_exit, view.in_junction, view.dist_to_goal, view.signal_state, view.signal_distance,
+        view.is_av, near.index, near.present, near.distance, near.forward, near.left, near.rel_forward_speed,
+        near.rel_left_speed, near.heading_cos, near.heading_sin, near.conflict, near.ahead_in_lane, near.ttc,
+        near.conflict_time, near.conflict_inside, np.ascontiguousarray(weights, dtype=np.float64),
+        float(max(max_lanes - 1, 1)), float(radius), float(max_time),
+        np.asarray(time_in_network, dtype=np.float64), np.asarray(route_length, dtype=np.float64))
 
-    safe = np.maximum(near.index, 0)
-    blocks = np.empty((a, k, n_neighbour))  # NEIGHBOUR_FIELDS order
-    blocks[..., 0] = near.forward / radius
-    blocks[..., 1] = near.left / radius
-    blocks[..., 2] = near.rel_forward_speed / SPEED_SCALE
-    blocks[..., 3] = near.rel_left_speed / SPEED_SCALE
-    blocks[..., 4] = near.heading_cos
-    blocks[..., 5] = near.heading_sin
-    blocks[..., 6] = view.is_av[safe]
-    blocks[..., 7] = np.minimum(view.dist_to_entry[safe] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
-    blocks[..., 8] = near.conflict
-    blocks[..., 9] = near.present
-    blocks *= near.present[..., None]  # absent neighbours are all zeros
-    obs[:, n_ego:n_ego + k * n_neighbour] = blocks.reshape(a, -1)
-    obs[:, n_ego + k * n_neighbour:] = weights / MAX_WEIGHT
-    # Distances beyond 100 m (and inf, "no junction ahead") saturate at 1 with the rest of the box.
-    return np.clip(obs, -1.0, 1.0).astype(np.float32)
+
+@njit(cache=True)
+def _clip(value):
+    # NaN stays NaN, as with np.clip: a NaN in an observation is a bug to see, not to hide.
+    return 1.0 if value > 1.0 else (-1.0 if value < -1.0 else value)
+
+
+@njit(cache=True)
+def _observations(rows, speed, accel, lane_index, lane_mask, direction, dist_to_entry, dist_to_exit, in_junction,
+                  dist_to_goal, signal_state, signal_distance, is_av, index, present, distance, forward, left,
+                  rel_forward_speed, rel_left_speed, heading_cos, heading_sin, conflict, ahead_in_lane, ttc,
+                  conflict_time, conflict_inside, weights, top_lane, radius, max_time, time_in_network,
+                  route_length):
+    a, k = index.shape
+    n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
+    width = n_ego + k * n_neighbour + weights.shape[1]
+    obs = np.zeros((a, width), np.float32)
+    row = np.empty(width)
+    for i in range(a):
+        r = rows[i]
+        lane, mask = lane_index[r], lane_mask[r]
+        row[:] = 0.0
+        row[0] = speed[r] / SPEED_SCALE  # EGO_FIELDS order from here
+        row[1] = accel[r] / ACCEL_SCALE
+        row[2] = lane / top_lane
+        row[3] = dist_to_entry[r] / JUNCTION_DISTANCE_SCALE
+        row[4] = dist_to_exit[r] / JUNCTION_DISTANCE_SCALE
+        row[5] = in_junction[r]
+        row[6] = dist_to_goal[r] / max(route_length[i], 1.0)
+        if 0 <= direction[r] <= 2:  # left, straight, right
+            row[7 + direction[r]] = 1.0
+        row[10] = (mask >> (lane + 1)) & 1
+        row[11] = lane > 0 and ((mask >> max(lane - 1, 0)) & 1) == 1
+        row[12] = time_in_network[i] / max_time
+        # The car ahead in ego's lane and the most urgent conflict, spelled out: with safe-speed
+        # checks off, following and yielding are the policy's job, and these make them learnable.
+        gap, closing, min_ttc = np.inf, 0.0, TTC_OBSERVED
+        for slot in range(k):
+            if ahead_in_lane[i, slot] and distance[i, slot] < gap:
+                gap, closing = distance[i, slot], -rel_forward_speed[i, slot]
+            min_ttc = min(min_ttc, ttc[i, slot])
+        row[13] = gap / radius if gap < np.inf else 1.0
+        row[14] = closing / SPEED_SCALE
+        row[15] = min_ttc / TTC_OBSERVED
+        row[16] = signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
+        row[17] = signal_state[r] == YELLOW
+        row[18] = signal_state[r] == RED
+        # Gap acceptance: when ego reaches its junction, and when the soonest conflicting vehicle does.
+        row[19] = (0.0 if in_junction[r] else dist_to_entry[r] / max(speed[r], 1.0)) / TIME_SCALE
+        row[20] = conflict_time[i] / TIME_SCALE
+        row[21] = conflict_inside[i]
+        for slot in range(k):  # NEIGHBOUR_FIELDS order; absent neighbours stay all zeros
+            if present[i, slot]:
+                j, base = index[i, slot], n_ego + slot * n_neighbour
+                row[base + 0] = forward[i, slot] / radius
+                row[base + 1] = left[i, slot] / radius
+                row[base + 2] = rel_forward_speed[i, slot] / SPEED_SCALE
+                row[base + 3] = rel_left_speed[i, slot] / SPEED_SCALE
+                row[base + 4] = heading_cos[i, slot]
+                row[base + 5] = heading_sin[i, slot]
+                row[base + 6] = is_av[j]
+                row[base + 7] = min(dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
+                row[base + 8] = conflict[i, slot]
+                row[base + 9] = 1.0
+        for f in range(weights.shape[1]):
+            row[n_ego + k * n_neighbour + f] = weights[i, f] / MAX_WEIGHT
+        # Distances beyond 100 m (and inf, "no junction ahead") saturate at 1 with the rest of the box.
+        for f in range(width):
+            obs[i, f] = _clip(row[f])
+    return obs

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from sfdpo_sumo.env.routes import DIRECTION, ENTRY, EXIT, JUNCTION, LANES, MOVEMENT, RoutePlans
 from sfdpo_sumo.scenario.network import RoadNetwork
@@ -47,7 +48,7 @@ class Traffic:
         self.plans = RoutePlans(network)
         self._edge_lane_mask = {e: (1 << n) - 1 for e, n in network.edge_lanes.items()}
         self._top_speed = max(network.edge_speed.values())
-        self._no_rows = np.zeros(0, dtype=np.int64)
+        self._no_signals = np.zeros(0, dtype=np.int64)
         self._road_code: dict[str, int] = {}
         self._road_internal = np.zeros(0, dtype=bool)
         self._road_lanes = np.zeros(0, dtype=np.int64)
@@ -114,75 +115,31 @@ class Traffic:
 
     def view(self, state: VehicleState, movement_signal: np.ndarray | None = None) -> TrafficView:
         """movement_signal: the signal state (GREEN/YELLOW/RED, -1 none) of every movement now."""
-        slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=len(state))
+        n = len(state)
+        slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=n)
         # Roads (edges, or internal lanes of junctions) get a code on first sight; their facts are arrays.
         code_of = self._road_code
         road_code = np.fromiter((code_of[r] if r in code_of else self._new_road(r) for r in state.road),
-                                dtype=np.int64, count=len(state))
-        in_junction = self._road_internal[road_code]
-        edge_mask = self._road_lanes[road_code]
-        speed_limit = self._road_speed[road_code]
-        # The first read after departure fixes where on its first edge the vehicle started.
-        fresh = np.isnan(self.offset[slot])
-        if fresh.any():
-            self.offset[slot[fresh]] = state.lane_pos[fresh] - state.odometer[fresh]
-        route_pos = state.odometer + self.offset[slot]
-
+                                dtype=np.int64, count=n)
+        signals = self._no_signals if movement_signal is None else movement_signal
         plans = self.plans
-        plan = self.plan[slot]
-        done = (plans.exit[plan] <= route_pos[:, None]).sum(axis=1)  # junctions already crossed
-        where = plans.crossing_where[plan, done]  # the next crossing, or the sentinel row
-        what = plans.crossing_what[plan, done]
-        movement, next_junction, direction = what[:, MOVEMENT], what[:, JUNCTION], what[:, DIRECTION]
-        dist_to_entry = np.maximum(where[:, ENTRY] - route_pos, 0.0)  # inf when none is ahead
-        dist_to_exit = np.maximum(where[:, EXIT] - route_pos, 0.0)
-        safe_movement = np.maximum(movement, 0)
-        # Lanes of the current edge that lead on along the route; on the last edge, all of them.
-        lane_mask = np.where((movement >= 0) & ~in_junction, what[:, LANES], edge_mask)
-
-        newly_crossed = np.flatnonzero(done > self.crossings_done[slot])
-        crossed = np.zeros(0, dtype=np.int64)
-        if newly_crossed.size:  # rare: only the steps where some vehicle leaves a junction
-            crossed = plans.crossing_what[plan[newly_crossed], done[newly_crossed] - 1, JUNCTION]
-            self.crossings_done[slot] = done
-
-        standing = state.speed < STANDING_SPEED
-        since = self.standing_since[slot]
-        since = np.where(standing, np.where(np.isnan(since), state.time, since), np.nan)
-        self.standing_since[slot] = since
-        standing_for = np.where(standing, state.time - since, 0.0)
-
-        previous_pos = self.route_pos[slot]
-        progress = np.where(np.isnan(previous_pos), 0.0, route_pos - previous_pos)
-        previous_accel = self.accel[slot].copy()
-        self.route_pos[slot] = route_pos
-        self.accel[slot] = state.accel
-        self.odometer[slot] = state.odometer
-        if movement_signal is None:
-            signal_state = np.full(len(state), -1, dtype=np.int64)
-            ran_red = self._no_rows
-            signal_distance = np.full(len(state), np.inf)
-        else:
-            signal_state = np.where(movement >= 0, movement_signal[safe_movement], -1)
-            # Entered the junction it was approaching (it is inside, or already past it), with the
-            # light red at the previous read and still red now.
-            was = self.last_movement[slot]
-            entered = (was >= 0) & (in_junction | (movement != was))
-            ran_red = np.flatnonzero(entered & (self.last_signal[slot] == RED)
-                                     & (movement_signal[np.maximum(was, 0)] == RED))
-            self.red_light_violations[slot[ran_red]] += 1
-            approaching = ~in_junction
-            self.last_signal[slot] = np.where(approaching, signal_state, -1)
-            self.last_movement[slot] = np.where(approaching, movement, -1)
-            signal_distance = np.where(signal_state >= 0, dist_to_entry, np.inf)
+        derived = _derive(
+            state.time, slot, road_code, state.speed, state.accel, state.lane_pos, state.odometer,
+            state.waiting_time, state.time_loss, self._road_internal, self._road_lanes, self._road_speed,
+            self.plan, plans.length, plans.exit, plans.crossing_where, plans.crossing_what, signals,
+            movement_signal is not None, self.offset, self.crossings_done, self.standing_since, self.route_pos,
+            self.accel, self.odometer, self.waiting_time, self.time_loss, self.red_light_violations,
+            self.last_signal, self.last_movement)
+        (route_pos, dist_to_entry, dist_to_exit, dist_to_goal, next_junction, movement, direction, in_junction,
+         lane_mask, speed_limit, standing_for, progress, previous_accel, crossed, signal_state, signal_distance,
+         ran_red) = derived
         return TrafficView(
             slot=slot, is_av=self.is_av[slot], route_pos=route_pos, dist_to_entry=dist_to_entry,
-            dist_to_exit=dist_to_exit, dist_to_goal=np.maximum(plans.length[plan] - route_pos, 0.0),
-            next_junction=next_junction, next_movement=movement, direction=direction,
-            in_junction=in_junction, lane_mask=lane_mask, road_code=road_code, speed_limit=speed_limit,
-            standing_for=standing_for, progress=progress, previous_accel=previous_accel,
-            crossed_junctions=crossed, signal_distance=signal_distance, signal_state=signal_state,
-            ran_red=ran_red,
+            dist_to_exit=dist_to_exit, dist_to_goal=dist_to_goal, next_junction=next_junction,
+            next_movement=movement, direction=direction, in_junction=in_junction, lane_mask=lane_mask,
+            road_code=road_code, speed_limit=speed_limit, standing_for=standing_for, progress=progress,
+            previous_accel=previous_accel, crossed_junctions=crossed, signal_distance=signal_distance,
+            signal_state=signal_state, ran_red=ran_red,
         )
 
     def records(self, now: float) -> list[dict]:
@@ -207,3 +164,75 @@ class Traffic:
                 "outcome": self.outcome[slot],
             })
         return records
+
+
+@njit(cache=True)
+def _derive(time, slot, road_code, speed, accel, lane_pos, odometer, waiting_time, time_loss, road_internal,
+            road_lanes, road_speed, plan_of_slot, plan_length, plan_exit, crossing_where, crossing_what,
+            movement_signal, signalised, offset, crossings_done, standing_since, last_route_pos, last_accel,
+            last_odometer, last_waiting_time, last_time_loss, red_light_violations, last_signal, last_movement):
+    """One pass over the vehicles: route geometry, standing times and signals, from the bulk read and
+    the slot-indexed memory of earlier reads (updated in place)."""
+    n = slot.size
+    route_pos, dist_to_entry, dist_to_exit, dist_to_goal = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    next_junction, movement = np.empty(n, np.int64), np.empty(n, np.int64)
+    direction, lane_mask = np.empty(n, np.int64), np.empty(n, np.int64)
+    in_junction = np.empty(n, np.bool_)
+    speed_limit, standing_for, progress, previous_accel = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    signal_state = np.full(n, -1, np.int64)
+    signal_distance = np.full(n, np.inf)
+    crossed = np.empty(n, np.int64)
+    ran_red = np.empty(n, np.int64)
+    n_crossed = n_red = 0
+    for i in range(n):
+        s, code, plan = slot[i], road_code[i], plan_of_slot[slot[i]]
+        inside = road_internal[code]
+        in_junction[i] = inside
+        speed_limit[i] = road_speed[code]
+        if np.isnan(offset[s]):  # the first read after departure: where on its first edge it started
+            offset[s] = lane_pos[i] - odometer[i]
+        position = odometer[i] + offset[s]
+        route_pos[i] = position
+        done = 0  # junctions already crossed
+        for c in range(plan_exit.shape[1]):
+            done += plan_exit[plan, c] <= position
+        m = crossing_what[plan, done, MOVEMENT]  # the next crossing, or the sentinel row
+        movement[i], next_junction[i], direction[i] = m, crossing_what[plan, done, JUNCTION], crossing_what[plan, done, DIRECTION]
+        dist_to_entry[i] = max(crossing_where[plan, done, ENTRY] - position, 0.0)  # inf when none is ahead
+        dist_to_exit[i] = max(crossing_where[plan, done, EXIT] - position, 0.0)
+        dist_to_goal[i] = max(plan_length[plan] - position, 0.0)
+        # Lanes of the current edge that lead on along the route; on the last edge, all of them.
+        lane_mask[i] = crossing_what[plan, done, LANES] if (m >= 0 and not inside) else road_lanes[code]
+        for d in range(crossings_done[s], done):  # rare: only when the vehicle left a junction
+            crossed[n_crossed] = crossing_what[plan, d, JUNCTION]
+            n_crossed += 1
+        crossings_done[s] = done
+
+        if speed[i] < STANDING_SPEED:
+            if np.isnan(standing_since[s]):
+                standing_since[s] = time
+            standing_for[i] = time - standing_since[s]
+        else:
+            standing_since[s] = np.nan
+            standing_for[i] = 0.0
+        progress[i] = 0.0 if np.isnan(last_route_pos[s]) else position - last_route_pos[s]
+        previous_accel[i] = last_accel[s]
+        last_route_pos[s], last_accel[s], last_odometer[s] = position, accel[i], odometer[i]
+        last_waiting_time[s], last_time_loss[s] = waiting_time[i], time_loss[i]
+        if signalised:
+            state = movement_signal[m] if m >= 0 else -1
+            signal_state[i] = state
+            if state >= 0:
+                signal_distance[i] = dist_to_entry[i]
+            # Entered the junction it was approaching (it is inside, or already past it), with the
+            # light red at the previous read and still red now.
+            was = last_movement[s]
+            if was >= 0 and (inside or m != was) and last_signal[s] == RED and movement_signal[was] == RED:
+                ran_red[n_red] = i
+                n_red += 1
+                red_light_violations[s] += 1
+            last_signal[s] = -1 if inside else state
+            last_movement[s] = -1 if inside else m
+    return (route_pos, dist_to_entry, dist_to_exit, dist_to_goal, next_junction, movement, direction, in_junction,
+            lane_mask, speed_limit, standing_for, progress, previous_accel, crossed[:n_crossed].copy(), signal_state,
+            signal_distance, ran_red[:n_red].copy())

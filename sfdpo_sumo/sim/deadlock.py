@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 
 @dataclass
@@ -42,16 +43,29 @@ class DeadlockDetector:
         """crossed: junction indices crossed since the last update (a vehicle left them)."""
         if crossed.size:
             self._last_crossing[crossed] = time
-        near = (next_junction >= 0) & ((dist_to_entry <= self.radius) | in_junction)
-        stuck = near & (standing_for >= self.standing_time)
-        stuck_per_junction = np.bincount(next_junction[stuck], minlength=self.n_junctions)
+        stuck = standing_for >= self.standing_time
+        stuck_per_junction = count_near_junctions(next_junction, dist_to_entry, in_junction, stuck, self.radius,
+                                                  self.n_junctions)
         quiet = time - self._last_crossing >= self.standing_time
         active = (stuck_per_junction >= 2) & quiet
         for junction in np.flatnonzero(active).tolist():
             if junction not in self._open:
-                vehicles = [ids[i] for i in np.flatnonzero(stuck & (next_junction == junction))]
+                near = (dist_to_entry <= self.radius) | in_junction
+                vehicles = [ids[i] for i in np.flatnonzero(stuck & near & (next_junction == junction))]
                 event = DeadlockEvent(junction, time, vehicles)
                 self._open[junction] = event
                 self.events.append(event)
         for junction in [j for j in self._open if not active[j]]:
             self._open.pop(junction).end = time
+
+
+@njit(cache=True)
+def count_near_junctions(next_junction, dist_to_entry, in_junction, selected, radius, n_junctions):
+    """Per junction: the selected vehicles that still have to cross it and are within `radius` m of
+    its entry, or inside it."""
+    counts = np.zeros(n_junctions, np.int64)
+    for i in range(next_junction.size):
+        junction = next_junction[i]
+        if selected[i] and junction >= 0 and (dist_to_entry[i] <= radius or in_junction[i]):
+            counts[junction] += 1
+    return counts

@@ -220,41 +220,42 @@ class SumoKernel:
             self._recording.append(self._commands)
             self._commands = []
         events = StepEvents()
-        subscribe = sumo.vehicle.subscribe
-        variables = self._variables
-        for _ in range(n_steps):
-            sumo.simulationStep()
-            now = sumo.simulation.getTime()
-            departed = sumo.simulation.getDepartedIDList()
-            for vehicle_id in departed:
+        subscribe, variables = sumo.vehicle.subscribe, self._variables
+        simulation = sumo.simulation
+        step, departed_ids, arrived_ids = sumo.simulationStep, simulation.getDepartedIDList, simulation.getArrivedIDList
+        colliding = simulation.getCollidingVehiclesNumber
+        # SUMO counts time in whole milliseconds, so the clock is kept here rather than asked for.
+        start_ms = round(self.time * 1000.0)
+        step_ms = round(self.step_length * 1000.0)
+        for k in range(1, n_steps + 1):
+            step()
+            now = (start_ms + k * step_ms) / 1000.0
+            for vehicle_id in departed_ids():
                 subscribe(vehicle_id, variables)
                 events.departed[vehicle_id] = now
-            for vehicle_id in sumo.simulation.getArrivedIDList():
+            for vehicle_id in arrived_ids():
                 events.arrived[vehicle_id] = now
-            if sumo.simulation.getCollidingVehiclesNumber():
-                for c in sumo.simulation.getCollisions():
+            if colliding():
+                for c in simulation.getCollisions():
                     events.collisions.append((c.collider, c.victim, c.type, now))
-        self.time = float(sumo.simulation.getTime())
+        self.time = float(simulation.getTime())
         return events
 
     def read(self) -> VehicleState:
-        """All subscribed vehicles' state in one call, converted in a single pass."""
+        """All subscribed vehicles' state in one call, converted in a single pass into one contiguous
+        array per variable (the compiled per-step code then sees one memory layout, one signature)."""
         results = self._sumo.vehicle.getAllSubscriptionResults()
         ids = list(results)
-        n = len(ids)
-        table = np.empty((n, 10), dtype=np.float64)
-        road: list[str] = [""] * n
         position, speed, accel, angle, lane, lane_pos, odo, wait, loss, road_var = self._variables
-        for i, values in enumerate(results.values()):
-            x, y = values[position]
-            table[i] = (x, y, values[speed], values[accel], values[angle], values[lane],
-                        values[lane_pos], values[odo], values[wait], values[loss])
-            road[i] = values[road_var]
+        values = results.values()
+        table = np.array([(*v[position], v[speed], v[accel], v[angle], v[lane], v[lane_pos], v[odo], v[wait], v[loss])
+                          for v in values], dtype=np.float64).reshape(len(ids), 10)
+        columns = np.ascontiguousarray(table.T)
         return VehicleState(
             time=self.time, ids=ids,
-            x=table[:, 0], y=table[:, 1], speed=table[:, 2], accel=table[:, 3], angle=table[:, 4],
-            lane_index=table[:, 5].astype(np.int64), lane_pos=table[:, 6], odometer=table[:, 7],
-            waiting_time=table[:, 8], time_loss=table[:, 9], road=road,
+            x=columns[0], y=columns[1], speed=columns[2], accel=columns[3], angle=columns[4],
+            lane_index=columns[5].astype(np.int64), lane_pos=columns[6], odometer=columns[7],
+            waiting_time=columns[8], time_loss=columns[9], road=[v[road_var] for v in values],
         )
 
     def signal_states(self) -> list[str]:
