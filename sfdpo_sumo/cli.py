@@ -105,6 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--backend", choices=["local", "ray"], default="local",
                        help="rollout workers as local processes or as Ray actors")
     train.add_argument("--ray-address", default=None, help="join this Ray cluster (default: start a local Ray)")
+    train.add_argument("--validation-episodes", type=_non_negative_int, default=TrainConfig.validation_episodes,
+                       help="episodes (mean actions, fixed validation seeds) that pick best.pt; 0: best training success")
+    train.add_argument("--validate-every", type=_positive_int, default=TrainConfig.validate_every,
+                       help="iterations between validations")
     train.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
     train.add_argument("--algo-set", nargs="*", default=[], metavar="KEY=VALUE", help="override the method's config")
     return parser
@@ -146,7 +150,8 @@ def run(argv: Sequence[str] | None = None) -> int:
         config = TrainConfig(scenario=args.scenario, algo=args.algo, seed=args.seed, steps=args.steps,
                              workers=args.workers, out=str(out), steps_per_iteration=args.steps_per_iteration,
                              env_options=_settings(args.set), algo_config=_settings(args.algo_set),
-                             backend=args.backend, ray_address=args.ray_address)
+                             backend=args.backend, ray_address=args.ray_address,
+                             validation_episodes=args.validation_episodes, validate_every=args.validate_every)
         try:
             run_dir = train(config, resume=args.resume)
         except KeyboardInterrupt:

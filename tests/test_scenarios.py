@@ -169,3 +169,19 @@ def test_add_an_intersection_as_the_readme_says(tmp_path):
     vehicles = pd.read_csv(tmp_path / "eval" / "vehicles.csv")
     assert vehicles["vehicle_id"].str.startswith("hv_").any()
     assert "NE_in" in (folder / "crossing.net.xml").read_text()
+
+
+def test_right_of_way_follows_the_priority_road():
+    """On the crossing (E-W the priority road, N-S minor), minor-road traffic gives way to straight
+    major-road traffic and never the other way round; the observation carries it."""
+    from sfdpo_sumo.env.observations import NEIGHBOUR_FIELDS
+    from sfdpo_sumo.scenario import load_scenario
+
+    network = load_scenario("crossing").network
+    move = {(m.from_edge, m.to_edge): m.index for m in network.movements}
+    minor, major = move["N_in", "S_out"], move["W_in", "E_out"]
+    assert network.conflicts[minor, major]
+    assert network.must_yield[minor, major] and not network.must_yield[major, minor]
+    assert not network.must_yield[move["W_in", "S_out"], :].any(), "a major-road right turn yields to nobody"
+    assert (network.must_yield <= network.conflicts).all()
+    assert "has_right_of_way" in NEIGHBOUR_FIELDS and "yield_time_to_entry" in EGO

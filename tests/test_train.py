@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 from conftest import REPO, cli
 
 from sfdpo_sumo import make_env
@@ -58,12 +59,18 @@ def test_rollout_batch_from_real_episode_is_valid():
 @pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
 def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):
     out = tmp_path / algo
-    done = subprocess.run(_train_command(out, algo, 4000), capture_output=True, text=True, cwd=REPO, timeout=600)
+    done = subprocess.run(_train_command(out, algo, 4000, "--validate-every", "2", "--validation-episodes", "4"),
+                          capture_output=True, text=True, cwd=REPO, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     progress = _progress(out)
     assert progress["env_steps"].iloc[-1] >= 4000
     assert progress["env_steps"].is_monotonic_increasing
     assert np.isfinite(progress["policy_loss"]).all()
+    # best.pt is the first iteration with the best validation success; only every 2nd (and the last) validates.
+    validated = progress.dropna(subset=["val_success_rate"])
+    assert validated["iteration"].tolist() == [i for i in progress["iteration"] if i % 2 == 0 or i == len(progress)]
+    best = torch.load(out / "checkpoints" / "best.pt", weights_only=False)
+    assert best["iteration"] == validated.loc[validated["val_success_rate"].idxmax(), "iteration"]
     for name in ("config.json", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
         assert (out / name).is_file(), name
     evaluation = tmp_path / f"{algo}-eval"

@@ -22,11 +22,12 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
     target_lane = np.full(a, -1, np.int64)
     for i in range(a):
         r = rows[i]
-        wanted = action[i, 0] * (accel_max if action[i, 0] >= 0 else decel)
+        throttle, intent = min(max(action[i, 0], -1.0), 1.0), action[i, 1]  # outside the Box: clipped
+        wanted = throttle * (accel_max if throttle >= 0 else decel)
         # Safe-speed checks are off, so SUMO would let an AV speed; the learner may not exceed the limit.
         headroom = (speed_limit[r] - speed[r]) / dt
         acceleration[i] = min(wanted, max(headroom, -decel))
-        wish = 1 if action[i, 1] > LANE_INTENT else (-1 if action[i, 1] < -LANE_INTENT else 0)
+        wish = 1 if intent > LANE_INTENT else (-1 if intent < -LANE_INTENT else 0)
         target = lane_index[r] + wish
         # Only to lanes from which the route goes on: a turn lane change would strand the vehicle.
         if wish != 0 and target >= 0 and (lane_mask[r] >> target) & 1 == 1 and not in_junction[r]:

@@ -345,7 +345,7 @@ class SumoDrivingEnv(ParallelEnv):
             bad = live[int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])]
             raise ValueError(f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); "
                              "the policy produced NaN or inf")
-        return np.clip(action, -1.0, 1.0)
+        return action  # clipped to the action space by env.actions.commands
 
     def _actuate(self, live: list[str], action: np.ndarray) -> None:
         state, view, rows = self._state, self._view, self._rows
@@ -362,7 +362,8 @@ class SumoDrivingEnv(ParallelEnv):
         if len(rows) == 0:
             return None
         s = self.settings
-        return neighbourhood(state, view, rows, s.neighbours, s.observation_radius, self.network.conflicts)
+        return neighbourhood(state, view, rows, s.neighbours, s.observation_radius, self.network.conflicts,
+                             self.network.must_yield)
 
     def _observations(self, state: VehicleState, view: TrafficView, rows: np.ndarray,
                       near: Neighbourhood | None) -> np.ndarray:

@@ -37,6 +37,8 @@ class Neighbourhood:
     heading_cos: np.ndarray  # [A, K] relative heading
     heading_sin: np.ndarray
     conflict: np.ndarray  # [A, K] paths conflict at the same next junction
+    has_right_of_way: np.ndarray  # [A, K] conflicting, and ego must give way to it (SUMO's right of way)
+    pet: np.ndarray  # [A, K] s, predicted post-encroachment time with ego at its junction (inf: no conflict)
     ahead_in_lane: np.ndarray  # [A, K] in ego's lane (same edge and lane index) and ahead of it
     relevant: np.ndarray  # [A, K] ego's leader in its lane, or conflicting
     yields_to_ego: np.ndarray  # [A, K] follower in ego's lane, or conflicting: its braking may be ego's doing
@@ -45,6 +47,11 @@ class Neighbourhood:
     # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
     conflict_time: np.ndarray  # [A] s until the soonest of them reaches the junction (0 if one is in it)
     conflict_inside: np.ndarray  # [A] one of them is inside the junction now
+    conflict_pet: np.ndarray  # [A] s, the tightest predicted post-encroachment time with any of them
+    # The same over those of them that ego must give way to:
+    yield_time: np.ndarray  # [A]
+    yield_inside: np.ndarray  # [A]
+    yield_pet: np.ndarray  # [A]
 
     def take(self, selection: np.ndarray) -> "Neighbourhood":
         """The same neighbourhood for a subset of its agents."""
@@ -54,17 +61,18 @@ class Neighbourhood:
 
 
 def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray, k: int, radius: float,
-                  conflicts: np.ndarray) -> Neighbourhood:
-    """conflicts: [M + 1, M + 1] movement foes, the last row and column (movement -1) all False."""
+                  conflicts: np.ndarray, must_yield: np.ndarray) -> Neighbourhood:
+    """conflicts, must_yield: [M + 1, M + 1] movement foes, and who gives way to whom (RoadNetwork)."""
     fields = _neighbourhood(state.x, state.y, state.speed, state.angle, state.lane_index, view.road_code,
-                            view.next_movement, view.in_junction, view.dist_to_entry,
-                            np.ascontiguousarray(agent_rows, dtype=np.int64), int(k), float(radius), conflicts)
+                            view.next_movement, view.in_junction, view.dist_to_entry, view.dist_to_exit,
+                            np.ascontiguousarray(agent_rows, dtype=np.int64), int(k), float(radius), conflicts,
+                            must_yield)
     return Neighbourhood(*fields)
 
 
 @njit(cache=True)
 def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junction, dist_to_entry,
-                   agent_rows, k, radius, conflicts):
+                   dist_to_exit, agent_rows, k, radius, conflicts, must_yield):
     n, a = x.size, agent_rows.size
     # Positions, headings and velocities as complex numbers: rotating into the ego frame is one
     # multiplication by the conjugate ego heading (real part = ahead, imaginary part = to the left).
@@ -75,10 +83,15 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
         heading[j] = complex(math.sin(radians), math.cos(radians))  # SUMO angle: 0 = north, clockwise
         position[j] = complex(x[j], y[j])
     velocity = speed * heading
-    # Time for each vehicle to reach its next junction (0 inside it), for gap acceptance.
+    # Gap acceptance at constant speeds: when each vehicle reaches its next junction (0 inside it)
+    # and when it has left it. The predicted post-encroachment time of two conflicting vehicles is
+    # how long one has left the junction before the other arrives: negative, they would meet in it.
     arrival = np.empty(n)
+    clearance = np.empty(n)
     for j in range(n):
-        arrival[j] = 0.0 if in_junction[j] else dist_to_entry[j] / max(speed[j], 1.0)
+        pace = max(speed[j], 1.0)
+        arrival[j] = 0.0 if in_junction[j] else dist_to_entry[j] / pace
+        clearance[j] = dist_to_exit[j] / pace
 
     index = np.full((a, k), -1, np.int64)
     present = np.zeros((a, k), np.bool_)
@@ -90,6 +103,8 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
     heading_cos = np.zeros((a, k))
     heading_sin = np.zeros((a, k))
     conflict = np.zeros((a, k), np.bool_)
+    has_right_of_way = np.zeros((a, k), np.bool_)
+    pet = np.full((a, k), np.inf)
     ahead_in_lane = np.zeros((a, k), np.bool_)
     relevant = np.zeros((a, k), np.bool_)
     yields = np.zeros((a, k), np.bool_)
@@ -97,6 +112,10 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
     agent_distance = np.empty((a, a))
     conflict_time = np.full(a, np.inf)
     conflict_inside = np.zeros(a, np.bool_)
+    yield_time = np.full(a, np.inf)
+    yield_inside = np.zeros(a, np.bool_)
+    conflict_pet = np.full(a, np.inf)
+    yield_pet = np.full(a, np.inf)
     distance = np.empty(n)
     taken = np.zeros(n, np.bool_)
     for i in range(a):
@@ -108,8 +127,14 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
             taken[j] = False
             # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
             if j != ego and ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]:
+                encroachment = max(arrival[j] - clearance[ego], arrival[ego] - clearance[j])
                 conflict_time[i] = min(conflict_time[i], arrival[j])
                 conflict_inside[i] |= in_junction[j]
+                conflict_pet[i] = min(conflict_pet[i], encroachment)
+                if must_yield[ego_move, movement[j]]:
+                    yield_time[i] = min(yield_time[i], arrival[j])
+                    yield_inside[i] |= in_junction[j]
+                    yield_pet[i] = min(yield_pet[i], encroachment)
         for i2 in range(a):
             agent_distance[i, i2] = 0.0 if i2 == i else distance[agent_rows[i2]]
         to_ego_frame = heading[ego].conjugate()
@@ -136,6 +161,9 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
             same_lane = road_code[ego] == road_code[j] and lane_index[ego] == lane_index[j]
             ahead = same_lane and relative.real > 0
             conflict[i, slot] = conflicting
+            has_right_of_way[i, slot] = conflicting and must_yield[ego_move, movement[j]]
+            if conflicting:
+                pet[i, slot] = max(arrival[j] - clearance[ego], arrival[ego] - clearance[j])
             ahead_in_lane[i, slot] = ahead
             relevant[i, slot] = conflicting or ahead
             yields[i, slot] = conflicting or (same_lane and relative.real < 0)
@@ -144,4 +172,5 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
     return (index, present, dist, forward, left, rel_forward, rel_left, heading_cos, heading_sin, conflict,
-            ahead_in_lane, relevant, yields, ttc, agent_distance, conflict_time, conflict_inside)
+            has_right_of_way, pet, ahead_in_lane, relevant, yields, ttc, agent_distance, conflict_time,
+            conflict_inside, conflict_pet, yield_time, yield_inside, yield_pet)

@@ -25,9 +25,10 @@ EGO_FIELDS = ("speed", "accel", "lane", "dist_to_entry", "dist_to_exit", "in_jun
               "turn_left", "turn_straight", "turn_right", "can_change_left", "can_change_right",
               "time_in_network", "leader_gap", "leader_closing_speed", "min_ttc",
               "signal_distance", "signal_yellow", "signal_red",
-              "time_to_entry", "conflict_time_to_entry", "conflict_in_junction")
+              "time_to_entry", "conflict_time_to_entry", "conflict_in_junction",
+              "yield_time_to_entry", "yield_in_junction", "conflict_pet", "yield_pet")
 NEIGHBOUR_FIELDS = ("forward", "left", "rel_forward_speed", "rel_left_speed", "heading_cos", "heading_sin",
-                    "is_av", "dist_to_entry", "conflict", "present")
+                    "is_av", "dist_to_entry", "conflict", "has_right_of_way", "pet", "present")
 EGO = {name: i for i, name in enumerate(EGO_FIELDS)}
 NEIGHBOURS_START = len(EGO_FIELDS)
 
@@ -44,8 +45,10 @@ def build_observations(state: VehicleState, view: TrafficView, rows: np.ndarray,
         rows, state.speed, state.accel, state.lane_index, view.lane_mask, view.direction, view.dist_to_entry,
         view.dist_to_exit, view.in_junction, view.dist_to_goal, view.signal_state, view.signal_distance,
         view.is_av, near.index, near.present, near.distance, near.forward, near.left, near.rel_forward_speed,
-        near.rel_left_speed, near.heading_cos, near.heading_sin, near.conflict, near.ahead_in_lane, near.ttc,
-        near.conflict_time, near.conflict_inside, np.ascontiguousarray(weights, dtype=np.float64),
+        near.rel_left_speed, near.heading_cos, near.heading_sin, near.conflict, near.has_right_of_way, near.pet,
+        near.ahead_in_lane, near.ttc, near.conflict_time, near.conflict_inside, near.conflict_pet, near.yield_time,
+        near.yield_inside, near.yield_pet,
+        np.ascontiguousarray(weights, dtype=np.float64),
         float(max(max_lanes - 1, 1)), float(radius), float(max_time),
         np.asarray(time_in_network, dtype=np.float64), np.asarray(route_length, dtype=np.float64))
 
@@ -59,8 +62,9 @@ def _clip(value):
 @njit(cache=True)
 def _observations(rows, speed, accel, lane_index, lane_mask, direction, dist_to_entry, dist_to_exit, in_junction,
                   dist_to_goal, signal_state, signal_distance, is_av, index, present, distance, forward, left,
-                  rel_forward_speed, rel_left_speed, heading_cos, heading_sin, conflict, ahead_in_lane, ttc,
-                  conflict_time, conflict_inside, weights, top_lane, radius, max_time, time_in_network,
+                  rel_forward_speed, rel_left_speed, heading_cos, heading_sin, conflict, has_right_of_way, pet,
+                  ahead_in_lane, ttc, conflict_time, conflict_inside, conflict_pet, yield_time, yield_inside,
+                  yield_pet, weights, top_lane, radius, max_time, time_in_network,
                   route_length):
     a, k = index.shape
     n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
@@ -100,6 +104,12 @@ def _observations(rows, speed, accel, lane_index, lane_mask, direction, dist_to_
         row[19] = (0.0 if in_junction[r] else dist_to_entry[r] / max(speed[r], 1.0)) / TIME_SCALE
         row[20] = conflict_time[i] / TIME_SCALE
         row[21] = conflict_inside[i]
+        # ... and of those ego must give way to: HVs there do not stop for it.
+        row[22] = yield_time[i] / TIME_SCALE
+        row[23] = yield_inside[i]
+        # Predicted post-encroachment times (negative: ego and the other would meet in the junction).
+        row[24] = conflict_pet[i] / TIME_SCALE
+        row[25] = yield_pet[i] / TIME_SCALE
         for slot in range(k):  # NEIGHBOUR_FIELDS order; absent neighbours stay all zeros
             if present[i, slot]:
                 j, base = index[i, slot], n_ego + slot * n_neighbour
@@ -112,7 +122,9 @@ def _observations(rows, speed, accel, lane_index, lane_mask, direction, dist_to_
                 row[base + 6] = is_av[j]
                 row[base + 7] = min(dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
                 row[base + 8] = conflict[i, slot]
-                row[base + 9] = 1.0
+                row[base + 9] = has_right_of_way[i, slot]
+                row[base + 10] = pet[i, slot] / TIME_SCALE  # inf (no conflict) clips to 1
+                row[base + 11] = 1.0
         for f in range(weights.shape[1]):
             row[n_ego + k * n_neighbour + f] = weights[i, f] / MAX_WEIGHT
         # Distances beyond 100 m (and inf, "no junction ahead") saturate at 1 with the rest of the box.

@@ -99,6 +99,7 @@ class RoadNetwork:
                 "add an intersection with netedit or netconvert"
             )
         self.conflicts = self._conflict_matrix(foes_of)
+        self.must_yield = self._yield_matrix(foes_of)
         self.max_lanes = max(self.edge_lanes.values())
 
     def _conflict_matrix(self, node_of_movement: list) -> np.ndarray:
@@ -124,12 +125,35 @@ class RoadNetwork:
                 conflicts[a, b] = conflicts[b, a] = foe or ma.to_edge == mb.to_edge
         return conflicts
 
+    def _yield_matrix(self, node_of_movement: list) -> np.ndarray:
+        """must_yield[a, b]: a vehicle on movement a has to give way to one on movement b, by SUMO's
+        right-of-way matrix (`<request response=...>`: priority roads, right-before-left, a turn
+        across oncoming traffic under a permissive green). Padded like `conflicts`."""
+        n = len(self.movements)
+        must_yield = np.zeros((n + 1, n + 1), dtype=bool)
+        for a in range(n):
+            for b in range(n):
+                ma, mb = self.movements[a], self.movements[b]
+                if a == b or ma.junction != mb.junction:
+                    continue
+                node = node_of_movement[a]
+                must_yield[a, b] = any(_response(node, i, j) for i in ma.link_indices for j in mb.link_indices)
+        return must_yield & self.conflicts
+
     def movement(self, from_edge: str, to_edge: str) -> Movement | None:
         index = self._movement_index.get((from_edge, to_edge))
         return None if index is None else self.movements[index]
 
     def has_edge(self, edge_id: str) -> bool:
         return edge_id in self.edge_length
+
+
+def _response(node, link: int, foe_link: int) -> bool:
+    """Whether `link` must yield to `foe_link` at this node: bit `foe_link` of the link's response
+    string, counted from the right (SUMO's net.xml `<request>`; sumolib keeps the strings but only
+    answers the question for connection objects)."""
+    response = node._prohibits.get(link, "")
+    return 0 <= foe_link < len(response) and response[-(foe_link + 1)] == "1"
 
 
 def _internal_length(net, connection) -> float:

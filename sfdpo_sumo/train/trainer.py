@@ -2,7 +2,10 @@
 
 A run folder holds config.json (settings and package versions), progress.csv (one row per
 iteration, appended and flushed), train.log, checkpoints/latest.pt and best.pt (atomic), and
-plots/. `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it
+plots/. best.pt is the policy that did best in validation: every `validate_every` iterations (and
+at the end) the workers play `validation_episodes` episodes with mean actions on a fixed set of
+validation traffic seeds, used neither for training nor for evaluation, so checkpoints compete on
+the same traffic (the training episodes' own success rate is a noisy, flattering yardstick). `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it
 (a kill between the row and the checkpoint) are dropped, so no row repeats and none is lost.
 """
 
@@ -36,11 +39,14 @@ from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
 log = logging.getLogger("sfdpo_sumo.train")
 
 # Training traffic seeds start at 1,000,000 x (seed + 1); evaluation seeds (default 1000 + k) are
-# far below, so evaluations run on traffic the policy never trained on.
+# far below, so evaluations run on traffic the policy never trained on; validation seeds are the
+# same for every run and checkpoint, between the two.
 TRAIN_SEED_BASE = 1_000_000
+VALIDATION_SEED_BASE = 500_000
 SEEDS_PER_TASK = 1000
 EPISODE_COLUMNS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts",
                    "mean_travel_time_av", "mean_travel_time_hv")
+VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio")
 
 
 @dataclass
@@ -56,15 +62,19 @@ class TrainConfig:
     algo_config: dict[str, Any] = field(default_factory=dict)
     backend: str = "local"  # "local": worker processes; "ray": Ray actors (pip install -e '.[ray]')
     ray_address: str | None = None  # join this Ray cluster; None: start a local Ray for the run
+    validation_episodes: int = 20  # per validation, split over the workers; 0: best = best training success
+    validate_every: int = 5  # iterations
 
     def validate(self) -> None:
         if self.backend not in ("local", "ray"):
             raise UserError(f"--backend must be 'local' or 'ray', got {self.backend!r}")
         if self.algo not in ALGORITHMS:
             raise UserError(f"unknown algorithm {self.algo!r}; choose one of {', '.join(sorted(ALGORITHMS))}")
-        for name in ("steps", "workers", "steps_per_iteration"):
+        for name in ("steps", "workers", "steps_per_iteration", "validate_every"):
             if getattr(self, name) < 1:
                 raise UserError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(self, name)}")
+        if self.validation_episodes < 0:
+            raise UserError(f"--validation-episodes must be >= 0, got {self.validation_episodes}")
 
 
 def _versions() -> dict[str, str]:
@@ -108,6 +118,19 @@ def _episode_summary(episodes: list) -> dict[str, float]:
         values = values[np.isfinite(values)]
         summary[key] = float(values.mean()) if values.size else float("nan")
     return summary
+
+
+def _validate(pool, algorithm, config: TrainConfig) -> dict[str, float]:
+    """Mean actions on the fixed validation seeds; the metrics averaged over the episodes."""
+    actor = algorithm.actor_state_dict()
+    share = -(-config.validation_episodes // config.workers)
+    tasks = [Task(actor, 0, VALIDATION_SEED_BASE + w * share, act_seed=w, episodes=share, deterministic=True)
+             for w in range(config.workers)]
+    episodes, _ = pool.collect(tasks)
+    if not episodes:
+        return {}
+    summary = _episode_summary(episodes)
+    return {f"val_{key}": summary[key] for key in VALIDATION_COLUMNS}
 
 
 def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
@@ -193,13 +216,20 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             env_steps += new_env_steps
             agent_steps += new_agent_steps
             summary = _episode_summary(episodes)
+            validation = {f"val_{key}": float("nan") for key in VALIDATION_COLUMNS}
+            last = env_steps >= config.steps
+            if config.validation_episodes and (iteration % config.validate_every == 0 or last):
+                validation.update(_validate(pool, algorithm, config))
+                score = validation["val_success_rate"]
+            else:
+                score = summary["success_rate"] if not config.validation_episodes else float("nan")
             row = {"iteration": iteration, "env_steps": env_steps, "agent_steps": agent_steps,
                    "wall_s": round(wall_before + time.perf_counter() - start, 2),
                    "agent_steps_per_s": new_agent_steps / max(sample_wall, 1e-9), "episodes": len(episodes),
-                   **summary, "workers_replaced": pool.replaced, **stats}
+                   **summary, **validation, "workers_replaced": pool.replaced, **stats}
             progress_csv.append([row])
-            if summary["success_rate"] > best_success:
-                best_success = summary["success_rate"]
+            if score > best_success:  # NaN (no validation this iteration) never is
+                best_success = score
                 checkpoint(best)
             checkpoint(latest)
             bar.update(min(new_env_steps, config.steps - bar.n))

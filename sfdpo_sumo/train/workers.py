@@ -39,6 +39,8 @@ class Task:
     env_steps: int
     first_seed: int  # traffic seeds first_seed, first_seed + 1, ... one per episode
     act_seed: int  # seeds action sampling and LCF draws
+    episodes: int = 0  # > 0: play exactly this many episodes instead (validation), whatever their steps
+    deterministic: bool = False  # mean actions (validation), not samples
 
 
 def build_worker(index: int, spec: WorkerSpec):
@@ -56,7 +58,7 @@ def build_worker(index: int, spec: WorkerSpec):
 
 
 def run_task(env, algorithm, task: Task) -> tuple[list, float]:
-    """Play whole episodes with the task's weights until it has its env steps."""
+    """Play whole episodes with the task's weights until it has its env steps (or its episodes)."""
     from sfdpo_sumo.train.rollout import play_episode
 
     algorithm.load_actor_state_dict(task.actor_state)
@@ -64,8 +66,8 @@ def run_task(env, algorithm, task: Task) -> tuple[list, float]:
     rng = np.random.default_rng(task.act_seed)
     episodes, steps, seed = [], 0, task.first_seed
     start = time.perf_counter()
-    while steps < task.env_steps:
-        episode = play_episode(env, algorithm, seed, rng)
+    while (len(episodes) < task.episodes) if task.episodes > 0 else (steps < task.env_steps):
+        episode = play_episode(env, algorithm, seed, rng, deterministic=task.deterministic)
         episodes.append(episode)
         steps += episode.env_steps
         seed += 1
