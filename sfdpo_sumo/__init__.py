@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from sfdpo_sumo.cache import configure_numba_cache
+
+configure_numba_cache()  # before anything imports numba
+
 __version__ = "0.1.0"
 
 

@@ -98,7 +98,7 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
 
 def _growth_network() -> Path:
     from sfdpo_sumo.networks import generated_grid
-    from sfdpo_sumo.scenario.demand import cache_folder
+    from sfdpo_sumo.cache import cache_folder
 
     return generated_grid(cache_folder() / "bench")
 

@@ -30,6 +30,6 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
         wish = 1 if intent > LANE_INTENT else (-1 if intent < -LANE_INTENT else 0)
         target = lane_index[r] + wish
         # Only to lanes from which the route goes on: a turn lane change would strand the vehicle.
-        if wish != 0 and target >= 0 and (lane_mask[r] >> target) & 1 == 1 and not in_junction[r]:
+        if wish != 0 and target >= 0 and ((lane_mask[r] >> target) & 1) == 1 and not in_junction[r]:
             target_lane[i] = target
     return acceleration, target_lane

@@ -303,7 +303,7 @@ class SumoDrivingEnv(ParallelEnv):
         if view.crossed_junctions.size:
             self._junction_crossings += np.bincount(view.crossed_junctions, minlength=n)
         queue = count_near_junctions(view.next_junction, view.dist_to_entry, view.in_junction,
-                                     state.speed < STANDING_SPEED, self.settings.deadlock_radius, n)
+                                     state.speed < STANDING_SPEED, float(self.settings.deadlock_radius), n)
         self._junction_standing_s += queue * self.settings.decision_interval
         np.maximum(self._junction_max_queue, queue, out=self._junction_max_queue)
 
@@ -355,7 +355,7 @@ class SumoDrivingEnv(ParallelEnv):
         r = np.fromiter(map(rows.__getitem__, live), dtype=np.int64, count=len(live))
         acceleration, target_lane = commands(action, r, state.speed, view.speed_limit, state.lane_index, view.lane_mask,
                                              view.in_junction, self._accel_max, self._decel,
-                                             self.settings.decision_interval)
+                                             float(self.settings.decision_interval))
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, state: VehicleState, view: TrafficView, rows: np.ndarray) -> Neighbourhood | None:

@@ -1,7 +1,8 @@
 """Per-vehicle bookkeeping across steps, and the geometry each step derives from one bulk read.
 
 Vehicles get a slot on departure; persistent facts (kind, route plan, departure, outcome, standing
-since) live in slot-indexed arrays, so a step's derived quantities are numpy gathers, not loops.
+since) live in slot-indexed arrays, and one compiled pass over the vehicles (`_derive`) turns a
+step's bulk read into route geometry, standing times and signal states.
 """
 
 from __future__ import annotations
@@ -181,7 +182,7 @@ def _derive(time, slot, road_code, speed, accel, lane_pos, odometer, waiting_tim
     speed_limit, standing_for, progress, previous_accel = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     signal_state = np.full(n, -1, np.int64)
     signal_distance = np.full(n, np.inf)
-    crossed = np.empty(n, np.int64)
+    crossed = np.empty(n * plan_exit.shape[1], np.int64)  # a vehicle may leave several junctions at once
     ran_red = np.empty(n, np.int64)
     n_crossed = n_red = 0
     for i in range(n):

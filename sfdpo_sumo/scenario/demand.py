@@ -16,6 +16,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from sfdpo_sumo.cache import cache_folder
 from sfdpo_sumo.errors import ScenarioError
 
 # Human drivers that differ in desired speed, imperfection, headway, gap acceptance and impatience;
@@ -28,12 +29,6 @@ HV_TYPES = (
 )
 AV_TYPE = 'accel="2.6" decel="4.5" emergencyDecel="9.0" sigma="0.0" tau="1.0" speedFactor="1.0" speedDev="0.0"'
 MAX_ROUTES = 40
-
-
-def cache_folder() -> Path:
-    root = os.environ.get("SFDPO_SUMO_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sfdpo-sumo")
-    return Path(root)
 
 
 def generate_demand(net_file: Path, network, vehicles_per_hour: float, seed: int, av_type: str = "av") -> Path:

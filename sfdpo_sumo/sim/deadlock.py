@@ -44,7 +44,7 @@ class DeadlockDetector:
         if crossed.size:
             self._last_crossing[crossed] = time
         stuck = standing_for >= self.standing_time
-        stuck_per_junction = count_near_junctions(next_junction, dist_to_entry, in_junction, stuck, self.radius,
+        stuck_per_junction = count_near_junctions(next_junction, dist_to_entry, in_junction, stuck, float(self.radius),
                                                   self.n_junctions)
         quiet = time - self._last_crossing >= self.standing_time
         active = (stuck_per_junction >= 2) & quiet

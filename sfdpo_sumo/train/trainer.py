@@ -123,11 +123,16 @@ def _episode_summary(episodes: list) -> dict[str, float]:
 def _validate(pool, algorithm, config: TrainConfig) -> dict[str, float]:
     """Mean actions on the fixed validation seeds; the metrics averaged over the episodes."""
     actor = algorithm.actor_state_dict()
-    share = -(-config.validation_episodes // config.workers)
-    tasks = [Task(actor, 0, VALIDATION_SEED_BASE + w * share, act_seed=w, episodes=share, deterministic=True)
-             for w in range(config.workers)]
+    # Exactly seeds base .. base + V - 1 whatever the number of workers, so every validation (also
+    # after a resume with other --workers) plays the same traffic.
+    total, workers = config.validation_episodes, config.workers
+    counts = [total // workers + (w < total % workers) for w in range(workers)]
+    firsts = np.cumsum([0, *counts[:-1]])
+    tasks = [Task(actor, 0, VALIDATION_SEED_BASE + int(first), act_seed=w, episodes=count, deterministic=True)
+             for w, (first, count) in enumerate(zip(firsts, counts)) if count > 0]
     episodes, _ = pool.collect(tasks)
-    if not episodes:
+    if len(episodes) < total:  # a worker died: a score on less traffic is not comparable
+        log.warning("validation came back with %d of %d episodes; not scored", len(episodes), total)
         return {}
     summary = _episode_summary(episodes)
     return {f"val_{key}": summary[key] for key in VALIDATION_COLUMNS}
@@ -218,8 +223,12 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             summary = _episode_summary(episodes)
             validation = {f"val_{key}": float("nan") for key in VALIDATION_COLUMNS}
             last = env_steps >= config.steps
+            interrupted = False
             if config.validation_episodes and (iteration % config.validate_every == 0 or last):
-                validation.update(_validate(pool, algorithm, config))
+                try:
+                    validation.update(_validate(pool, algorithm, config))
+                except KeyboardInterrupt:  # the row of this update is still written, then we stop
+                    interrupted = True
                 score = validation["val_success_rate"]
             else:
                 score = summary["success_rate"] if not config.validation_episodes else float("nan")
@@ -228,6 +237,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                    "agent_steps_per_s": new_agent_steps / max(sample_wall, 1e-9), "episodes": len(episodes),
                    **summary, **validation, "workers_replaced": pool.replaced, **stats}
             progress_csv.append([row])
+            if interrupted:
+                raise KeyboardInterrupt
             if score > best_success:  # NaN (no validation this iteration) never is
                 best_success = score
                 checkpoint(best)
