@@ -129,3 +129,30 @@ def test_vehicle_records_carry_sumo_time_loss_and_waiting_time(crossing_env):
     assert any(r["time_loss"] > 0 for r in records)
     assert any(r["waiting_time"] > 0 for r in records)
     assert all(0 <= r["waiting_time"] <= r["time_loss"] + 1.0 <= r["travel_time"] + 1.0 for r in records)
+
+
+def test_gap_acceptance_sees_who_has_the_right_of_way():
+    """Minor-road AVs (N->S) see priority traffic they must give way to; major-road straight AVs
+    (W->E) give way to nobody; driving on regardless, conflicting AVs are predicted to meet."""
+    from sfdpo_sumo.env.observations import NEIGHBOUR_FIELDS, NEIGHBOURS_START
+
+    env = make_env("crossing", av_count=4, av_routes=("N_S", "W_E"), av_depart_window=(0.0, 2.0), horizon=40.0)
+    k = env.settings.neighbours
+    priority_at = [NEIGHBOURS_START + slot * len(NEIGHBOUR_FIELDS) + NEIGHBOUR_FIELDS.index("has_right_of_way")
+                   for slot in range(k)]
+    seen = {"N_in": [], "W_in": []}
+    try:
+        observations, _ = env.reset(seed=2)
+        while env.agents:
+            for agent in env.agents:
+                first_edge = env.kernel.route_of(agent)[0]
+                seen[first_edge].append(observations[agent])
+            observations, *_ = env.step({a: np.array([0.6, 0.0]) for a in env.agents})
+    finally:
+        env.close()
+    minor, major = np.array(seen["N_in"]), np.array(seen["W_in"])
+    assert len(minor) and len(major), "both roads need an AV for this test (pick another seed)"
+    assert (major[:, EGO["yield_time_to_entry"]] == 1.0).all() and (major[:, priority_at] == 0).all()
+    assert (minor[:, EGO["yield_time_to_entry"]] < 1.0).any() and (minor[:, priority_at] == 1).any()
+    assert (minor[:, EGO["yield_pet"]] < 0).any(), "a minor-road AV driving on meets priority traffic"
+    assert (np.concatenate([minor, major])[:, EGO["conflict_pet"]] < 0).any()
