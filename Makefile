@@ -12,7 +12,7 @@ OUT ?= runs
 ALGO ?= sfdpo
 STEPS ?= 150000
 WORKERS ?= 2
-EVAL_EPISODES ?= 20
+EVAL_EPISODES ?= 50
 RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/best.pt
 
