@@ -53,6 +53,10 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
 
     env = make_env(scenario, seed=seed, **options)
     policy = RandomPolicy(seed)
+    # One untimed episode first: numba compiles the per-step code on first use (once per machine
+    # and source state, then cached), which is no part of a step's cost.
+    _env_episode(env, seed, policy)
+    env.kernel.stop_recording()
     raw_wall = raw_sim = env_wall = env_sim = 0.0
     vehicles: list[int] = []
     agents: list[int] = []

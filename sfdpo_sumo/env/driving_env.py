@@ -166,9 +166,10 @@ class SumoDrivingEnv(ParallelEnv):
 
         # Vehicles that crashed leave the traffic (as SUMO's collision.action=remove would do);
         # AVs that timed out too. Removal takes effect before the next step.
-        gone = {v for c in self._step_collisions for v in c[:2]} | {
-            a for a, o in outcome.items() if o == "timeout"}
-        self.kernel.remove(sorted(v for v in gone if v in rows))
+        if self._step_collisions or outcome:
+            gone = {v for c in self._step_collisions for v in c[:2]} | {
+                a for a, o in outcome.items() if o == "timeout"}
+            self.kernel.remove(sorted(v for v in gone if v in rows))
         self.agents = [a for a in continuing]
         if horizon_reached:
             self.agents = []
@@ -289,10 +290,11 @@ class SumoDrivingEnv(ParallelEnv):
         state = self.kernel.read()
         view = self.traffic.view(state, self._movement_signals() if self.network.signal_ids else None)
         self._junction_statistics(state, view)
-        # Waiting at a red (or yellow) light is the signal's doing, not a deadlock.
-        held_by_signal = (view.signal_state >= YELLOW) & ~view.in_junction
+        standing_for = view.standing_for
+        if self.network.signal_ids:  # waiting at a red (or yellow) light is the signal's doing, not a deadlock
+            standing_for = np.where((view.signal_state >= YELLOW) & ~view.in_junction, 0.0, standing_for)
         self.deadlocks.update(state.time, state.ids, view.next_junction, view.dist_to_entry, view.in_junction,
-                              np.where(held_by_signal, 0.0, view.standing_for), view.crossed_junctions)
+                              standing_for, view.crossed_junctions)
         self._state, self._view = state, view
         self._rows = dict(zip(state.ids, range(len(state))))
         return state, view
@@ -411,9 +413,8 @@ class SumoDrivingEnv(ParallelEnv):
         whose paths conflict at the same next junction), per agent, including itself in its group."""
         if not agents or near is None:
             return {}
-        movement = view.next_movement[rows]
         close = (near.agent_distance <= self.settings.neighbour_radius).tolist()
-        conflicting = self.network.conflicts[np.ix_(movement, movement)].tolist()
+        conflicting = near.agent_conflict.tolist()
         # Plain lists: with a handful of agents, Python beats numpy's per-call cost here.
         groups = {}
         for i, agent in enumerate(agents):

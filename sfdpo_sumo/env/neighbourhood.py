@@ -44,6 +44,7 @@ class Neighbourhood:
     yields_to_ego: np.ndarray  # [A, K] follower in ego's lane, or conflicting: its braking may be ego's doing
     ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
     agent_distance: np.ndarray  # [A, A] distances between agents (inf beyond the radius)
+    agent_conflict: np.ndarray  # [A, A] agents whose paths conflict at their (same) next junction
     # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
     conflict_time: np.ndarray  # [A] s until the soonest of them reaches the junction (0 if one is in it)
     conflict_inside: np.ndarray  # [A] one of them is inside the junction now
@@ -57,6 +58,7 @@ class Neighbourhood:
         """The same neighbourhood for a subset of its agents."""
         fields = {name: getattr(self, name)[selection] for name in self.__dataclass_fields__}
         fields["agent_distance"] = self.agent_distance[np.ix_(selection, selection)]
+        fields["agent_conflict"] = self.agent_conflict[np.ix_(selection, selection)]
         return Neighbourhood(**fields)
 
 
@@ -110,6 +112,7 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
     yields = np.zeros((a, k), np.bool_)
     ttc = np.full((a, k), np.inf)
     agent_distance = np.empty((a, a))
+    agent_conflict = np.zeros((a, a), np.bool_)
     conflict_time = np.full(a, np.inf)
     conflict_inside = np.zeros(a, np.bool_)
     yield_time = np.full(a, np.inf)
@@ -136,7 +139,9 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
                     yield_inside[i] |= in_junction[j]
                     yield_pet[i] = min(yield_pet[i], encroachment)
         for i2 in range(a):
-            agent_distance[i, i2] = 0.0 if i2 == i else distance[agent_rows[i2]]
+            other = agent_rows[i2]
+            agent_distance[i, i2] = 0.0 if i2 == i else distance[other]
+            agent_conflict[i, i2] = ego_move >= 0 and movement[other] >= 0 and conflicts[ego_move, movement[other]]
         to_ego_frame = heading[ego].conjugate()
         # K nearest, nearest first, by selection (K is small); ties go to the lower row.
         for slot in range(k):
@@ -172,5 +177,5 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
     return (index, present, dist, forward, left, rel_forward, rel_left, heading_cos, heading_sin, conflict,
-            has_right_of_way, pet, ahead_in_lane, relevant, yields, ttc, agent_distance, conflict_time,
+            has_right_of_way, pet, ahead_in_lane, relevant, yields, ttc, agent_distance, agent_conflict, conflict_time,
             conflict_inside, conflict_pet, yield_time, yield_inside, yield_pet)
