@@ -73,14 +73,16 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
     rows = []
     scenario = RESULTS / config["scenario"]
     for name in [*config["methods"], "sumo"]:
-        per_seed = []
+        per_seed, pooled = [], []
         seeds = config["seeds"] if name != "sumo" else ["-"]
         for seed in seeds:
             folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
             episodes = folder / out_name / "episodes.csv"
             if not episodes.exists():
                 continue
-            means = pd.read_csv(episodes)[list(METRICS)].mean()
+            frame_episodes = pd.read_csv(episodes)
+            means = frame_episodes[list(METRICS)].mean()
+            pooled.append(frame_episodes)
             if name != "sumo":
                 last = pd.read_csv(folder / "progress.csv").iloc[-1]
                 means["train_wall_s"], means["train_agent_steps"] = last["wall_s"], last["agent_steps"]
@@ -92,6 +94,14 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
         for column in frame:
             row[f"{column}_mean"] = frame[column].mean()
             row[f"{column}_std"] = frame[column].std(ddof=0)
+        # Noise of the evaluation itself: the standard error of the mean over all episodes of the
+        # method (every seed's), the yardstick for "the same figure on other traffic seeds".
+        episodes_all = pd.concat(pooled)
+        row["episodes"] = len(episodes_all)
+        for metric in ("success_rate", "disparity_ratio", "deadlocks", "collisions"):
+            values = episodes_all[metric].dropna()
+            row[f"{metric}_se"] = values.std(ddof=1) / max(len(values), 1) ** 0.5
+        row["disparity_ratio_median"] = episodes_all["disparity_ratio"].median()
         paper = config["paper"].get(name, {})
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
             row[f"paper_{metric}"] = paper.get(metric, float("nan"))
@@ -101,6 +111,22 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
     _markdown(table, config, RESULTS / f"table1{suffix}.md", out_name)
     _figure(table, RESULTS / f"table1{suffix}.png")
     return table
+
+
+def holdout_check(main: pd.DataFrame, other: pd.DataFrame, out_name: str, path: Path) -> None:
+    """Each method's figures on other held-out seeds against the table's, in standard errors."""
+    lines = [f"# Table 1 figures on other held-out traffic ({out_name}) against the table's", "",
+             "z = (other - table) / sqrt(se_table^2 + se_other^2), se the standard error over all the method's "
+             "evaluation episodes; |z| < 2 reads as the same figure within noise.", "",
+             "| method | metric | table | other seeds | z |", "|---|---|---|---|---|"]
+    merged = main.merge(other, on="method", suffixes=("_table", "_other"))
+    for _, row in merged.iterrows():
+        for metric in ("success_rate", "disparity_ratio", "deadlocks"):
+            a, b = row[f"{metric}_mean_table"], row[f"{metric}_mean_other"]
+            se = (row[f"{metric}_se_table"] ** 2 + row[f"{metric}_se_other"] ** 2) ** 0.5
+            z = (b - a) / se if se > 0 else 0.0
+            lines.append(f"| {row['method']} | {metric} | {a:.3f} | {b:.3f} | {z:+.1f} |")
+    path.write_text("\n".join(lines) + "\n")
 
 
 def _cell(row, metric: str, digits: int, percent: bool = False) -> str:
@@ -115,13 +141,18 @@ def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> N
              f"Held-out traffic seeds from {config['eval_seed'] if out_name == 'eval' else out_name}: {config['eval_episodes']} "
              f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
              f"{config['workers']} workers). Paper values (its Table 1) beside ours.", "",
-             "| method | success rate (%) | paper | disparity ratio | paper | deadlocks / episode | paper | collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "Success, disparity and the rest: mean ± std over training seeds of each run's episode mean; "
+             "`se`: the standard error of the success rate over all the method's episodes (the evaluation's own "
+             "noise); `median`: the median episode disparity ratio (the mean is pulled up by episodes in which an "
+             "AV crashed early or stood).", "",
+             "| method | success rate (%) | se | paper | disparity ratio | median | paper | deadlocks / episode | paper | collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, row in table.iterrows():
         paper = lambda m, scale=1.0: "" if pd.isna(row[f"paper_{m}"]) else f"{scale * row[f'paper_{m}']:.2f}"  # noqa: E731
         train = (f"{row['train_wall_s_mean']:.0f}", f"{row['train_agent_steps_mean']:.0f}") if "train_wall_s_mean" in row and not pd.isna(row["train_wall_s_mean"]) else ("", "")
-        lines.append(f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {paper('success_rate', 100)} | "
-                     f"{_cell(row, 'disparity_ratio', 2)} | {paper('disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
+        lines.append(f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {100 * row['success_rate_se']:.1f} | "
+                     f"{paper('success_rate', 100)} | {_cell(row, 'disparity_ratio', 2)} | "
+                     f"{row['disparity_ratio_median']:.2f} | {paper('disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
                      f"{paper('deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'mean_travel_time_av', 1)} | "
                      f"{_cell(row, 'mean_travel_time_hv', 1)} | {train[0]} | {train[1]} |")
     path.write_text("\n".join(lines) + "\n")
@@ -160,6 +191,8 @@ def main() -> None:
                 train_run(config, name, method, seed)
     evaluate_all(config, eval_seed, out_name)
     table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
+    if out_name != "eval" and (RESULTS / "table1.csv").exists():
+        holdout_check(pd.read_csv(RESULTS / "table1.csv"), table, out_name, RESULTS / f"table1-{out_name}-check.md")
     print(table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False))
 
 
