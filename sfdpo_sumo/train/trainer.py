@@ -5,8 +5,9 @@ iteration, appended and flushed), train.log, checkpoints/latest.pt and best.pt (
 plots/. best.pt is the policy that did best in validation: every `validate_every` iterations (and
 at the end) the workers play `validation_episodes` episodes with mean actions on a fixed set of
 validation traffic seeds, used neither for training nor for evaluation, so checkpoints compete on
-the same traffic (the training episodes' own success rate is a noisy, flattering yardstick). `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it
-(a kill between the row and the checkpoint) are dropped, so no row repeats and none is lost.
+the same traffic (the training episodes' own success rate is a noisy, flattering yardstick).
+`resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it (a kill
+between the row and the checkpoint) are dropped, so no row repeats and none is lost.
 """
 
 from __future__ import annotations
