@@ -140,7 +140,7 @@ class SumoDrivingEnv(ParallelEnv):
             obs_rows = union_rows[selection]
             near = near_all.take(selection) if len(selection) else None
         obs_now = self._observations(state, view, obs_rows, near)
-        group_info = self._groups(continuing, obs_rows, view, near)
+        group_info = self._groups(continuing, near)
 
         observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
         for i, agent in enumerate(continuing):
@@ -322,7 +322,7 @@ class SumoDrivingEnv(ParallelEnv):
         obs_rows = np.array([rows[a] for a in newcomers], dtype=np.int64)
         near = self._neighbourhood(state, view, obs_rows)
         obs_now = self._observations(state, view, obs_rows, near)
-        group_info = self._groups(newcomers, obs_rows, view, near)
+        group_info = self._groups(newcomers, near)
         observations, infos = {}, {}
         zero = np.zeros(len(FEATURES))
         for i, agent in enumerate(newcomers):
@@ -408,7 +408,7 @@ class SumoDrivingEnv(ParallelEnv):
                              self.settings.decision_interval)
         return dict(zip(agents, b))
 
-    def _groups(self, agents: list[str], rows: np.ndarray, view: TrafficView, near: Neighbourhood) -> dict:
+    def _groups(self, agents: list[str], near: Neighbourhood | None) -> dict:
         """Neighbours (other agents within neighbour_radius) and interaction groups (those, plus agents
         whose paths conflict at the same next junction), per agent, including itself in its group."""
         if not agents or near is None:
