@@ -47,8 +47,9 @@ def _raw_episode(env, seed: int, recording: list) -> tuple[float, float, list[in
     return time.perf_counter() - start, env.kernel.time - start_sim, counts
 
 
-def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 150.0,
-              **options: Any) -> dict[str, Any]:
+def run_bench(
+    scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: float = 150.0, **options: Any
+) -> dict[str, Any]:
     from sfdpo_sumo import make_env
 
     env = make_env(scenario, seed=seed, **options)
@@ -85,8 +86,9 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
         # The replay reproduces the episode's traffic: same vehicle count at every decision.
         "replay_vehicles_mean": float(np.mean(replayed)),
         "growth_scenario": "netgenerate 5x5 grid",
-        "growth": _growth(str(_growth_network()), seed, growth_seconds,
-                          {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}),
+        "growth": _growth(
+            str(_growth_network()), seed, growth_seconds, {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}
+        ),
     }
     for workers in (1, 2):
         result[f"train_agent_steps_per_s_{workers}w"] = _sampling_throughput(scenario, workers, options)
@@ -101,8 +103,8 @@ def run_bench(scenario: str, episodes: int = 5, seed: int = 0, growth_seconds: f
 
 
 def _growth_network() -> Path:
-    from sfdpo_sumo.networks import generated_grid
     from sfdpo_sumo.cache import cache_folder
+    from sfdpo_sumo.networks import generated_grid
 
     return generated_grid(cache_folder() / "bench")
 
@@ -113,10 +115,19 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
     rows = []
     for scale in GROWTH_DEMAND_SCALES:
         # AVs keep arriving over the whole span, so the episode lasts until the horizon.
-        env = make_env(scenario, seed=seed, demand_scale=scale, horizon=seconds,
-                       av_depart_window=(0.0, 0.8 * seconds), max_time_in_network=seconds,
-                       **{k: v for k, v in options.items()
-                          if k not in ("demand_scale", "horizon", "av_depart_window", "max_time_in_network")})
+        env = make_env(
+            scenario,
+            seed=seed,
+            demand_scale=scale,
+            horizon=seconds,
+            av_depart_window=(0.0, 0.8 * seconds),
+            max_time_in_network=seconds,
+            **{
+                k: v
+                for k, v in options.items()
+                if k not in ("demand_scale", "horizon", "av_depart_window", "max_time_in_network")
+            },
+        )
         policy = RandomPolicy(seed)
         try:
             wall, sim, vehicles, _ = _env_episode(env, seed, policy)
@@ -124,17 +135,20 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
         finally:
             env.close()
         decisions = len(vehicles)
-        rows.append({
-            "demand_scale": scale,
-            "vehicles_mean": float(np.mean(vehicles)),
-            "s_per_decision": wall / decisions,
-            "us_per_vehicle_decision": wall / max(sum(vehicles), 1) * 1e6,
-        })
+        rows.append(
+            {
+                "demand_scale": scale,
+                "vehicles_mean": float(np.mean(vehicles)),
+                "s_per_decision": wall / decisions,
+                "us_per_vehicle_decision": wall / max(sum(vehicles), 1) * 1e6,
+            }
+        )
     return rows
 
 
-def _sampling_throughput(scenario: str, workers: int, options: dict, env_steps: int = 6000,
-                         backend: str = "local") -> float:
+def _sampling_throughput(
+    scenario: str, workers: int, options: dict, env_steps: int = 6000, backend: str = "local"
+) -> float:
     """Agent-steps per second of the rollout workers, after they have started (spawn not counted)."""
     from sfdpo_sumo import make_env
     from sfdpo_sumo.algos import make_algorithm

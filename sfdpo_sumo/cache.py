@@ -19,7 +19,8 @@ PACKAGE = Path(__file__).resolve().parent
 
 def cache_folder() -> Path:
     root = os.environ.get("SFDPO_SUMO_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sfdpo-sumo")
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sfdpo-sumo"
+    )
     return Path(root)
 
 

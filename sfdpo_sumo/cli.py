@@ -8,8 +8,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.train.trainer import TrainConfig
@@ -39,6 +40,7 @@ def _settings(pairs: Sequence[str]) -> dict[str, Any]:
 
 def _int_at_least(minimum: int):
     """argparse type: a whole number >= minimum, with a message that says so."""
+
     def parse(text: str) -> int:
         try:
             value = int(text)
@@ -67,9 +69,12 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--seed", type=_non_negative_int, default=1000, help="traffic seed of the first episode")
     evaluate.add_argument("--out", type=Path, default=Path("runs/eval"))
     evaluate.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
-    evaluate.add_argument("--sumo-outputs", action="store_true",
-                          help="also keep SUMO's tripinfo, SSM, fcd, statistic and collision files under OUT/sumo/ "
-                               "and write conflicts.csv")
+    evaluate.add_argument(
+        "--sumo-outputs",
+        action="store_true",
+        help="also keep SUMO's tripinfo, SSM, fcd, statistic and collision files under OUT/sumo/ "
+        "and write conflicts.csv",
+    )
 
     bench = commands.add_parser("bench", help="environment overhead against a bare libsumo loop")
     bench.add_argument("--scenario", default="crossing")
@@ -88,7 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("folders", nargs="+", type=Path)
     compare.add_argument("--out", type=Path, default=Path("runs/compare"))
 
-    replay = commands.add_parser("replay", help="drive a trained policy through SUMO over TraCI, in sumo-gui with --gui")
+    replay = commands.add_parser(
+        "replay", help="drive a trained policy through SUMO over TraCI, in sumo-gui with --gui"
+    )
     replay.add_argument("--checkpoint", type=Path, required=True)
     replay.add_argument("--scenario", default="crossing")
     replay.add_argument("--seed", type=_non_negative_int, default=1000)
@@ -103,13 +110,25 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--steps-per-iteration", type=_positive_int, default=TrainConfig.steps_per_iteration)
     train.add_argument("--out", type=Path, default=None, help="run folder (default runs/<algo>-<scenario>-s<seed>)")
     train.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    train.add_argument("--backend", choices=["local", "ray"], default="local",
-                       help="rollout workers as local processes or as Ray actors")
+    train.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="rollout workers as local processes or as Ray actors",
+    )
     train.add_argument("--ray-address", default=None, help="join this Ray cluster (default: start a local Ray)")
-    train.add_argument("--validation-episodes", type=_non_negative_int, default=TrainConfig.validation_episodes,
-                       help="episodes (mean actions, fixed validation seeds) that pick best.pt; 0: best training success")
-    train.add_argument("--validate-every", type=_positive_int, default=TrainConfig.validate_every,
-                       help="iterations between validations")
+    train.add_argument(
+        "--validation-episodes",
+        type=_non_negative_int,
+        default=TrainConfig.validation_episodes,
+        help="episodes (mean actions, fixed validation seeds) that pick best.pt; 0: best training success",
+    )
+    train.add_argument(
+        "--validate-every",
+        type=_positive_int,
+        default=TrainConfig.validate_every,
+        help="iterations between validations",
+    )
     train.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
     train.add_argument("--algo-set", nargs="*", default=[], metavar="KEY=VALUE", help="override the method's config")
     return parser
@@ -131,11 +150,15 @@ def run(argv: Sequence[str] | None = None) -> int:
             name = args.policy
             policy = REFERENCE_POLICIES[name]() if name == "sumo" else REFERENCE_POLICIES[name](args.seed)
         args.out.mkdir(parents=True, exist_ok=True)
-        rows = evaluate(policy, name, args.scenario, args.episodes, args.seed, args.out,
-                        sumo_outputs=args.sumo_outputs, **options)
+        rows = evaluate(
+            policy, name, args.scenario, args.episodes, args.seed, args.out, sumo_outputs=args.sumo_outputs, **options
+        )
         print(summary_table(rows))
         written = ", ".join(name for name in CSV_FILES if (args.out / name).exists())
-        print(f"wrote {written} in {args.out}" + (f" and SUMO's files in {args.out / 'sumo'}" if args.sumo_outputs else ""))
+        print(
+            f"wrote {written} in {args.out}"
+            + (f" and SUMO's files in {args.out / 'sumo'}" if args.sumo_outputs else "")
+        )
     elif args.command == "bench":
         from sfdpo_sumo.bench import run_bench
 
@@ -147,19 +170,34 @@ def run(argv: Sequence[str] | None = None) -> int:
         from sfdpo_sumo.train.trainer import train
 
         out = args.out or Path("runs") / f"{args.algo}-{Path(args.scenario).name}-s{args.seed}"
-        config = TrainConfig(scenario=args.scenario, algo=args.algo, seed=args.seed, steps=args.steps,
-                             workers=args.workers, out=str(out), steps_per_iteration=args.steps_per_iteration,
-                             env_options=_settings(args.set), algo_config=_settings(args.algo_set),
-                             backend=args.backend, ray_address=args.ray_address,
-                             validation_episodes=args.validation_episodes, validate_every=args.validate_every)
+        config = TrainConfig(
+            scenario=args.scenario,
+            algo=args.algo,
+            seed=args.seed,
+            steps=args.steps,
+            workers=args.workers,
+            out=str(out),
+            steps_per_iteration=args.steps_per_iteration,
+            env_options=_settings(args.set),
+            algo_config=_settings(args.algo_set),
+            backend=args.backend,
+            ray_address=args.ray_address,
+            validation_episodes=args.validation_episodes,
+            validate_every=args.validate_every,
+        )
         try:
             run_dir = train(config, resume=args.resume)
         except KeyboardInterrupt:
-            print(f"interrupted; checkpoint saved. Continue with: python -m sfdpo_sumo train --algo {args.algo} "
-                  f"--scenario {args.scenario} --out {out} --resume", file=sys.stderr)
+            print(
+                f"interrupted; checkpoint saved. Continue with: python -m sfdpo_sumo train --algo {args.algo} "
+                f"--scenario {args.scenario} --out {out} --resume",
+                file=sys.stderr,
+            )
             return 130
-        print(f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
-              f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}")
+        print(
+            f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
+            f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}"
+        )
     elif args.command == "report":
         from sfdpo_sumo.metrics.report import build_report
 
@@ -189,8 +227,10 @@ def _replay(args: argparse.Namespace) -> None:
     from sfdpo_sumo.train.policy import CheckpointPolicy
 
     if args.gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        raise UserError("no display for sumo-gui (DISPLAY is not set); run it where there is one (or under xvfb-run), "
-                        "or replay without --gui: the same seed gives the same episode")
+        raise UserError(
+            "no display for sumo-gui (DISPLAY is not set); run it where there is one (or under xvfb-run), "
+            "or replay without --gui: the same seed gives the same episode"
+        )
     policy = CheckpointPolicy(args.checkpoint, seed=args.seed)
     env = make_env(args.scenario, backend="traci", gui=args.gui, **policy.env_options)
     try:

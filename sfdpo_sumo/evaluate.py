@@ -22,35 +22,77 @@ class Policy(Protocol):
     def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]: ...
 
 
-SUMMARY_KEYS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts",
-                "mean_travel_time_av", "mean_travel_time_hv", "throughput_veh_h")
+SUMMARY_KEYS = (
+    "success_rate",
+    "disparity_ratio",
+    "deadlocks",
+    "collisions",
+    "timeouts",
+    "mean_travel_time_av",
+    "mean_travel_time_hv",
+    "throughput_veh_h",
+)
 
 
 CSV_FILES = ("episodes.csv", "vehicles.csv", "junctions.csv", "collisions.csv", "conflicts.csv")
 
 
-def evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, seed: int, out: Path | None,
-             progress: bool = True, sumo_outputs: bool = False, **options: Any) -> list[dict]:
+def evaluate(
+    policy: Policy,
+    policy_name: str,
+    scenario: str,
+    episodes: int,
+    seed: int,
+    out: Path | None,
+    progress: bool = True,
+    sumo_outputs: bool = False,
+    **options: Any,
+) -> list[dict]:
     """Write episodes.csv, vehicles.csv, junctions.csv and collisions.csv (from SUMO's collision
     output) into `out`; with sumo_outputs also SUMO's own files under out/sumo/ and conflicts.csv
     from the SSM device."""
     # Without sumo_outputs the collision files are only read, so they live in a scratch folder.
     with tempfile.TemporaryDirectory(prefix="sfdpo-collisions-") as scratch:
-        return _evaluate(policy, policy_name, scenario, episodes, seed, out, progress, sumo_outputs,
-                         Path(scratch) if out and not sumo_outputs else None, **options)
+        return _evaluate(
+            policy,
+            policy_name,
+            scenario,
+            episodes,
+            seed,
+            out,
+            progress,
+            sumo_outputs,
+            Path(scratch) if out and not sumo_outputs else None,
+            **options,
+        )
 
 
-def _evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, seed: int, out: Path | None,
-              progress: bool, sumo_outputs: bool, scratch: Path | None, **options: Any) -> list[dict]:
+def _evaluate(
+    policy: Policy,
+    policy_name: str,
+    scenario: str,
+    episodes: int,
+    seed: int,
+    out: Path | None,
+    progress: bool,
+    sumo_outputs: bool,
+    scratch: Path | None,
+    **options: Any,
+) -> list[dict]:
     from sfdpo_sumo import make_env
     from sfdpo_sumo.metrics import collisions as crashes
     from sfdpo_sumo.metrics.sumo_outputs import read_conflicts
 
     if sumo_outputs and out is None:
         raise ValueError("sumo_outputs needs an output folder")
-    env = make_env(scenario, seed=seed, av_control=policy.av_control,
-                   sumo_outputs=str(out / "sumo") if sumo_outputs else None,
-                   collision_outputs=str(scratch) if scratch else None, **options)
+    env = make_env(
+        scenario,
+        seed=seed,
+        av_control=policy.av_control,
+        sumo_outputs=str(out / "sumo") if sumo_outputs else None,
+        collision_outputs=str(scratch) if scratch else None,
+        **options,
+    )
     csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}
     for name in csv:
         (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
@@ -58,9 +100,21 @@ def _evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, se
         csv["collisions.csv"] = CsvAppender(out / "collisions.csv", list(crashes.COLUMNS))
         csv["collisions.csv"].write_header()  # written even when nothing crashed
         lanes = crashes.lane_geometry(env.scenario.net_file)
-        (out / "evaluation.json").write_text(json.dumps({
-            "policy": policy_name, "scenario": scenario, "net_file": _portable(env.scenario.net_file),
-            "episodes": episodes, "first_seed": seed, "options": options}, indent=2, default=str) + "\n")
+        (out / "evaluation.json").write_text(
+            json.dumps(
+                {
+                    "policy": policy_name,
+                    "scenario": scenario,
+                    "net_file": _portable(env.scenario.net_file),
+                    "episodes": episodes,
+                    "first_seed": seed,
+                    "options": options,
+                },
+                indent=2,
+                default=str,
+            )
+            + "\n"
+        )
     ttc_threshold = env.settings.ttc_threshold
     if sumo_outputs:
         from sfdpo_sumo.metrics.sumo_outputs import write_vtypes
@@ -76,15 +130,21 @@ def _evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, se
             while env.agents:
                 observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
             files = env.finish_outputs() if out else None  # closes SUMO, so its files are complete
-            row = {"episode": episode, "seed": seed + episode, "policy": policy_name,
-                   "scenario": env.scenario.name, **env.episode_metrics()}
+            row = {
+                "episode": episode,
+                "seed": seed + episode,
+                "policy": policy_name,
+                "scenario": env.scenario.name,
+                **env.episode_metrics(),
+            }
             rows.append(row)
             if not out:
                 continue
             records = env.vehicle_records()
             junctions = env.junction_records()
-            collisions = crashes.read_collisions(files["collisions"], env.network, env.settings.av_type,
-                                                 env.vehicle_movements(), lanes)
+            collisions = crashes.read_collisions(
+                files["collisions"], env.network, env.settings.av_type, env.vehicle_movements(), lanes
+            )
             csv["collisions.csv"].append({"episode": episode, **c} for c in collisions)
             if "ssm" in files:
                 kinds = {r["vehicle_id"]: r["kind"] for r in records}
@@ -92,7 +152,8 @@ def _evaluate(policy: Policy, policy_name: str, scenario: str, episodes: int, se
                 csv["conflicts.csv"].append({"episode": episode, **c} for c in conflicts)
                 for junction in junctions:
                     junction["conflicts_below_ttc"] = sum(
-                        c["junction"] == junction["junction"] and c["min_ttc"] < ttc_threshold for c in conflicts)
+                        c["junction"] == junction["junction"] and c["min_ttc"] < ttc_threshold for c in conflicts
+                    )
             csv["episodes.csv"].append([row])
             csv["vehicles.csv"].append({"episode": episode, **record} for record in records)
             csv["junctions.csv"].append({"episode": episode, **junction} for junction in junctions)

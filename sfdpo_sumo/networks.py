@@ -23,9 +23,17 @@ def build_network(folder: Path) -> Path | None:
     existing = sorted(folder.glob("*.net.xml"))
     output = existing[0] if len(existing) == 1 else folder / f"{folder.name}.net.xml"
     # Relative names, run inside the folder: the header netconvert writes stays machine-independent.
-    command = [sumo_binary("netconvert"), "--node-files", ",".join(p.name for p in nodes),
-               "--edge-files", ",".join(p.name for p in edges), "--output-file", output.name,
-               "--no-turnarounds", "true"]
+    command = [
+        sumo_binary("netconvert"),
+        "--node-files",
+        ",".join(p.name for p in nodes),
+        "--edge-files",
+        ",".join(p.name for p in edges),
+        "--output-file",
+        output.name,
+        "--no-turnarounds",
+        "true",
+    ]
     connections = sorted(folder.glob("*.con.xml"))
     if connections:
         command += ["--connection-files", ",".join(p.name for p in connections)]
@@ -45,10 +53,27 @@ def generated_grid(folder: Path, size: int = 5, length: float = 150.0) -> Path:
     output = Path(folder) / f"grid{size}x{size}.net.xml"
     if not output.exists():
         output.parent.mkdir(parents=True, exist_ok=True)
-        done = subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", str(size), "--grid.length",
-                               f"{length:g}", "--grid.attach-length", "100", "--default.lanenumber", "2",
-                               "--no-turnarounds", "true", "-o", output.name], capture_output=True, text=True,
-                              cwd=output.parent)
+        done = subprocess.run(
+            [
+                sumo_binary("netgenerate"),
+                "--grid",
+                "--grid.number",
+                str(size),
+                "--grid.length",
+                f"{length:g}",
+                "--grid.attach-length",
+                "100",
+                "--default.lanenumber",
+                "2",
+                "--no-turnarounds",
+                "true",
+                "-o",
+                output.name,
+            ],
+            capture_output=True,
+            text=True,
+            cwd=output.parent,
+        )
         if done.returncode != 0:
             raise ScenarioError(f"netgenerate failed: {' '.join(done.stderr.split())[:300]}")
     return output

@@ -17,8 +17,9 @@ OBS_DIM, F, M = 10, 6, 4
 SMALL = dict(hidden_sizes=(16, 16), epochs=2, minibatch_size=32)
 
 
-def make_batch(algo: Algorithm, n_episodes: int = 3, n_agents: int = 4, horizon: int = 8,
-               seed: int = 0) -> RolloutBatch:
+def make_batch(
+    algo: Algorithm, n_episodes: int = 3, n_agents: int = 4, horizon: int = 8, seed: int = 0
+) -> RolloutBatch:
     """A valid synthetic batch: agents enter and leave at random steps; neighbours are a random
     subset of the other agents present at the same step; the group is the agent plus its neighbours."""
     rng = np.random.default_rng(seed)
@@ -49,19 +50,29 @@ def make_batch(algo: Algorithm, n_episodes: int = 3, n_agents: int = 4, horizon:
     group = -np.ones((n, k + 1), dtype=np.int64)
     for i in range(n):
         others = [j for j in np.flatnonzero(step_id == step_id[i]) if j != i and rng.random() < 0.7]
-        neighbours[i, :len(others)] = others
+        neighbours[i, : len(others)] = others
         group[i, 0] = i
-        group[i, 1:1 + len(others)] = others
+        group[i, 1 : 1 + len(others)] = others
 
     t = torch.as_tensor
     return RolloutBatch(
-        obs=t(obs), context=t(context), actions=t(actions), logp=t(logp), features=t(features),
-        persona_w=t(persona[traj_id] * 2.0), free_flow=t(free_flow), traj_id=t(traj_id), step_id=t(step_id),
-        done=t(done), neighbours=t(neighbours), group=t(group),
+        obs=t(obs),
+        context=t(context),
+        actions=t(actions),
+        logp=t(logp),
+        features=t(features),
+        persona_w=t(persona[traj_id] * 2.0),
+        free_flow=t(free_flow),
+        traj_id=t(traj_id),
+        step_id=t(step_id),
+        done=t(done),
+        neighbours=t(neighbours),
+        group=t(group),
     )
 
 
 # --- GAE ---------------------------------------------------------------------------------------
+
 
 def test_gae_hand_computed_with_trajectory_boundary():
     # Two trajectories: rows 0-2 and rows 3-4; gamma 0.9, lambda 0.8 (gamma * lambda = 0.72).
@@ -87,13 +98,16 @@ def test_gae_hand_computed_with_trajectory_boundary():
 
 # --- SFDPO pieces --------------------------------------------------------------------------------
 
+
 def test_personalised_advantage_is_linear_in_w():
     g = torch.Generator().manual_seed(1)
     adv_b = torch.randn(7, F, generator=g)
     w1, w2 = torch.rand(7, F, generator=g), torch.rand(7, F, generator=g)
     a, b = 0.7, -1.3
-    torch.testing.assert_close(personalised_advantage(a * w1 + b * w2, adv_b),
-                               a * personalised_advantage(w1, adv_b) + b * personalised_advantage(w2, adv_b))
+    torch.testing.assert_close(
+        personalised_advantage(a * w1 + b * w2, adv_b),
+        a * personalised_advantage(w1, adv_b) + b * personalised_advantage(w2, adv_b),
+    )
 
 
 def test_socialised_reward_shares_loss_and_prefer_is_group_min():
@@ -152,6 +166,7 @@ def test_sfdpo_ablations_train(overrides):
 
 # --- CoPO --------------------------------------------------------------------------------------
 
+
 def test_copo_meta_update_moves_lcf():
     algo = make_algorithm("copo", OBS_DIM, F, M, seed=0, **SMALL)
     batch = make_batch(algo)
@@ -175,9 +190,8 @@ def test_copo_context_is_phi_in_radians():
 EXPECTED_KEYS = {
     "ippo": set(),
     "copo": {"lcf_mean", "lcf_std"},
-    "sfdpo": {"loss_p", "loss_s", "meta_loss", "prefer_adv"} | {f"pref_w_{n}" for n in
-                                                                 ("progress", "comfort", "safety", "goal",
-                                                                  "courtesy", "harmony")},
+    "sfdpo": {"loss_p", "loss_s", "meta_loss", "prefer_adv"}
+    | {f"pref_w_{n}" for n in ("progress", "comfort", "safety", "goal", "courtesy", "harmony")},
 }
 
 
@@ -228,8 +242,9 @@ def test_state_dict_round_trip(name):
     worker.load_actor_state_dict(algo.actor_state_dict())
     np.testing.assert_array_equal(worker.act(obs, context, True)[0], algo.act(obs, context, True)[0])
     if name == "copo":  # the worker draws phi from the learner's LCF distribution
-        np.testing.assert_array_equal(worker.sample_context(4, np.random.default_rng(0)),
-                                      algo.sample_context(4, np.random.default_rng(0)))
+        np.testing.assert_array_equal(
+            worker.sample_context(4, np.random.default_rng(0)), algo.sample_context(4, np.random.default_rng(0))
+        )
 
 
 def test_seed_makes_runs_identical():
@@ -251,6 +266,7 @@ def test_make_algorithm_errors():
 
 # --- the batch -----------------------------------------------------------------------------------
 
+
 def test_batch_validation_and_concat():
     algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, **SMALL)
     b1, b2 = make_batch(algo, seed=1), make_batch(algo, seed=2)
@@ -258,7 +274,7 @@ def test_batch_validation_and_concat():
     merged.validate(OBS_DIM, F, 0)
     assert len(merged) == len(b1) + len(b2)
     assert torch.unique(merged.traj_id).numel() == torch.unique(b1.traj_id).numel() * 2
-    shifted = merged.group[len(b1):]
+    shifted = merged.group[len(b1) :]
     assert torch.equal(shifted[shifted >= 0] - len(b1), b2.group[b2.group >= 0])
 
     bad = make_batch(algo)
@@ -273,10 +289,10 @@ def test_batch_validation_and_concat():
 
 # --- learning --------------------------------------------------------------------------------
 
+
 def test_ippo_learns_a_one_step_bandit():
     """Reward -(|a - a*|^2) on one-step episodes: PPO must move the mean towards a* and shrink std."""
-    algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, hidden_sizes=(32, 32), lr=3e-3, epochs=4,
-                          minibatch_size=128)
+    algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, hidden_sizes=(32, 32), lr=3e-3, epochs=4, minibatch_size=128)
     rng = np.random.default_rng(0)
     target = np.array([0.5, -0.3], dtype=np.float32)
     n = 256
@@ -289,9 +305,17 @@ def test_ippo_learns_a_one_step_bandit():
         features[:, 0] = -((actions - target) ** 2).sum(axis=1)
         t = torch.as_tensor
         batch = RolloutBatch(
-            obs=t(obs), context=torch.zeros(n, 0), actions=t(actions), logp=t(logp), features=t(features),
-            persona_w=torch.ones(n, F), free_flow=t(features), traj_id=torch.arange(n), step_id=torch.arange(n),
-            done=torch.ones(n), neighbours=torch.zeros(n, 0, dtype=torch.int64),
+            obs=t(obs),
+            context=torch.zeros(n, 0),
+            actions=t(actions),
+            logp=t(logp),
+            features=t(features),
+            persona_w=torch.ones(n, F),
+            free_flow=t(features),
+            traj_id=torch.arange(n),
+            step_id=torch.arange(n),
+            done=torch.ones(n),
+            neighbours=torch.zeros(n, 0, dtype=torch.int64),
             group=torch.arange(n)[:, None],
         )
         return batch, float(features[:, 0].mean())

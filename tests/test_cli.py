@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import pandas as pd
 from conftest import cli, crossing_copy
 
@@ -17,15 +16,39 @@ def _one_line_error(done, *fragments):
 
 
 def test_evaluate_sumo_policy_writes_both_csvs(tmp_path):
-    done = cli("evaluate", "--policy", "sumo", "--scenario", "crossing", "--episodes", "2", "--seed", "3",
-               "--out", str(tmp_path))
+    done = cli(
+        "evaluate",
+        "--policy",
+        "sumo",
+        "--scenario",
+        "crossing",
+        "--episodes",
+        "2",
+        "--seed",
+        "3",
+        "--out",
+        str(tmp_path),
+    )
     assert done.returncode == 0, done.stderr
     episodes = pd.read_csv(tmp_path / "episodes.csv")
     vehicles = pd.read_csv(tmp_path / "vehicles.csv")
     assert list(episodes["episode"]) == [0, 1] and list(episodes["seed"]) == [3, 4]
-    for column in ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts", "n_av", "n_hv",
-                   "mean_travel_time_av", "mean_travel_time_hv", "mean_time_loss_av", "mean_time_loss_hv",
-                   "throughput_veh_h", "policy", "scenario"):
+    for column in (
+        "success_rate",
+        "disparity_ratio",
+        "deadlocks",
+        "collisions",
+        "timeouts",
+        "n_av",
+        "n_hv",
+        "mean_travel_time_av",
+        "mean_travel_time_hv",
+        "mean_time_loss_av",
+        "mean_time_loss_hv",
+        "throughput_veh_h",
+        "policy",
+        "scenario",
+    ):
         assert column in episodes.columns
     assert set(vehicles["kind"]) == {"av", "hv"}
     assert (vehicles.groupby("episode")["kind"].apply(lambda k: (k == "av").sum()) == episodes["n_av"].values).all()
@@ -51,15 +74,20 @@ def test_unreadable_network(tmp_path):
 
 
 def test_network_without_a_junction(tmp_path):
-    from sfdpo_sumo.sim.backend import sumo_binary
     import subprocess
+
+    from sfdpo_sumo.sim.backend import sumo_binary
 
     folder = tmp_path / "road"
     folder.mkdir()
     (folder / "road.nod.xml").write_text('<nodes><node id="a" x="0" y="0"/><node id="b" x="200" y="0"/></nodes>')
     (folder / "road.edg.xml").write_text('<edges><edge id="ab" from="a" to="b" numLanes="1"/></edges>')
-    subprocess.run([sumo_binary("netconvert"), "-n", "road.nod.xml", "-e", "road.edg.xml", "-o", "road.net.xml"],
-                   cwd=folder, check=True, capture_output=True)
+    subprocess.run(
+        [sumo_binary("netconvert"), "-n", "road.nod.xml", "-e", "road.edg.xml", "-o", "road.net.xml"],
+        cwd=folder,
+        check=True,
+        capture_output=True,
+    )
     (folder / "road.rou.xml").write_text('<routes><route id="r" edges="ab"/></routes>')
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "no junction to cross")
 

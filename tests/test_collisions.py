@@ -34,8 +34,9 @@ def evaluations(tmp_path_factory):
     scratch folder that must be gone afterwards)."""
     kept, plain = tmp_path_factory.mktemp("kept"), tmp_path_factory.mktemp("plain")
     scratch_root = tmp_path_factory.mktemp("tmp")
-    evaluate(FullThrottle(), "throttle", "crossing", EPISODES, SEED, kept, progress=False, sumo_outputs=True,
-             **SETTINGS)
+    evaluate(
+        FullThrottle(), "throttle", "crossing", EPISODES, SEED, kept, progress=False, sumo_outputs=True, **SETTINGS
+    )
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(tempfile, "tempdir", str(scratch_root))
         evaluate(FullThrottle(), "throttle", "crossing", EPISODES, SEED, plain, progress=False, **SETTINGS)
@@ -52,8 +53,11 @@ def _sumo_file(kept: Path, seed: int, kind: str) -> Path:
 
 def _fcd_lanes(path: Path) -> dict[tuple[str, str], str]:
     """(time as SUMO writes it, vehicle) -> lane, from SUMO's fcd output."""
-    return {(step.get("time"), vehicle.get("id")): vehicle.get("lane")
-            for step in ElementTree.parse(path).getroot().iter("timestep") for vehicle in step.iter("vehicle")}
+    return {
+        (step.get("time"), vehicle.get("id")): vehicle.get("lane")
+        for step in ElementTree.parse(path).getroot().iter("timestep")
+        for vehicle in step.iter("vehicle")
+    }
 
 
 def test_collisions_csv_rows_are_sumos_collision_output(evaluations):
@@ -62,8 +66,10 @@ def test_collisions_csv_rows_are_sumos_collision_output(evaluations):
     episodes = pd.read_csv(kept / "episodes.csv")
     vehicles = pd.read_csv(kept / "vehicles.csv")
     for episode in range(EPISODES):
-        xml = [c.attrib for c in ElementTree.parse(_sumo_file(kept, SEED + episode, "collisions")).getroot()
-               .iter("collision")]
+        xml = [
+            c.attrib
+            for c in ElementTree.parse(_sumo_file(kept, SEED + episode, "collisions")).getroot().iter("collision")
+        ]
         ours = table[table["episode"] == episode]
         assert len(ours) == len(xml)
         assert list(ours["collider"]) == [c["collider"] for c in xml]

@@ -41,13 +41,22 @@ def bandit_batch(algo: CoPO, rng: np.random.Generator, harm: float, windfall: fl
     partner = x[:, [1, 0, 3, 2]]
     other_pair = np.repeat(np.stack([x[:, 2:].mean(axis=1), x[:, :2].mean(axis=1)], axis=1), 2, axis=1)
     luck = windfall * rng.normal(size=(N_STEPS, 1)) * np.array([1.0, 1.0, -1.0, -1.0])
-    reward = (-0.5 * x ** 2 + partner - harm * other_pair + luck).reshape(n, 1).astype(np.float32)
+    reward = (-0.5 * x**2 + partner - harm * other_pair + luck).reshape(n, 1).astype(np.float32)
     rows = np.arange(n)
     t = torch.as_tensor
     return RolloutBatch(
-        obs=t(obs), context=t(context), actions=t(actions), logp=t(logp), features=t(reward),
-        persona_w=torch.ones(n, 1), free_flow=t(reward), traj_id=t(rows), step_id=t(rows // 4),
-        done=torch.ones(n), neighbours=t(rows[:, None] ^ 1), group=t(np.stack([rows, rows ^ 1], axis=1)),
+        obs=t(obs),
+        context=t(context),
+        actions=t(actions),
+        logp=t(logp),
+        features=t(reward),
+        persona_w=torch.ones(n, 1),
+        free_flow=t(reward),
+        traj_id=t(rows),
+        step_id=t(rows // 4),
+        done=torch.ones(n),
+        neighbours=t(rows[:, None] ^ 1),
+        group=t(np.stack([rows, rows ^ 1], axis=1)),
     )
 
 
@@ -60,8 +69,9 @@ def train_lcf(harm: float, start_deg: float, n_updates: int = 8, seed: int = 0) 
     return [algo.update(bandit_batch(algo, rng, harm))["lcf_mean"] for _ in range(n_updates)]
 
 
-@pytest.mark.parametrize("harm, best_deg, start_deg", [(0.0, 45.0, 0.0), (0.0, 45.0, -20.0),
-                                                       (2.0, -45.0, 0.0), (2.0, -45.0, 20.0)])
+@pytest.mark.parametrize(
+    "harm, best_deg, start_deg", [(0.0, 45.0, 0.0), (0.0, 45.0, -20.0), (2.0, -45.0, 0.0), (2.0, -45.0, 20.0)]
+)
 def test_lcf_moves_towards_the_best_lcf(harm: float, best_deg: float, start_deg: float) -> None:
     # 8 updates of 20 LCF steps; at Adam's full speed (lcf_lr per step) that is 29 degrees. The per-sample
     # estimator moved 24-32 degrees towards the best in every case (seeds 0-4); the product of means that
@@ -85,12 +95,13 @@ def test_global_alignment_is_the_per_sample_dot_product() -> None:
     c = algo.global_alignment(x, actions, batch.logp[:16], adv, old)
 
     new_params = list(algo.policy.parameters())
-    ascent = torch.autograd.grad(-clipped_surrogate(log_prob(algo.policy(x), actions), batch.logp[:16], adv,
-                                                    algo.config.clip), new_params)
+    ascent = torch.autograd.grad(
+        -clipped_surrogate(log_prob(algo.policy(x), actions), batch.logp[:16], adv, algo.config.clip), new_params
+    )
     expected = []
     for i in range(16):
         params = {name: p.clone().requires_grad_(True) for name, p in old.items()}
-        logp_i = log_prob(functional_call(algo.policy, params, (x[i:i + 1],)), actions[i:i + 1]).sum()
+        logp_i = log_prob(functional_call(algo.policy, params, (x[i : i + 1],)), actions[i : i + 1]).sum()
         grads = torch.autograd.grad(logp_i, list(params.values()))
         expected.append(sum((a * g).sum() for a, g in zip(ascent, grads)))
     torch.testing.assert_close(c, torch.stack(expected), rtol=1e-4, atol=1e-6)

@@ -7,8 +7,15 @@ from sfdpo_sumo.sim.deadlock import DeadlockDetector
 
 def _update(detector, time, standing_for, crossed=()):
     n = len(standing_for)
-    detector.update(time, [f"v{i}" for i in range(n)], np.zeros(n, dtype=np.int64), np.full(n, 5.0),
-                    np.zeros(n, dtype=bool), np.array(standing_for, dtype=float), np.array(crossed, dtype=np.int64))
+    detector.update(
+        time,
+        [f"v{i}" for i in range(n)],
+        np.zeros(n, dtype=np.int64),
+        np.full(n, 5.0),
+        np.zeros(n, dtype=bool),
+        np.array(standing_for, dtype=float),
+        np.array(crossed, dtype=np.int64),
+    )
 
 
 def test_two_vehicles_standing_with_nothing_crossing_count_once_until_resolved():

@@ -28,7 +28,8 @@ def test_reset_starts_with_agents_and_episode_ends_with_none(crossing_env):
         for agent, obs in observations.items():
             assert space.contains(obs), f"{agent}: observation outside its space"
         observations, rewards, terminations, truncations, infos = crossing_env.step(
-            {a: np.array([0.5, 0.0], np.float32) for a in crossing_env.agents})
+            {a: np.array([0.5, 0.0], np.float32) for a in crossing_env.agents}
+        )
         for agent, info in infos.items():
             assert set(info["features"]) == set(FEATURES)
             assert rewards[agent] == pytest.approx(float(info["weights"] @ info["feature_vector"]))
@@ -103,8 +104,9 @@ def test_neighbours_are_the_nearest_distinct_vehicles_within_the_radius(crossing
     from sfdpo_sumo.env.observations import NEIGHBOUR_FIELDS, NEIGHBOURS_START
 
     k, radius = crossing_env.settings.neighbours, crossing_env.settings.observation_radius
-    present_at = [NEIGHBOURS_START + slot * len(NEIGHBOUR_FIELDS) + NEIGHBOUR_FIELDS.index("present")
-                  for slot in range(k)]
+    present_at = [
+        NEIGHBOURS_START + slot * len(NEIGHBOUR_FIELDS) + NEIGHBOUR_FIELDS.index("present") for slot in range(k)
+    ]
     observations, _ = crossing_env.reset(seed=3)
     checked_sparse = 0
     while crossing_env.agents:
@@ -138,8 +140,10 @@ def test_gap_acceptance_sees_who_has_the_right_of_way():
 
     env = make_env("crossing", av_count=4, av_routes=("N_S", "W_E"), av_depart_window=(0.0, 2.0), horizon=40.0)
     k = env.settings.neighbours
-    priority_at = [NEIGHBOURS_START + slot * len(NEIGHBOUR_FIELDS) + NEIGHBOUR_FIELDS.index("has_right_of_way")
-                   for slot in range(k)]
+    priority_at = [
+        NEIGHBOURS_START + slot * len(NEIGHBOUR_FIELDS) + NEIGHBOUR_FIELDS.index("has_right_of_way")
+        for slot in range(k)
+    ]
     seen = {"N_in": [], "W_in": []}
     try:
         observations, _ = env.reset(seed=2)
@@ -191,12 +195,21 @@ def test_standing_minor_road_av_sees_that_going_now_would_meet_priority_traffic(
 
 
 def test_a_timeout_costs_the_goal_feature_its_penalty():
-    env = make_env("crossing", av_count=1, av_routes=("W_E",), av_depart_window=(0.0, 0.0), horizon=30.0,
-                   max_time_in_network=8.0, timeout_penalty=3.0)
+    env = make_env(
+        "crossing",
+        av_count=1,
+        av_routes=("W_E",),
+        av_depart_window=(0.0, 0.0),
+        horizon=30.0,
+        max_time_in_network=8.0,
+        timeout_penalty=3.0,
+    )
     try:
         observations, _ = env.reset(seed=0)
         while env.agents:
-            observations, rewards, terminations, truncations, infos = env.step({a: np.array([-1.0, 0.0]) for a in env.agents})
+            observations, rewards, terminations, truncations, infos = env.step(
+                {a: np.array([-1.0, 0.0]) for a in env.agents}
+            )
         (info,) = infos.values()
     finally:
         env.close()
@@ -222,7 +235,8 @@ def test_the_leader_is_seen_however_crowded_and_across_the_junction():
                     assert observations[agent][EGO["leader_gap"]] == 1.0
                     continue
                 assert observations[agent][EGO["leader_gap"]] == pytest.approx(
-                    min(state.leader_gap[row] / env.settings.observation_radius, 1.0), abs=1e-5)
+                    min(state.leader_gap[row] / env.settings.observation_radius, 1.0), abs=1e-5
+                )
                 seen_beyond_nearest += near.index[i, 0] != leader
                 seen_across += state.road[leader] != state.road[row]
     finally:
@@ -233,8 +247,9 @@ def test_the_leader_is_seen_however_crowded_and_across_the_junction():
 def test_time_cost_charges_every_second_standing_included():
     rewards = {}
     for cost in (0.0, 0.05):
-        env = make_env("crossing", av_count=1, av_routes=("W_E",), av_depart_window=(0.0, 0.0), horizon=30.0,
-                       time_cost=cost)
+        env = make_env(
+            "crossing", av_count=1, av_routes=("W_E",), av_depart_window=(0.0, 0.0), horizon=30.0, time_cost=cost
+        )
         try:
             observations, _ = env.reset(seed=0)
             progress = []

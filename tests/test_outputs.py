@@ -10,12 +10,27 @@ from sfdpo_sumo.metrics.sumo_outputs import read_tripinfo
 
 
 def test_evaluation_with_sumo_outputs(tmp_path):
-    done = cli("evaluate", "--policy", "random", "--scenario", "corridor", "--episodes", "2", "--seed", "5",
-               "--sumo-outputs", "--out", str(tmp_path))
+    done = cli(
+        "evaluate",
+        "--policy",
+        "random",
+        "--scenario",
+        "corridor",
+        "--episodes",
+        "2",
+        "--seed",
+        "5",
+        "--sumo-outputs",
+        "--out",
+        str(tmp_path),
+    )
     assert done.returncode == 0, done.stderr[-1500:]
     vehicles = pd.read_csv(tmp_path / "vehicles.csv")
     for episode, seed in ((0, 5), (1, 6)):
-        files = {kind: next((tmp_path / "sumo").glob(f"*seed{seed}.{kind}.xml")) for kind in ("tripinfo", "ssm", "fcd", "statistic")}
+        files = {
+            kind: next((tmp_path / "sumo").glob(f"*seed{seed}.{kind}.xml"))
+            for kind in ("tripinfo", "ssm", "fcd", "statistic")
+        }
         assert all(path.stat().st_size > 0 for path in files.values())
         trips = read_tripinfo(files["tripinfo"])
         ours = vehicles[vehicles["episode"] == episode].set_index("vehicle_id")
@@ -42,14 +57,34 @@ def test_fcd_replays_in_sumo_as_the_readme_says(tmp_path):
 
     from sfdpo_sumo.sim.backend import sumo_binary
 
-    assert cli("evaluate", "--policy", "sumo", "--episodes", "1", "--seed", "3", "--sumo-outputs",
-               "--out", str(tmp_path)).returncode == 0
+    assert (
+        cli(
+            "evaluate", "--policy", "sumo", "--episodes", "1", "--seed", "3", "--sumo-outputs", "--out", str(tmp_path)
+        ).returncode
+        == 0
+    )
     fcd = next((tmp_path / "sumo").glob("*.fcd.xml"))
     replayed = tmp_path / "replayed.fcd.xml"
     # The README's sumo-gui command, with sumo (no display here) and an fcd output to look at.
-    done = subprocess.run([sumo_binary("sumo"), "-n", "networks/crossing/crossing.net.xml", "-a",
-                           str(tmp_path / "sumo" / "vtypes.add.xml"), "--device.fcd-replay.files", str(fcd),
-                           "--step-length", "0.1", "--end", "30", "--fcd-output", str(replayed)],
-                          capture_output=True, text=True, cwd=REPO)
+    done = subprocess.run(
+        [
+            sumo_binary("sumo"),
+            "-n",
+            "networks/crossing/crossing.net.xml",
+            "-a",
+            str(tmp_path / "sumo" / "vtypes.add.xml"),
+            "--device.fcd-replay.files",
+            str(fcd),
+            "--step-length",
+            "0.1",
+            "--end",
+            "30",
+            "--fcd-output",
+            str(replayed),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
     assert done.returncode == 0, done.stderr
     assert replayed.read_text().count("<vehicle ") > 100

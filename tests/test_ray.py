@@ -15,27 +15,52 @@ import pytest
 from conftest import REPO
 
 
-
 def _train(out, backend: str, steps: int, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "sfdpo_sumo", "train", "--algo", "ippo", "--steps", str(steps), "--workers", "2",
-            "--steps-per-iteration", "1000", "--backend", backend, "--out", str(out), *extra]
+    return [
+        sys.executable,
+        "-m",
+        "sfdpo_sumo",
+        "train",
+        "--algo",
+        "ippo",
+        "--steps",
+        str(steps),
+        "--workers",
+        "2",
+        "--steps-per-iteration",
+        "1000",
+        "--backend",
+        backend,
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
     pytest.importorskip("ray", reason="the Ray backend is an optional extra: pip install -e '.[ray]'")
     local, ray_run = tmp_path / "local", tmp_path / "ray"
     assert subprocess.run(_train(local, "local", 1000), cwd=REPO, capture_output=True).returncode == 0
-    process = subprocess.Popen(_train(ray_run, "ray", 4000), cwd=REPO, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        _train(ray_run, "ray", 4000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     deadline = time.time() + 300
     while not ((ray_run / "progress.csv").exists() and len(pd.read_csv(ray_run / "progress.csv")) >= 1):
-        assert process.poll() is None and time.time() < deadline, process.stderr.read()[-2000:] if process.poll() is not None else "timeout"
+        assert process.poll() is None and time.time() < deadline, (
+            process.stderr.read()[-2000:] if process.poll() is not None else "timeout"
+        )
         time.sleep(0.5)
     pids = [int(p) for p in re.findall(r"worker \d+ started \(pid (\d+)", (ray_run / "train.log").read_text())]
     os.kill(pids[0], signal.SIGKILL)
     assert process.wait(timeout=600) == 0, process.stderr.read()[-2000:]
 
-    for name in ("config.json", "progress.csv", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
+    for name in (
+        "config.json",
+        "progress.csv",
+        "checkpoints/latest.pt",
+        "checkpoints/best.pt",
+        "plots/learning_curves.png",
+    ):
         assert (ray_run / name).is_file(), name
     progress = pd.read_csv(ray_run / "progress.csv")
     assert progress["env_steps"].iloc[-1] >= 4000

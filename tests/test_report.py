@@ -18,13 +18,39 @@ def _not_empty(path) -> None:
 def test_report_compare_and_replay(tmp_path):
     sumo, random = tmp_path / "sumo", tmp_path / "random"
     for policy, folder in (("sumo", sumo), ("random", random)):
-        done = cli("evaluate", "--policy", policy, "--episodes", "2", "--seed", "7", "--sumo-outputs", "--out", str(folder))
+        done = cli(
+            "evaluate", "--policy", policy, "--episodes", "2", "--seed", "7", "--sumo-outputs", "--out", str(folder)
+        )
         assert done.returncode == 0, done.stderr[-1500:]
     run = tmp_path / "run"
-    assert cli("train", "--algo", "ippo", "--steps", "600", "--workers", "1", "--steps-per-iteration", "300",
-               "--out", str(run)).returncode == 0
-    assert cli("evaluate", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--episodes", "1",
-               "--out", str(run / "eval-heldout")).returncode == 0
+    assert (
+        cli(
+            "train",
+            "--algo",
+            "ippo",
+            "--steps",
+            "600",
+            "--workers",
+            "1",
+            "--steps-per-iteration",
+            "300",
+            "--out",
+            str(run),
+        ).returncode
+        == 0
+    )
+    assert (
+        cli(
+            "evaluate",
+            "--checkpoint",
+            str(run / "checkpoints" / "latest.pt"),
+            "--episodes",
+            "1",
+            "--out",
+            str(run / "eval-heldout"),
+        ).returncode
+        == 0
+    )
 
     done = cli("report", str(random))
     assert done.returncode == 0, done.stderr[-1500:]

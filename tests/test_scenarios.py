@@ -7,9 +7,8 @@ import subprocess
 
 import pandas as pd
 import pytest
-from conftest import constant, crossing_copy, run_episode
+from conftest import cli, constant, crossing_copy, run_episode
 from test_cli import _one_line_error
-from conftest import cli
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.env.observations import EGO
@@ -25,56 +24,114 @@ def _netconvert(folder, nodes: str, edges: str, name: str = "net") -> str:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / f"{name}.nod.xml").write_text(f"<nodes>{nodes}</nodes>")
     (folder / f"{name}.edg.xml").write_text(f"<edges>{edges}</edges>")
-    subprocess.run([sumo_binary("netconvert"), "-n", f"{name}.nod.xml", "-e", f"{name}.edg.xml", "-o", f"{name}.net.xml"],
-                   cwd=folder, check=True, capture_output=True)
+    subprocess.run(
+        [sumo_binary("netconvert"), "-n", f"{name}.nod.xml", "-e", f"{name}.edg.xml", "-o", f"{name}.net.xml"],
+        cwd=folder,
+        check=True,
+        capture_output=True,
+    )
     return str(folder / f"{name}.net.xml")
 
 
 def _signalised_crossing(folder) -> str:
-    nodes = ('<node id="C" x="0" y="0" type="traffic_light"/>' + "".join(
-        f'<node id="{n}" x="{x}" y="{y}"/>' for n, x, y in (("N", 0, 120), ("S", 0, -120), ("E", 120, 0), ("W", -120, 0))))
-    edges = "".join(f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="1" speed="13.9"/>'
-                    for n in "NSEW" for a, b in ((n, "C"), ("C", n)))
+    nodes = '<node id="C" x="0" y="0" type="traffic_light"/>' + "".join(
+        f'<node id="{n}" x="{x}" y="{y}"/>'
+        for n, x, y in (("N", 0, 120), ("S", 0, -120), ("E", 120, 0), ("W", -120, 0))
+    )
+    edges = "".join(
+        f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="1" speed="13.9"/>'
+        for n in "NSEW"
+        for a, b in ((n, "C"), ("C", n))
+    )
     return _netconvert(folder, nodes, edges, "signals")
 
 
 def _unsignalised_junction(folder) -> str:
-    nodes = ('<node id="C" x="0" y="0" type="priority"/>' + "".join(
-        f'<node id="{n}" x="{x}" y="{y}"/>' for n, x, y in (("S", 0, -120), ("E", 120, 0), ("W", -120, 0))))
-    edges = "".join(f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="1" speed="13.9" priority="{2 if "S" not in a + b else 1}"/>'
-                    for n in "SEW" for a, b in ((n, "C"), ("C", n)))
+    nodes = '<node id="C" x="0" y="0" type="priority"/>' + "".join(
+        f'<node id="{n}" x="{x}" y="{y}"/>' for n, x, y in (("S", 0, -120), ("E", 120, 0), ("W", -120, 0))
+    )
+    edges = "".join(
+        f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="1" speed="13.9" priority="{2 if "S" not in a + b else 1}"/>'
+        for n in "SEW"
+        for a, b in ((n, "C"), ("C", n))
+    )
     return _netconvert(folder, nodes, edges, "tee")
 
 
 def _grid(folder) -> str:
     folder.mkdir(parents=True, exist_ok=True)
-    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "120",
-                    "--default-junction-type", "right_before_left", "-o", "grid.net.xml"],
-                   cwd=folder, check=True, capture_output=True)
+    subprocess.run(
+        [
+            sumo_binary("netgenerate"),
+            "--grid",
+            "--grid.number",
+            "3",
+            "--grid.length",
+            "120",
+            "--default-junction-type",
+            "right_before_left",
+            "-o",
+            "grid.net.xml",
+        ],
+        cwd=folder,
+        check=True,
+        capture_output=True,
+    )
     return str(folder / "grid.net.xml")
 
 
 @pytest.mark.parametrize("scenario", ["crossing", "tjunction", "corridor", "grid"])
 def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
     out = tmp_path / "run"
-    done = cli("train", "--scenario", scenario, "--algo", "sfdpo", "--steps", "400", "--workers", "1",
-               "--steps-per-iteration", "400", "--out", str(out))
+    done = cli(
+        "train",
+        "--scenario",
+        scenario,
+        "--algo",
+        "sfdpo",
+        "--steps",
+        "400",
+        "--workers",
+        "1",
+        "--steps-per-iteration",
+        "400",
+        "--out",
+        str(out),
+    )
     assert done.returncode == 0, done.stderr[-1500:]
-    for policy_args, folder in ((["--checkpoint", str(out / "checkpoints" / "latest.pt")], "learned"),
-                                (["--policy", "sumo"], "sumo")):
+    for policy_args, folder in (
+        (["--checkpoint", str(out / "checkpoints" / "latest.pt")], "learned"),
+        (["--policy", "sumo"], "sumo"),
+    ):
         done = cli("evaluate", *policy_args, "--scenario", scenario, "--episodes", "1", "--out", str(tmp_path / folder))
         assert done.returncode == 0, done.stderr[-1500:]
         vehicles = pd.read_csv(tmp_path / folder / "vehicles.csv")
         assert set(vehicles["kind"]) == {"av", "hv"}
 
 
-@pytest.mark.parametrize("make_net", [_signalised_crossing, _unsignalised_junction, _grid],
-                         ids=["signalised-crossing", "unsignalised-t", "grid"])
+@pytest.mark.parametrize(
+    "make_net",
+    [_signalised_crossing, _unsignalised_junction, _grid],
+    ids=["signalised-crossing", "unsignalised-t", "grid"],
+)
 def test_bare_network_from_outside_trains_2000_steps_and_evaluates(tmp_path, make_net):
     net = make_net(tmp_path / "elsewhere")
     out = tmp_path / "run"
-    done = cli("train", "--scenario", net, "--algo", "ippo", "--steps", "2000", "--workers", "2",
-               "--steps-per-iteration", "1000", "--out", str(out))
+    done = cli(
+        "train",
+        "--scenario",
+        net,
+        "--algo",
+        "ippo",
+        "--steps",
+        "2000",
+        "--workers",
+        "2",
+        "--steps-per-iteration",
+        "1000",
+        "--out",
+        str(out),
+    )
     assert done.returncode == 0, done.stderr[-1500:]
     assert pd.read_csv(out / "progress.csv")["env_steps"].iloc[-1] >= 2000
     done = cli("evaluate", "--policy", "sumo", "--scenario", net, "--episodes", "2", "--out", str(tmp_path / "eval"))
@@ -88,8 +145,23 @@ def test_a_grid_without_dead_end_fringe_gets_demand(tmp_path):
     # netgenerate's random networks have no dead-end fringe in general: any edge may start a route.
     folder = tmp_path / "random"
     folder.mkdir()
-    subprocess.run([sumo_binary("netgenerate"), "--rand", "--rand.iterations", "30", "--seed", "3",
-                    "--no-turnarounds", "true", "-o", "rand.net.xml"], cwd=folder, check=True, capture_output=True)
+    subprocess.run(
+        [
+            sumo_binary("netgenerate"),
+            "--rand",
+            "--rand.iterations",
+            "30",
+            "--seed",
+            "3",
+            "--no-turnarounds",
+            "true",
+            "-o",
+            "rand.net.xml",
+        ],
+        cwd=folder,
+        check=True,
+        capture_output=True,
+    )
     env = make_env(str(folder / "rand.net.xml"), av_count=4, horizon=80.0, av_control="sumo")
     try:
         metrics = run_episode(env, constant((0.0, 0.0)), seed=0)
@@ -122,17 +194,21 @@ def test_signals_are_observed_and_red_light_running_counts(tmp_path):
 
 def test_sumocfg_is_a_scenario(tmp_path):
     folder = crossing_copy(tmp_path, "cfg")
-    (folder / "run.sumocfg").write_text('<configuration><input><net-file value="crossing.net.xml"/>'
-                                        '<route-files value="crossing.rou.xml"/></input></configuration>')
+    (folder / "run.sumocfg").write_text(
+        '<configuration><input><net-file value="crossing.net.xml"/>'
+        '<route-files value="crossing.rou.xml"/></input></configuration>'
+    )
     env = make_env(str(folder / "run.sumocfg"))
     assert env.scenario.route_files[0].name == "crossing.rou.xml"
     env.close()
 
 
 def test_network_without_drivable_edges(tmp_path):
-    net = _netconvert(tmp_path / "walk", '<node id="a" x="0" y="0"/><node id="b" x="100" y="0"/>'
-                      '<node id="c" x="100" y="100"/>',
-                      '<edge id="ab" from="a" to="b" allow="pedestrian"/><edge id="bc" from="b" to="c" allow="pedestrian"/>')
+    net = _netconvert(
+        tmp_path / "walk",
+        '<node id="a" x="0" y="0"/><node id="b" x="100" y="0"/><node id="c" x="100" y="100"/>',
+        '<edge id="ab" from="a" to="b" allow="pedestrian"/><edge id="bc" from="b" to="c" allow="pedestrian"/>',
+    )
     _one_line_error(cli("evaluate", "--scenario", net), "no drivable edges")
 
 
@@ -142,8 +218,13 @@ def test_demand_that_leaves_no_av(tmp_path):
     text = demand.read_text()
     for route in ("W_E", "W_N", "W_S", "E_W", "E_S", "E_N", "N_S", "N_E", "N_W", "S_N", "S_W", "S_E"):
         text = text.replace(f'<route id="{route}" edges="', f'<route id="{route}" edges="X ')
-    demand.write_text(text.replace('edges="X ', 'edges="').replace(' E_out"/>', '"/>').replace(' N_out"/>', '"/>')
-                      .replace(' S_out"/>', '"/>').replace(' W_out"/>', '"/>'))
+    demand.write_text(
+        text.replace('edges="X ', 'edges="')
+        .replace(' E_out"/>', '"/>')
+        .replace(' N_out"/>', '"/>')
+        .replace(' S_out"/>', '"/>')
+        .replace(' W_out"/>', '"/>')
+    )
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "no AV")
 
 
@@ -158,13 +239,22 @@ def test_add_an_intersection_as_the_readme_says(tmp_path):
     rebuild with `networks FOLDER`, drop the old demand so it is generated, evaluate, read the CSV."""
     folder = crossing_copy(tmp_path, "fivearm")
     nodes = folder / "crossing.nod.xml"
-    nodes.write_text(nodes.read_text().replace("</nodes>", '    <node id="NE" x="110" y="110" type="dead_end"/>\n</nodes>'))
+    nodes.write_text(
+        nodes.read_text().replace("</nodes>", '    <node id="NE" x="110" y="110" type="dead_end"/>\n</nodes>')
+    )
     edges = folder / "crossing.edg.xml"
-    edges.write_text(edges.read_text().replace("</edges>", '    <edge id="NE_in" from="NE" to="C" numLanes="1" speed="13.89"/>\n'
-                                               '    <edge id="NE_out" from="C" to="NE" numLanes="1" speed="13.89"/>\n</edges>'))
+    edges.write_text(
+        edges.read_text().replace(
+            "</edges>",
+            '    <edge id="NE_in" from="NE" to="C" numLanes="1" speed="13.89"/>\n'
+            '    <edge id="NE_out" from="C" to="NE" numLanes="1" speed="13.89"/>\n</edges>',
+        )
+    )
     assert cli("networks", str(folder)).returncode == 0
     (folder / "crossing.rou.xml").unlink()
-    done = cli("evaluate", "--policy", "sumo", "--scenario", str(folder), "--episodes", "1", "--out", str(tmp_path / "eval"))
+    done = cli(
+        "evaluate", "--policy", "sumo", "--scenario", str(folder), "--episodes", "1", "--out", str(tmp_path / "eval")
+    )
     assert done.returncode == 0, done.stderr[-1500:]
     vehicles = pd.read_csv(tmp_path / "eval" / "vehicles.csv")
     assert vehicles["vehicle_id"].str.startswith("hv_").any()

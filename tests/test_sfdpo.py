@@ -8,7 +8,7 @@ already learned to act on it), which isolates how Omega learns from what its wei
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -26,9 +26,14 @@ SMALL = dict(hidden_sizes=(16, 16), epochs=2, minibatch_size=128, lane_init_log_
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
-def group_batch(algo: SFDPO, persona: np.ndarray, persona_w: np.ndarray, group_size: int,
-                outcome: Callable[[np.ndarray, np.random.Generator], np.ndarray] | None,
-                rng: np.random.Generator) -> RolloutBatch:
+def group_batch(
+    algo: SFDPO,
+    persona: np.ndarray,
+    persona_w: np.ndarray,
+    group_size: int,
+    outcome: Callable[[np.ndarray, np.random.Generator], np.ndarray] | None,
+    rng: np.random.Generator,
+) -> RolloutBatch:
     """One-step episodes; rows k*group_size .. (k+1)*group_size - 1 meet at step k and form a group.
 
     persona [N, F] in [0, 1] ends the observation; outcome(w, rng) gives the features from the
@@ -54,9 +59,18 @@ def group_batch(algo: SFDPO, persona: np.ndarray, persona_w: np.ndarray, group_s
     members = step[:, None] * group_size + np.arange(group_size)[None, :]
     neighbours = np.stack([m[m != r] for r, m in zip(rows, members)])
     return RolloutBatch(
-        obs=t(obs), context=t(context), actions=t(actions), logp=t(logp), features=t(features),
-        persona_w=t(persona_w), free_flow=t(free_flow), traj_id=t(rows), step_id=t(step), done=torch.ones(n),
-        neighbours=t(neighbours), group=t(members),
+        obs=t(obs),
+        context=t(context),
+        actions=t(actions),
+        logp=t(logp),
+        features=t(features),
+        persona_w=t(persona_w),
+        free_flow=t(free_flow),
+        traj_id=t(rows),
+        step_id=t(step),
+        done=torch.ones(n),
+        neighbours=t(neighbours),
+        group=t(members),
     )
 
 
@@ -104,6 +118,7 @@ def test_omega_learns_the_fair_courtesy_weight(start):
 
 # --- (b) no drift where w changes nothing --------------------------------------------------------
 
+
 def test_omega_does_not_drift_where_weights_change_nothing():
     """Features are noise, whatever w and the actions: nothing for Omega to learn, so its weights must
     stay put. The earlier preference term (raise min_j w . A^B_j through w) fails this: the group's
@@ -122,6 +137,7 @@ def test_omega_does_not_drift_where_weights_change_nothing():
 
 # --- (c) a crash's cost stays with the collider ---------------------------------------------------
 
+
 def test_socialised_reward_keeps_a_crash_with_its_collider():
     # One step, one group of three; row 0 crashed (terminal, safety -5), rows 1 and 2 drive on.
     w = torch.tensor([[1.0, 2.0], [1.0, 2.0], [1.0, 4.0]])  # features: progress, safety
@@ -133,17 +149,25 @@ def test_socialised_reward_keeps_a_crash_with_its_collider():
     torch.testing.assert_close(kept, torch.tensor([-10.0, 0.0, 0.0]))  # safety weight 2 x -5
 
     # Shortfalls without the crash: 1 - 0.2 = 0.8, 1 - (0.5 - 0.2) = 0.7, 1 - 0.8 = 0.2.
-    torch.testing.assert_close(socialised_reward(w, features, free_flow, group, kept),
-                               torch.tensor([1.0 - 1.7 / 3 - 10.0, 1.0 - 1.7 / 3, 1.0 - 1.7 / 3]))
+    torch.testing.assert_close(
+        socialised_reward(w, features, free_flow, group, kept),
+        torch.tensor([1.0 - 1.7 / 3 - 10.0, 1.0 - 1.7 / 3, 1.0 - 1.7 / 3]),
+    )
     # Shared (the ablation): the collider's shortfall of 10.8 joins the pool, each pays a third of it.
-    torch.testing.assert_close(socialised_reward(w, features, free_flow, group),
-                               torch.tensor([1.0 - (10.8 + 0.7 + 0.2) / 3] * 3))
+    torch.testing.assert_close(
+        socialised_reward(w, features, free_flow, group), torch.tensor([1.0 - (10.8 + 0.7 + 0.2) / 3] * 3)
+    )
     # Summed over the group, r^S is the same either way: the crash is moved, not forgiven.
     assert socialised_reward(w, features, free_flow, group, kept).sum() == pytest.approx(
-        socialised_reward(w, features, free_flow, group).sum().item())
+        socialised_reward(w, features, free_flow, group).sum().item()
+    )
     # A terminal row without a crash (arrival, timeout) and a TTC cost are not crashes.
-    assert crash_cost(w, torch.tensor([[1.0, 0.0], [0.0, -0.1], [0.0, COLLISION_SAFETY + 0.1]]),
-                      torch.ones(3), safety=1).abs().sum() == 0
+    assert (
+        crash_cost(w, torch.tensor([[1.0, 0.0], [0.0, -0.1], [0.0, COLLISION_SAFETY + 0.1]]), torch.ones(3), safety=1)
+        .abs()
+        .sum()
+        == 0
+    )
 
 
 def test_crash_threshold_matches_the_env_features():
@@ -175,6 +199,7 @@ def test_share_crash_cost_switch_reaches_the_socialised_reward():
 
 # --- (d) the meta-gradient is a real part of Omega's step -----------------------------------------
 
+
 def test_meta_gradient_is_comparable_to_the_preference_term():
     algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL)
     persona = np.tile(np.stack([YIELDER, OTHER]), (256, 1))
@@ -182,8 +207,10 @@ def test_meta_gradient_is_comparable_to_the_preference_term():
     persona_w[:, PROGRESS] = 1.0
     stats = algo.update(group_batch(algo, persona, persona_w, 2, yielding_outcome, np.random.default_rng(0)))
     ratio = stats["meta_grad_norm"] / stats["prefer_grad_norm"]
-    print(f"meta_grad_norm {stats['meta_grad_norm']:.2e}, prefer_grad_norm {stats['prefer_grad_norm']:.2e}, "
-          f"ratio {ratio:.2f}, cosine {stats['meta_prefer_cosine']:+.2f}")
+    print(
+        f"meta_grad_norm {stats['meta_grad_norm']:.2e}, prefer_grad_norm {stats['prefer_grad_norm']:.2e}, "
+        f"ratio {ratio:.2f}, cosine {stats['meta_prefer_cosine']:+.2f}"
+    )
     assert stats["meta_grad_norm"] > 0
     assert 0.2 < ratio < 5.0
 
@@ -209,6 +236,7 @@ def test_meta_gradient_reaches_omega_through_the_socialised_reward():
 
 
 # --- budget, acting, evaluation --------------------------------------------------------------------
+
 
 def count_policy_steps(algo, batch: RolloutBatch) -> int:
     steps = 0

@@ -24,8 +24,23 @@ from sfdpo_sumo.train.rollout import play_episode, to_batch
 
 
 def _train_command(out: Path, algo: str, steps: int, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "sfdpo_sumo", "train", "--algo", algo, "--steps", str(steps), "--workers", "2",
-            "--steps-per-iteration", "1000", "--out", str(out), *extra]
+    return [
+        sys.executable,
+        "-m",
+        "sfdpo_sumo",
+        "train",
+        "--algo",
+        algo,
+        "--steps",
+        str(steps),
+        "--workers",
+        "2",
+        "--steps-per-iteration",
+        "1000",
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def _progress(out: Path) -> pd.DataFrame:
@@ -59,8 +74,13 @@ def test_rollout_batch_from_real_episode_is_valid():
 @pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
 def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):
     out = tmp_path / algo
-    done = subprocess.run(_train_command(out, algo, 4000, "--validate-every", "2", "--validation-episodes", "4"),
-                          capture_output=True, text=True, cwd=REPO, timeout=600)
+    done = subprocess.run(
+        _train_command(out, algo, 4000, "--validate-every", "2", "--validation-episodes", "4"),
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     progress = _progress(out)
     assert progress["env_steps"].iloc[-1] >= 4000
@@ -74,8 +94,9 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     for name in ("config.json", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
         assert (out / name).is_file(), name
     evaluation = tmp_path / f"{algo}-eval"
-    done = cli("evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2",
-               "--out", str(evaluation))
+    done = cli(
+        "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2", "--out", str(evaluation)
+    )
     assert done.returncode == 0, done.stderr
     episodes = pd.read_csv(evaluation / "episodes.csv")
     assert len(episodes) == 2 and set(episodes["policy"]) == {algo}
@@ -84,8 +105,9 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
 
 def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
     out = tmp_path / "run"
-    process = subprocess.Popen(_train_command(out, "ippo", 5000), cwd=REPO, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        _train_command(out, "ippo", 5000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     _wait_for_rows(out, 1, process)
     pids = [int(p) for p in re.findall(r"worker \d+ started \(pid (\d+)\)", (out / "train.log").read_text())]
     os.kill(pids[0], signal.SIGKILL)
@@ -96,13 +118,15 @@ def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
 
 def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
     out = tmp_path / "run"
-    process = subprocess.Popen(_train_command(out, "sfdpo", 6000), cwd=REPO, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        _train_command(out, "sfdpo", 6000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     _wait_for_rows(out, 2, process)
     process.kill()
     process.wait(timeout=30)
-    done = subprocess.run(_train_command(out, "sfdpo", 6000, "--resume"), capture_output=True, text=True, cwd=REPO,
-                          timeout=600)
+    done = subprocess.run(
+        _train_command(out, "sfdpo", 6000, "--resume"), capture_output=True, text=True, cwd=REPO, timeout=600
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     steps = _progress(out)["env_steps"]
     assert steps.iloc[-1] >= 6000
@@ -112,8 +136,9 @@ def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
 
 def test_sigint_saves_and_exits_cleanly(tmp_path):
     out = tmp_path / "run"
-    process = subprocess.Popen(_train_command(out, "ippo", 50000), cwd=REPO, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        _train_command(out, "ippo", 50000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     _wait_for_rows(out, 1, process)
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=120) == 130

@@ -38,8 +38,10 @@ def settings():
 @pytest.mark.parametrize("method", METHODS)
 def test_sampled_configs_build(settings, method: str) -> None:
     """Draws from the space (random, then TPE's, as in a study) are configs the method accepts."""
-    study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(
-        seed=0, n_startup_trials=settings.startup_trials, multivariate=True))
+    study = optuna.create_study(
+        direction="maximize",
+        sampler=optuna.samplers.TPESampler(seed=0, n_startup_trials=settings.startup_trials, multivariate=True),
+    )
     for _ in range(settings.startup_trials + 3):
         trial = study.ask()
         params = tuning.sample_params(trial, method, settings)
@@ -71,9 +73,13 @@ def test_shared_space_is_the_same_for_every_method(settings) -> None:
 
 def test_score_uses_the_last_validations(settings) -> None:
     nan = float("nan")
-    progress = pd.DataFrame({"val_success_rate": [0.5, nan, 0.99, nan, 0.8, 0.9],
-                             "val_collisions": [2.0, nan, 0.0, nan, 0.4, 0.2],
-                             "val_disparity_ratio": [3.0, nan, 2.0, nan, 2.5, 1.5]})
+    progress = pd.DataFrame(
+        {
+            "val_success_rate": [0.5, nan, 0.99, nan, 0.8, 0.9],
+            "val_collisions": [2.0, nan, 0.0, nan, 0.4, 0.2],
+            "val_disparity_ratio": [3.0, nan, 2.0, nan, 2.5, 1.5],
+        }
+    )
     result = tuning.score(progress, settings)
     k = settings.last_validations
     assert k == 2  # the figures below assume it
@@ -89,12 +95,15 @@ def test_table1_merges_tuned_configs(tmp_path: Path) -> None:
     methods = config["methods"]
     assert table1.algo_config(methods["sfdpo-no-meta"], tmp_path) == {"meta": False}
     assert table1.algo_config(methods["ippo"], tmp_path) == {}
-    (tmp_path / "sfdpo.toml").write_text("[tuning]\ntrial = 3\n\n[algo_config]\nlr = 0.0005\nepochs = 7\n"
-                                         "meta = true\n")
+    (tmp_path / "sfdpo.toml").write_text("[tuning]\ntrial = 3\n\n[algo_config]\nlr = 0.0005\nepochs = 7\nmeta = true\n")
     assert table1.algo_config(methods["sfdpo"], tmp_path) == {"lr": 0.0005, "epochs": 7, "meta": True}
     assert table1.algo_config(methods["sfdpo-no-meta"], tmp_path) == {"lr": 0.0005, "epochs": 7, "meta": False}
-    assert table1.algo_config(methods["sfdpo-no-social"], tmp_path) == {"lr": 0.0005, "epochs": 7, "meta": True,
-                                                                        "social": False}
+    assert table1.algo_config(methods["sfdpo-no-social"], tmp_path) == {
+        "lr": 0.0005,
+        "epochs": 7,
+        "meta": True,
+        "social": False,
+    }
     assert table1.algo_config(methods["copo"], tmp_path) == {}
 
 
@@ -110,5 +119,7 @@ def test_export_is_what_table1_reads(settings, tmp_path: Path) -> None:
     path = tuning.export_best(study, "sfdpo", settings, paths)
     assert path == paths.configs / "sfdpo.toml"
     assert table1.algo_config({"algo": "sfdpo", "algo_config": {"social": False}}, paths.configs) == {
-        **study.best_params, "social": False}
+        **study.best_params,
+        "social": False,
+    }
     assert study.best_trial.number == 1  # the 0.9 trial

@@ -34,10 +34,15 @@ def summarise(episodes: pd.DataFrame) -> dict[str, float]:
     avs = episodes["n_av"].to_numpy(float)
     successes = episodes["success_rate"].to_numpy(float) * avs
     p = successes.sum() / avs.sum()
-    return {"success": p, "success_se": float(np.sqrt(p * (1 - p) / avs.sum())),
-            "collisions": episodes["collisions"].mean(), "timeouts": episodes["timeouts"].mean(),
-            "deadlocks": episodes["deadlocks"].mean(), "disparity": episodes["disparity_ratio"].mean(),
-            "travel_time_av": episodes["mean_travel_time_av"].mean()}
+    return {
+        "success": p,
+        "success_se": float(np.sqrt(p * (1 - p) / avs.sum())),
+        "collisions": episodes["collisions"].mean(),
+        "timeouts": episodes["timeouts"].mean(),
+        "deadlocks": episodes["deadlocks"].mean(),
+        "disparity": episodes["disparity_ratio"].mean(),
+        "travel_time_av": episodes["mean_travel_time_av"].mean(),
+    }
 
 
 def main() -> None:
@@ -59,8 +64,19 @@ def main() -> None:
     if args.checkpoint:
         evaluate(args, run, args.checkpoint.resolve(), train_wall_s=float("nan"))
         return
-    train = ["train", "--algo", args.algo, "--seed", str(args.seed), "--steps", str(args.steps),
-             "--steps-per-iteration", str(args.steps_per_iteration), "--out", str(run)]
+    train = [
+        "train",
+        "--algo",
+        args.algo,
+        "--seed",
+        str(args.seed),
+        "--steps",
+        str(args.steps),
+        "--steps-per-iteration",
+        str(args.steps_per_iteration),
+        "--out",
+        str(run),
+    ]
     train += ["--algo-set", *args.algo_set] if args.algo_set else []
     train += ["--set", *args.set] if args.set else []
     if (run / "checkpoints" / "latest.pt").exists():
@@ -72,12 +88,29 @@ def main() -> None:
 
 def evaluate(args: argparse.Namespace, run: Path, checkpoint: Path, train_wall_s: float) -> None:
     evaluation = run / "eval-dev"
-    sh("evaluate", "--checkpoint", str(checkpoint), "--episodes", str(DEV_EPISODES),
-       "--seed", str(DEV_SEED), "--out", str(evaluation), *(["--set", *args.set] if args.set else []))
-    row = {"name": args.name, "algo": args.algo, "seed": args.seed, "steps": args.steps,
-           "algo_set": " ".join(args.algo_set), "set": " ".join(args.set),
-           **{k: round(float(v), 4) for k, v in summarise(pd.read_csv(evaluation / "episodes.csv")).items()},
-           "train_wall_s": round(train_wall_s, 1), "note": args.note}
+    sh(
+        "evaluate",
+        "--checkpoint",
+        str(checkpoint),
+        "--episodes",
+        str(DEV_EPISODES),
+        "--seed",
+        str(DEV_SEED),
+        "--out",
+        str(evaluation),
+        *(["--set", *args.set] if args.set else []),
+    )
+    row = {
+        "name": args.name,
+        "algo": args.algo,
+        "seed": args.seed,
+        "steps": args.steps,
+        "algo_set": " ".join(args.algo_set),
+        "set": " ".join(args.set),
+        **{k: round(float(v), 4) for k, v in summarise(pd.read_csv(evaluation / "episodes.csv")).items()},
+        "train_wall_s": round(train_wall_s, 1),
+        "note": args.note,
+    }
     new = not TABLE.exists()
     with TABLE.open("a", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(row))

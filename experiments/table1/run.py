@@ -58,9 +58,23 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
         print(f"{name} seed {seed}: committed, skipped")
         return
     run = REPO / "runs" / "table1" / f"{name}-s{seed}"
-    args = ["train", "--scenario", config["scenario"], "--algo", method["algo"], "--seed", str(seed),
-            "--steps", str(config["steps"]), "--workers", str(config["workers"]),
-            "--steps-per-iteration", str(config["steps_per_iteration"]), "--out", str(run)]
+    args = [
+        "train",
+        "--scenario",
+        config["scenario"],
+        "--algo",
+        method["algo"],
+        "--seed",
+        str(seed),
+        "--steps",
+        str(config["steps"]),
+        "--workers",
+        str(config["workers"]),
+        "--steps-per-iteration",
+        str(config["steps_per_iteration"]),
+        "--out",
+        str(run),
+    ]
     settings = algo_config(method)
     if settings:
         args += ["--algo-set", *(f"{k}={json.dumps(v)}" for k, v in settings.items())]
@@ -73,13 +87,25 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
     evaluate_run(config, folder, config["eval_seed"], "eval")
     if commit:  # a study spread over sittings keeps every finished run, whatever stops it later
         subprocess.run(["git", "add", str(folder)], check=True, cwd=REPO)
-        subprocess.run(["git", "commit", "-q", "-m", f"Table 1: {name} seed {seed} trained and evaluated"],
-                       check=True, cwd=REPO)
+        subprocess.run(
+            ["git", "commit", "-q", "-m", f"Table 1: {name} seed {seed} trained and evaluated"], check=True, cwd=REPO
+        )
 
 
 def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str) -> None:
-    sh("evaluate", "--checkpoint", str(folder / "best_policy.pt"), "--scenario", config["scenario"],
-       "--episodes", str(config["eval_episodes"]), "--seed", str(eval_seed), "--out", str(folder / out_name))
+    sh(
+        "evaluate",
+        "--checkpoint",
+        str(folder / "best_policy.pt"),
+        "--scenario",
+        config["scenario"],
+        "--episodes",
+        str(config["eval_episodes"]),
+        "--seed",
+        str(eval_seed),
+        "--out",
+        str(folder / out_name),
+    )
 
 
 def evaluate_all(config: dict, eval_seed: int, out_name: str, skip_evaluated: bool = False) -> None:
@@ -91,8 +117,19 @@ def evaluate_all(config: dict, eval_seed: int, out_name: str, skip_evaluated: bo
                 continue
             if (folder / "best_policy.pt").exists():
                 evaluate_run(config, folder, eval_seed, out_name)
-    sh("evaluate", "--policy", "sumo", "--scenario", config["scenario"], "--episodes", str(config["eval_episodes"]),
-       "--seed", str(eval_seed), "--out", str(RESULTS / config["scenario"] / "sumo" / out_name))
+    sh(
+        "evaluate",
+        "--policy",
+        "sumo",
+        "--scenario",
+        config["scenario"],
+        "--episodes",
+        str(config["eval_episodes"]),
+        "--seed",
+        str(eval_seed),
+        "--out",
+        str(RESULTS / config["scenario"] / "sumo" / out_name),
+    )
 
 
 def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
@@ -141,10 +178,15 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
 
 def holdout_check(main: pd.DataFrame, other: pd.DataFrame, out_name: str, path: Path) -> None:
     """Each method's figures on other held-out seeds against the table's, in standard errors."""
-    lines = [f"# Table 1 figures on other held-out traffic ({out_name}) against the table's", "",
-             "z = (other - table) / sqrt(se_table^2 + se_other^2), se the standard error over all the method's "
-             "evaluation episodes; |z| < 2 reads as the same figure within noise.", "",
-             "| method | metric | table | other seeds | z |", "|---|---|---|---|---|"]
+    lines = [
+        f"# Table 1 figures on other held-out traffic ({out_name}) against the table's",
+        "",
+        "z = (other - table) / sqrt(se_table^2 + se_other^2), se the standard error over all the method's "
+        "evaluation episodes; |z| < 2 reads as the same figure within noise.",
+        "",
+        "| method | metric | table | other seeds | z |",
+        "|---|---|---|---|---|",
+    ]
     merged = main.merge(other, on="method", suffixes=("_table", "_other"))
     for _, row in merged.iterrows():
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
@@ -162,25 +204,42 @@ def _cell(row, metric: str, digits: int, percent: bool = False) -> str:
     return f"{mean:.{digits}f} ± {std:.{digits}f}"
 
 
+def _paper(row: pd.Series, metric: str, scale: float = 1.0) -> str:
+    """The paper's value of `metric` in a Table 1 row, formatted, or "" where the paper gives none."""
+    return "" if pd.isna(row[f"paper_{metric}"]) else f"{scale * row[f'paper_{metric}']:.2f}"
+
+
 def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> None:
-    lines = [f"# Table 1 on the {config['scenario']}", "",
-             f"Held-out traffic seeds from {config['eval_seed'] if out_name == 'eval' else out_name}: {config['eval_episodes']} "
-             f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
-             f"{config['workers']} workers). Paper values (its Table 1) beside ours.", "",
-             "Success, disparity and the rest: mean ± std over training seeds of each run's episode mean; "
-             "`se`: the standard error of the success rate over all the method's episodes (the evaluation's own "
-             "noise); `median`: the median episode disparity ratio (the mean is pulled up by episodes in which an "
-             "AV crashed early or stood).", "",
-             "| method | success rate (%) | se | paper | disparity ratio | median | paper | deadlocks / episode | paper | collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"# Table 1 on the {config['scenario']}",
+        "",
+        f"Held-out traffic seeds from {config['eval_seed'] if out_name == 'eval' else out_name}: "
+        f"{config['eval_episodes']} "
+        f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
+        f"{config['workers']} workers). Paper values (its Table 1) beside ours.",
+        "",
+        "Success, disparity and the rest: mean ± std over training seeds of each run's episode mean; "
+        "`se`: the standard error of the success rate over all the method's episodes (the evaluation's own "
+        "noise); `median`: the median episode disparity ratio (the mean is pulled up by episodes in which an "
+        "AV crashed early or stood).",
+        "",
+        "| method | success rate (%) | se | paper | disparity ratio | median | paper | deadlocks / episode | paper "
+        "| collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for _, row in table.iterrows():
-        paper = lambda m, scale=1.0: "" if pd.isna(row[f"paper_{m}"]) else f"{scale * row[f'paper_{m}']:.2f}"  # noqa: E731
-        train = (f"{row['train_wall_s_mean']:.0f}", f"{row['train_agent_steps_mean']:.0f}") if "train_wall_s_mean" in row and not pd.isna(row["train_wall_s_mean"]) else ("", "")
-        lines.append(f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {100 * row['success_rate_se']:.1f} | "
-                     f"{paper('success_rate', 100)} | {_cell(row, 'disparity_ratio', 2)} | "
-                     f"{row['disparity_ratio_median']:.2f} | {paper('disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
-                     f"{paper('deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'mean_travel_time_av', 1)} | "
-                     f"{_cell(row, 'mean_travel_time_hv', 1)} | {train[0]} | {train[1]} |")
+        train = (
+            (f"{row['train_wall_s_mean']:.0f}", f"{row['train_agent_steps_mean']:.0f}")
+            if "train_wall_s_mean" in row and not pd.isna(row["train_wall_s_mean"])
+            else ("", "")
+        )
+        lines.append(
+            f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {100 * row['success_rate_se']:.1f} | "
+            f"{_paper(row, 'success_rate', 100)} | {_cell(row, 'disparity_ratio', 2)} | "
+            f"{row['disparity_ratio_median']:.2f} | {_paper(row, 'disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
+            f"{_paper(row, 'deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'mean_travel_time_av', 1)} | "
+            f"{_cell(row, 'mean_travel_time_hv', 1)} | {train[0]} | {train[1]} |"
+        )
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -191,8 +250,11 @@ def _figure(table: pd.DataFrame, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(1, 3, figsize=(14, 4))
-    for axis, metric, title in zip(axes, ("success_rate", "disparity_ratio", "deadlocks"),
-                                   ("success rate", "disparity ratio (max/min AV speed)", "deadlocks per episode")):
+    for axis, metric, title in zip(
+        axes,
+        ("success_rate", "disparity_ratio", "deadlocks"),
+        ("success rate", "disparity ratio (max/min AV speed)", "deadlocks per episode"),
+    ):
         axis.bar(table["method"], table[f"{metric}_mean"], yerr=table[f"{metric}_std"], capsize=4, alpha=0.85)
         axis.set_title(title, fontsize=10)
         axis.tick_params(axis="x", labelrotation=30, labelsize=8)
@@ -220,7 +282,9 @@ def main() -> None:
     table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
     if out_name != "eval" and (RESULTS / "table1.csv").exists():
         holdout_check(pd.read_csv(RESULTS / "table1.csv"), table, out_name, RESULTS / f"table1-{out_name}-check.md")
-    print(table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False))
+    print(
+        table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
+    )
 
 
 if __name__ == "__main__":

@@ -43,8 +43,18 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 TRAIN_INTERRUPTED = 130  # `sfdpo_sumo train`'s exit code after a Ctrl-C (checkpoint saved)
 # Shown in every trials CSV, before the parameters.
-RESULT_COLUMNS = ("trial", "state", "objective", "val_success_rate", "val_collisions", "val_disparity_ratio",
-                  "train_wall_s", "wall_s", "resumed_from", "started")
+RESULT_COLUMNS = (
+    "trial",
+    "state",
+    "objective",
+    "val_success_rate",
+    "val_collisions",
+    "val_disparity_ratio",
+    "train_wall_s",
+    "wall_s",
+    "resumed_from",
+    "started",
+)
 
 
 class TrialError(Exception):
@@ -84,14 +94,17 @@ class Settings:
 
 @dataclass(frozen=True)
 class Paths:
-    runs: Path     # trial run folders and the SQLite file of the studies
+    runs: Path  # trial run folders and the SQLite file of the studies
     results: Path  # <method>-trials.csv
     configs: Path  # the best settings, for Table 1
 
     @classmethod
     def default(cls) -> Paths:
-        return cls(REPO / "runs" / "tuning", REPO / "experiments" / "results" / "tuning",
-                   REPO / "experiments" / "table1" / "configs")
+        return cls(
+            REPO / "runs" / "tuning",
+            REPO / "experiments" / "results" / "tuning",
+            REPO / "experiments" / "table1" / "configs",
+        )
 
     @classmethod
     def under(cls, root: Path) -> Paths:
@@ -161,18 +174,21 @@ def open_study(method: str, settings: Settings, paths: Paths, create: bool = Tru
     if not create and (not database.exists() or method not in optuna.study.get_all_study_names(storage)):
         return None
     paths.runs.mkdir(parents=True, exist_ok=True)
-    sampler = optuna.samplers.TPESampler(seed=settings.sampler_seed, n_startup_trials=settings.startup_trials,
-                                         multivariate=True)  # lr and epochs act together: model them jointly
-    study = optuna.create_study(study_name=method, storage=storage, sampler=sampler, direction="maximize",
-                                load_if_exists=True)
+    sampler = optuna.samplers.TPESampler(
+        seed=settings.sampler_seed, n_startup_trials=settings.startup_trials, multivariate=True
+    )  # lr and epochs act together: model them jointly
+    study = optuna.create_study(
+        study_name=method, storage=storage, sampler=sampler, direction="maximize", load_if_exists=True
+    )
     fingerprint = json.loads(json.dumps(settings.fingerprint()))  # as the storage gives it back
     saved = study.user_attrs.get("settings")
     if saved is None:
         study.set_user_attr("settings", fingerprint)
         study.enqueue_trial(defaults_for(method, settings), user_attrs={"defaults": True})
     elif saved != fingerprint:
-        raise SystemExit(f"{method}: the study in {database} ran with other settings; "
-                         f"move that file away to start afresh")
+        raise SystemExit(
+            f"{method}: the study in {database} ran with other settings; move that file away to start afresh"
+        )
     return study
 
 
@@ -195,12 +211,32 @@ def recover(study: optuna.Study) -> None:
 
 
 def train_command(method: str, params: dict[str, Any], settings: Settings, run: Path) -> list[str]:
-    command = [sys.executable, "-m", "sfdpo_sumo", "train", "--scenario", settings.scenario, "--algo", method,
-               "--seed", str(settings.seed), "--steps", str(settings.steps), "--workers", str(settings.workers),
-               "--steps-per-iteration", str(settings.steps_per_iteration),
-               "--validation-episodes", str(settings.validation_episodes),
-               "--validate-every", str(settings.validate_every), "--out", str(run),
-               "--algo-set", *(f"{k}={json.dumps(v)}" for k, v in params.items())]
+    command = [
+        sys.executable,
+        "-m",
+        "sfdpo_sumo",
+        "train",
+        "--scenario",
+        settings.scenario,
+        "--algo",
+        method,
+        "--seed",
+        str(settings.seed),
+        "--steps",
+        str(settings.steps),
+        "--workers",
+        str(settings.workers),
+        "--steps-per-iteration",
+        str(settings.steps_per_iteration),
+        "--validation-episodes",
+        str(settings.validation_episodes),
+        "--validate-every",
+        str(settings.validate_every),
+        "--out",
+        str(run),
+        "--algo-set",
+        *(f"{k}={json.dumps(v)}" for k, v in params.items()),
+    ]
     if (run / "checkpoints" / "latest.pt").exists():
         command.append("--resume")
     return command
@@ -214,12 +250,17 @@ def run_trial(study: optuna.Study, method: str, settings: Settings, paths: Paths
     if previous is not None and (paths.runs / method / f"trial{previous}").exists() and not run.exists():
         (paths.runs / method / f"trial{previous}").rename(run)  # its checkpoint carries on under the new number
     elif previous is None and run.exists():
-        raise SystemExit(f"{run} exists but the study has no trial for it: the study file was replaced; "
-                         f"move the old runs/tuning/{method} away")
+        raise SystemExit(
+            f"{run} exists but the study has no trial for it: the study file was replaced; "
+            f"move the old runs/tuning/{method} away"
+        )
     trial.set_user_attr("started", time.strftime("%Y-%m-%d %H:%M:%S"))
     start = time.perf_counter()
-    print(f"{method}: trial {trial.number} ({sum(counted(t) for t in study.trials) + 1} of {settings.trials}): "
-          f"{json.dumps(params)}", flush=True)
+    print(
+        f"{method}: trial {trial.number} ({sum(counted(t) for t in study.trials) + 1} of {settings.trials}): "
+        f"{json.dumps(params)}",
+        flush=True,
+    )
     process = subprocess.Popen(train_command(method, params, settings, run), cwd=REPO)
     try:
         code = process.wait()
@@ -244,8 +285,11 @@ def run_trial(study: optuna.Study, method: str, settings: Settings, paths: Paths
         trial.set_user_attr(key, round(value, 5))
     trial.set_user_attr("train_wall_s", float(progress["wall_s"].iloc[-1]))
     study.tell(trial, result["objective"])
-    print(f"{method}: trial {trial.number}: objective {result['objective']:.4f} (validation success "
-          f"{result['val_success_rate']:.3f}, {result['val_collisions']:.2f} collisions per episode)", flush=True)
+    print(
+        f"{method}: trial {trial.number}: objective {result['objective']:.4f} (validation success "
+        f"{result['val_success_rate']:.3f}, {result['val_collisions']:.2f} collisions per episode)",
+        flush=True,
+    )
 
 
 def complete_validation(progress: pd.DataFrame, run: Path, settings: Settings) -> pd.DataFrame:
@@ -257,9 +301,26 @@ def complete_validation(progress: pd.DataFrame, run: Path, settings: Settings) -
     from sfdpo_sumo.train.trainer import VALIDATION_SEED_BASE
 
     out = run / "final-validation"
-    subprocess.run([sys.executable, "-m", "sfdpo_sumo", "evaluate", "--checkpoint", str(run / "checkpoints" / "latest.pt"),
-                    "--scenario", settings.scenario, "--episodes", str(settings.validation_episodes),
-                    "--seed", str(VALIDATION_SEED_BASE), "--out", str(out)], check=True, cwd=REPO)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sfdpo_sumo",
+            "evaluate",
+            "--checkpoint",
+            str(run / "checkpoints" / "latest.pt"),
+            "--scenario",
+            settings.scenario,
+            "--episodes",
+            str(settings.validation_episodes),
+            "--seed",
+            str(VALIDATION_SEED_BASE),
+            "--out",
+            str(out),
+        ],
+        check=True,
+        cwd=REPO,
+    )
     episodes = pd.read_csv(out / "episodes.csv")
     progress = progress.copy()
     for key in ("success_rate", "collisions", "disparity_ratio"):
@@ -277,9 +338,14 @@ def write_trials_csv(study: optuna.Study, method: str, settings: Settings, paths
             continue
         attrs = trial.user_attrs
         objective = None if trial.value is None else round(trial.value, 5)
-        row = {"trial": trial.number, "state": trial.state.name, "objective": objective,
-               **{k: attrs.get(k) for k in RESULT_COLUMNS[3:]}, **{n: trial.params.get(n) for n in names},
-               "error": attrs.get("error", "")}
+        row = {
+            "trial": trial.number,
+            "state": trial.state.name,
+            "objective": objective,
+            **{k: attrs.get(k) for k in RESULT_COLUMNS[3:]},
+            **{n: trial.params.get(n) for n in names},
+            "error": attrs.get("error", ""),
+        }
         rows.append(row)
     path = paths.results / f"{method}-trials.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -308,10 +374,16 @@ def export_best(study: optuna.Study, method: str, settings: Settings, paths: Pat
         return None
     best = study.best_trial
     done = sum(counted(t) for t in study.trials)
-    lines = [f"# The best of {done} trials ({settings.steps} env steps each, scored on validation traffic) of",
-             f"# experiments/tuning/run.py; every trial: experiments/results/tuning/{method}-trials.csv.",
-             "# experiments/table1/run.py merges [algo_config] into this method's (and its ablations') settings.",
-             "", "[tuning]", f"trial = {best.number}", f"trials = {done}", f"steps = {settings.steps}"]
+    lines = [
+        f"# The best of {done} trials ({settings.steps} env steps each, scored on validation traffic) of",
+        f"# experiments/tuning/run.py; every trial: experiments/results/tuning/{method}-trials.csv.",
+        "# experiments/table1/run.py merges [algo_config] into this method's (and its ablations') settings.",
+        "",
+        "[tuning]",
+        f"trial = {best.number}",
+        f"trials = {done}",
+        f"steps = {settings.steps}",
+    ]
     lines += [f"{k} = {_toml_value(best.user_attrs[k])}" for k in RESULT_COLUMNS[2:5] if k in best.user_attrs]
     lines += ["", "[algo_config]", *(f"{k} = {_toml_value(v)}" for k, v in best.params.items())]
     path = paths.configs / f"{method}.toml"
@@ -327,12 +399,16 @@ def git_commit(paths: list[Path], message: str) -> None:
     # Only these paths, whatever else is staged; a failure (another process holding the index)
     # is not worth stopping the study for: the next trial's commit carries the row.
     names = list(map(str, paths))
-    if subprocess.run(["git", "add", *names], cwd=REPO, check=False).returncode == 0 and \
-            subprocess.run(["git", "diff", "--cached", "--quiet", "--", *names], cwd=REPO, check=False).returncode == 0:
+    if (
+        subprocess.run(["git", "add", *names], cwd=REPO, check=False).returncode == 0
+        and subprocess.run(["git", "diff", "--cached", "--quiet", "--", *names], cwd=REPO, check=False).returncode == 0
+    ):
         return  # nothing new in them
     done = subprocess.run(["git", "commit", "-q", "-m", message, "--", *names], cwd=REPO, check=False).returncode == 0
     if not done:
-        subprocess.run(["git", "reset", "-q", "--", *names], cwd=REPO, check=False)  # leave nothing staged for others' commits
+        subprocess.run(
+            ["git", "reset", "-q", "--", *names], cwd=REPO, check=False
+        )  # leave nothing staged for others' commits
         print(f"git commit of {', '.join(p.name for p in paths)} failed; carried by the next one", file=sys.stderr)
 
 
@@ -362,8 +438,9 @@ def main() -> None:
     signal.signal(signal.SIGINT, signal.default_int_handler)
     if args.commit and args.out:
         parser.error("--commit writes into the repository; --out keeps everything out of it")
-    settings = Settings.load(methods=tuple(args.methods) if args.methods else None, trials=args.trials,
-                             steps=args.steps)
+    settings = Settings.load(
+        methods=tuple(args.methods) if args.methods else None, trials=args.trials, steps=args.steps
+    )
     paths = Paths.under(args.out.resolve()) if args.out else Paths.default()
     exported: list[Path] = []
     for method in settings.methods:
@@ -382,7 +459,9 @@ def main() -> None:
         if args.export or sum(counted(t) for t in study.trials) >= settings.trials:
             exported += [p for p in [export_best(study, method, settings, paths)] if p]
     if args.commit and exported:
-        csvs = [paths.results / f"{m}-trials.csv" for m in settings.methods if (paths.results / f"{m}-trials.csv").exists()]
+        csvs = [
+            paths.results / f"{m}-trials.csv" for m in settings.methods if (paths.results / f"{m}-trials.csv").exists()
+        ]
         git_commit([*exported, *csvs], "tuning: best configs for Table 1 exported")
 
 

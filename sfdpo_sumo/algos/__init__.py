@@ -14,8 +14,9 @@ from sfdpo_sumo.algos.sfdpo import SFDPO, SFDPOConfig
 ALGORITHMS: dict[str, type[Algorithm]] = {"ippo": IPPO, "copo": CoPO, "sfdpo": SFDPO}
 
 
-def make_algorithm(name: str, obs_dim: int, feature_dim: int, n_objective: int, seed: int,
-                   **config_overrides: Any) -> Algorithm:
+def make_algorithm(
+    name: str, obs_dim: int, feature_dim: int, n_objective: int, seed: int, **config_overrides: Any
+) -> Algorithm:
     """Build a method by name with its default config, updated by config_overrides.
 
     Raises ValueError for an unknown name (listing the known ones) or an unknown config key.
@@ -32,6 +33,15 @@ def make_algorithm(name: str, obs_dim: int, feature_dim: int, n_objective: int, 
 
 
 __all__ = [
-    "ALGORITHMS", "make_algorithm", "Algorithm", "RolloutBatch", "PPOConfig",
-    "IPPO", "IPPOConfig", "CoPO", "CoPOConfig", "SFDPO", "SFDPOConfig",
+    "ALGORITHMS",
+    "make_algorithm",
+    "Algorithm",
+    "RolloutBatch",
+    "PPOConfig",
+    "IPPO",
+    "IPPOConfig",
+    "CoPO",
+    "CoPOConfig",
+    "SFDPO",
+    "SFDPOConfig",
 ]

@@ -8,8 +8,8 @@ contiguous and in time order; `neighbours` and `group` hold row indices into the
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import torch
 from torch import Tensor
@@ -38,10 +38,8 @@ class RolloutBatch:
     def __len__(self) -> int:
         return int(self.obs.shape[0])
 
-    def to(self, device: torch.device | str) -> "RolloutBatch":
-        return dataclasses.replace(
-            self, **{f.name: getattr(self, f.name).to(device) for f in dataclasses.fields(self)}
-        )
+    def to(self, device: torch.device | str) -> RolloutBatch:
+        return dataclasses.replace(self, **{f.name: getattr(self, f.name).to(device) for f in dataclasses.fields(self)})
 
     def validate(self, obs_dim: int, feature_dim: int, context_dim: int) -> None:
         """Raise ValueError with one clear line if the batch breaks the layout the learners rely on."""
@@ -99,7 +97,7 @@ class RolloutBatch:
             raise ValueError("RolloutBatch.neighbours must not contain the agent itself")
 
     @staticmethod
-    def concat(batches: Sequence["RolloutBatch"]) -> "RolloutBatch":
+    def concat(batches: Sequence[RolloutBatch]) -> RolloutBatch:
         """Stack batches (e.g. from several workers) into one, keeping every index valid.
 
         Row indices in neighbours/group are shifted by each part's row offset, and traj_id/step_id

@@ -19,8 +19,15 @@ from torch.func import functional_call, jvp
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, step_mean
 from sfdpo_sumo.algos.networks import Critic, log_prob
-from sfdpo_sumo.algos.ppo import (Algorithm, CriticTarget, PPOConfig, clipped_surrogate, gae,
-                                  minibatch_indices, normalize)
+from sfdpo_sumo.algos.ppo import (
+    Algorithm,
+    CriticTarget,
+    PPOConfig,
+    clipped_surrogate,
+    gae,
+    minibatch_indices,
+    normalize,
+)
 
 HALF_PI = math.pi / 2
 
@@ -43,11 +50,13 @@ class CoPOConfig(PPOConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.no_neighbour_reward not in ("zero", "self"):
-            raise ValueError(f"CoPOConfig.no_neighbour_reward must be 'zero' or 'self', "
-                             f"got {self.no_neighbour_reward!r}")
+            raise ValueError(
+                f"CoPOConfig.no_neighbour_reward must be 'zero' or 'self', got {self.no_neighbour_reward!r}"
+            )
         if self.lcf_lr <= 0 or self.lcf_iters < 0 or self.initial_lcf_std <= 0 or not 0 < self.global_gamma <= 1:
-            raise ValueError("CoPOConfig: lcf_lr and initial_lcf_std must be > 0, lcf_iters >= 0, "
-                             "0 < global_gamma <= 1")
+            raise ValueError(
+                "CoPOConfig: lcf_lr and initial_lcf_std must be > 0, lcf_iters >= 0, 0 < global_gamma <= 1"
+            )
 
 
 class LCFDistribution(nn.Module):
@@ -144,23 +153,38 @@ class CoPO(Algorithm):
         # pi_old's parameters, for the meta-gradient (the policy has no buffers).
         old_params = {name: p.detach().clone() for name, p in self.policy.named_parameters()}
         stats = self.ppo_epochs(
-            x, b.actions, b.logp, self.prepare_advantages(coordinated),
-            [CriticTarget(self.critic_ind, x, v_ind, ret_ind),
-             CriticTarget(self.critic_nei, x, v_nei, ret_nei),
-             CriticTarget(self.critic_global, x, v_global, ret_global)],
+            x,
+            b.actions,
+            b.logp,
+            self.prepare_advantages(coordinated),
+            [
+                CriticTarget(self.critic_ind, x, v_ind, ret_ind),
+                CriticTarget(self.critic_nei, x, v_nei, ret_nei),
+                CriticTarget(self.critic_global, x, v_global, ret_global),
+            ],
         )
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
 
-        stats.update(self.meta_update(x, b.actions, b.logp, phi, adv_ind, adv_nei, normalize(adv_global),
-                                      coord_std, old_params))
+        stats.update(
+            self.meta_update(x, b.actions, b.logp, phi, adv_ind, adv_nei, normalize(adv_global), coord_std, old_params)
+        )
         stats["reward_mean"] = r_ind.mean().item()
         stats["lcf_mean"] = self.lcf.mean.item() * 90.0
         stats["lcf_std"] = self.lcf.std.item() * 90.0
         return stats
 
-    def meta_update(self, x: Tensor, actions: Tensor, logp_behaviour: Tensor, phi: Tensor, adv_ind: Tensor,
-                    adv_nei: Tensor, adv_global: Tensor, coord_std: Tensor,
-                    old_params: dict[str, Tensor]) -> dict[str, float]:
+    def meta_update(
+        self,
+        x: Tensor,
+        actions: Tensor,
+        logp_behaviour: Tensor,
+        phi: Tensor,
+        adv_ind: Tensor,
+        adv_nei: Tensor,
+        adv_global: Tensor,
+        coord_std: Tensor,
+        old_params: dict[str, Tensor],
+    ) -> dict[str, float]:
         """Global coordination: the LCF's meta-gradient by the chain rule through the PPO step, per sample.
 
         To first order the PPO step is theta' = theta + alpha grad_theta E_i[ratio_i Ahat_i(phi_i)], Ahat the
@@ -204,8 +228,9 @@ class CoPO(Algorithm):
                 n_steps += 1
         return {"lcf_grad_dot": grad_dot.item(), **{k: v / max(n_steps, 1) for k, v in totals.items()}}
 
-    def global_alignment(self, x: Tensor, actions: Tensor, logp_behaviour: Tensor, adv_global: Tensor,
-                         old_params: dict[str, Tensor]) -> Tensor:
+    def global_alignment(
+        self, x: Tensor, actions: Tensor, logp_behaviour: Tensor, adv_global: Tensor, old_params: dict[str, Tensor]
+    ) -> Tensor:
         """c_i = grad_theta' J_global(theta') . grad_theta log pi_old(a_i|s_i) for every row i, as one vector."""
         trained = {name: p for name, p in self.policy.named_parameters() if p.requires_grad}
         new_loss = clipped_surrogate(log_prob(self.policy(x), actions), logp_behaviour, adv_global, self.config.clip)

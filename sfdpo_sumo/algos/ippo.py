@@ -41,8 +41,9 @@ class IPPO(Algorithm):
             values = self.critic(x)
             advantages, returns = gae(reward, values, b.done, cfg.gamma, cfg.gae_lambda)
 
-        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(advantages),
-                                [CriticTarget(self.critic, x, values, returns)])
+        stats = self.ppo_epochs(
+            x, b.actions, b.logp, self.prepare_advantages(advantages), [CriticTarget(self.critic, x, values, returns)]
+        )
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
         stats["reward_mean"] = reward.mean().item()
         return stats

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import torch
 from torch import Tensor, nn
@@ -32,8 +32,9 @@ class GaussianPolicy(nn.Module):
     """Diagonal Gaussian: the mean from an MLP, a state-independent log-std per action dimension
     (learned, or set from outside by a schedule)."""
 
-    def __init__(self, in_dim: int, action_dim: int, hidden_sizes: Sequence[int],
-                 init_log_std: float | Sequence[float]) -> None:
+    def __init__(
+        self, in_dim: int, action_dim: int, hidden_sizes: Sequence[int], init_log_std: float | Sequence[float]
+    ) -> None:
         super().__init__()
         self.mean = mlp(in_dim, hidden_sizes, action_dim, out_gain=0.01)  # near-zero initial mean
         initial = torch.as_tensor(init_log_std, dtype=torch.float32).expand(action_dim).clone()

@@ -47,8 +47,15 @@ from torch.func import functional_call
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, members_with_self
 from sfdpo_sumo.algos.networks import Critic, log_prob, mlp
-from sfdpo_sumo.algos.ppo import (Algorithm, CriticTarget, PPOConfig, clipped_surrogate, gae,
-                                  minibatch_indices, normalize)
+from sfdpo_sumo.algos.ppo import (
+    Algorithm,
+    CriticTarget,
+    PPOConfig,
+    clipped_surrogate,
+    gae,
+    minibatch_indices,
+    normalize,
+)
 
 # Feature order of the environment (DESIGN.md section 4): 4 objective, then 2 subjective.
 DEFAULT_FEATURE_NAMES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
@@ -143,8 +150,15 @@ class PreferenceModel(nn.Module):
     that follows the observation under noise fixed per episode has no likelihood to train on.
     """
 
-    def __init__(self, feature_dim: int, n_objective: int, hidden_sizes: tuple[int, ...],
-                 objective_range: float, subjective_max: float, init_std: float) -> None:
+    def __init__(
+        self,
+        feature_dim: int,
+        n_objective: int,
+        hidden_sizes: tuple[int, ...],
+        objective_range: float,
+        subjective_max: float,
+        init_std: float,
+    ) -> None:
         super().__init__()
         self.n_objective = n_objective
         self.n_learned_objective = n_objective if objective_range > 0 else 0
@@ -200,8 +214,9 @@ def crash_cost(w: Tensor, features: Tensor, done: Tensor, safety: int) -> Tensor
     return torch.where(collided(features, done, safety), w[:, safety] * features[:, safety], torch.zeros_like(done))
 
 
-def socialised_reward(w: Tensor, features: Tensor, free_flow: Tensor, group: Tensor,
-                      kept: Tensor | None = None) -> Tensor:
+def socialised_reward(
+    w: Tensor, features: Tensor, free_flow: Tensor, group: Tensor, kept: Tensor | None = None
+) -> Tensor:
     """Loss sharing: r^S_i = ideal_i - mean_{j in group(i)} (ideal_j - r^P_j) (+ kept_i, see below).
 
     ideal = w . free_flow (what the agent would get alone at the speed limit), r^P = w . B. Each
@@ -279,7 +294,7 @@ class SFDPO(Algorithm):
         return rng.standard_normal((n_agents, self.context_dim)).astype(np.float32)
 
     def persona(self, obs: Tensor) -> Tensor:
-        return obs[:, -self.feature_dim:]  # the observation ends with the persona (Algorithm.__init__ checks)
+        return obs[:, -self.feature_dim :]  # the observation ends with the persona (Algorithm.__init__ checks)
 
     def policy_input(self, obs: Tensor, context: Tensor) -> Tensor:
         # The policy sees the sampled weights as Omega's normalised outputs rather than w in reward
@@ -289,8 +304,7 @@ class SFDPO(Algorithm):
         with torch.no_grad():
             return torch.cat([obs, self.omega.squash(self.omega.sample(self.persona(obs), context))], dim=-1)
 
-    def act(self, obs: np.ndarray, context: np.ndarray,
-            deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def act(self, obs: np.ndarray, context: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
         # Mean actions (evaluation, validation) go with Omega's mean weights: zero noise.
         if deterministic:
             context = np.zeros_like(np.asarray(context, dtype=np.float32))
@@ -301,15 +315,24 @@ class SFDPO(Algorithm):
         cfg = self.config
         names = cfg.feature_names
         if names is None:
-            names = DEFAULT_FEATURE_NAMES if self.feature_dim == len(DEFAULT_FEATURE_NAMES) else tuple(
-                f"feature{i}" for i in range(self.feature_dim))
+            names = (
+                DEFAULT_FEATURE_NAMES
+                if self.feature_dim == len(DEFAULT_FEATURE_NAMES)
+                else tuple(f"feature{i}" for i in range(self.feature_dim))
+            )
         if len(names) != self.feature_dim:
             raise ValueError(f"SFDPOConfig.feature_names has {len(names)} names for {self.feature_dim} features")
         self.feature_names = names
         # Without a safety feature there is no crash to keep with its collider.
         self.safety = names.index("safety") if "safety" in names else None
-        self.omega = PreferenceModel(self.feature_dim, self.n_objective, cfg.omega_hidden_sizes,
-                                     cfg.objective_range, cfg.subjective_max, cfg.omega_init_std)
+        self.omega = PreferenceModel(
+            self.feature_dim,
+            self.n_objective,
+            cfg.omega_hidden_sizes,
+            cfg.objective_range,
+            cfg.subjective_max,
+            cfg.omega_init_std,
+        )
         self.policy = self.make_policy()
         # Successor features of the current policy: they depend on w through the policy, so the
         # critic sees the same input as the policy. Same sizes as the other methods' critics.
@@ -355,12 +378,23 @@ class SFDPO(Algorithm):
         # weights: a critic given the drawn w predicts that draw's effect and the advantage loses it.
         psi_mean = self.feature_critic(torch.cat([b.obs, self.omega.squash(self.omega.mean(persona))], dim=-1))
         _, ret_mean = gae(b.features, psi_mean, b.done, cfg.gamma, cfg.gae_lambda)
-        prefer = preference_advantage((b.persona_w * ret_mean).sum(dim=-1), (b.persona_w * psi_mean).sum(dim=-1),
-                                      b.group)
+        prefer = preference_advantage(
+            (b.persona_w * ret_mean).sum(dim=-1), (b.persona_w * psi_mean).sum(dim=-1), b.group
+        )
 
-        prep = Prepared(persona=persona, z=z, omega_logp=self.omega.log_prob(persona, z), x=x, w=w, psi=psi,
-                        adv_b=adv_b, ret_b=ret_b, a_p=personalised_advantage(w, adv_b),
-                        a_persona=personalised_advantage(b.persona_w, adv_b), prefer=prefer)
+        prep = Prepared(
+            persona=persona,
+            z=z,
+            omega_logp=self.omega.log_prob(persona, z),
+            x=x,
+            w=w,
+            psi=psi,
+            adv_b=adv_b,
+            ret_b=ret_b,
+            a_p=personalised_advantage(w, adv_b),
+            a_persona=personalised_advantage(b.persona_w, adv_b),
+            prefer=prefer,
+        )
         if cfg.social:
             prep.r_s = socialised_reward(w, b.features, b.free_flow, b.group, self.kept_cost(w, b))
             prep.v_s = self.social_critic(x)
@@ -368,8 +402,9 @@ class SFDPO(Algorithm):
         return prep
 
     # --- 2. meta level --------------------------------------------------------------------------
-    def look_ahead_loss(self, inner: tuple[Tensor, Tensor, Tensor, Tensor],
-                        outer: tuple[Tensor, Tensor, Tensor, Tensor]) -> Tensor:
+    def look_ahead_loss(
+        self, inner: tuple[Tensor, Tensor, Tensor, Tensor], outer: tuple[Tensor, Tensor, Tensor, Tensor]
+    ) -> Tensor:
         """Outer PPO loss at theta' = theta - alpha grad_theta L^P(theta).
 
         inner, outer: (policy input, actions, behaviour log-probs, advantages) of two sets of rows;
@@ -409,8 +444,10 @@ class SFDPO(Algorithm):
             outer_adv = normalize(adv_s[outer])
         else:
             outer_adv = normalize(prep.a_persona[outer])
-        return self.look_ahead_loss((prep.x[inner], b.actions[inner], b.logp[inner], inner_adv),
-                                    (prep.x[outer], b.actions[outer], b.logp[outer], outer_adv))
+        return self.look_ahead_loss(
+            (prep.x[inner], b.actions[inner], b.logp[inner], inner_adv),
+            (prep.x[outer], b.actions[outer], b.logp[outer], outer_adv),
+        )
 
     def preference_loss(self, prep: Prepared, advantages: Tensor, rows: Tensor) -> Tensor:
         """Eq. 3's -E[min(A^prefer)] read as Omega's clipped surrogate, the drawn logits its actions.
@@ -463,8 +500,9 @@ class SFDPO(Algorithm):
                 flat_prefer = torch.cat([g.flatten() for g in g_prefer])
                 totals["meta_grad_norm"] += flat_meta.norm().item()
                 totals["prefer_grad_norm"] += flat_prefer.norm().item()
-                totals["meta_prefer_cosine"] += nn.functional.cosine_similarity(flat_meta, flat_prefer, dim=0,
-                                                                                eps=1e-12).item()
+                totals["meta_prefer_cosine"] += nn.functional.cosine_similarity(
+                    flat_meta, flat_prefer, dim=0, eps=1e-12
+                ).item()
                 for p, gm, gp in zip(params, g_meta, g_prefer):
                     p.grad = gm + gp
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
@@ -473,8 +511,9 @@ class SFDPO(Algorithm):
         return {k: v / n_steps for k, v in totals.items()}
 
     # --- 3. object level ----------------------------------------------------------------------
-    def ppo_passes(self, passes: int, x: Tensor, actions: Tensor, logp: Tensor, advantages: Tensor,
-                   critics: list[CriticTarget]) -> dict[str, float]:
+    def ppo_passes(
+        self, passes: int, x: Tensor, actions: Tensor, logp: Tensor, advantages: Tensor, critics: list[CriticTarget]
+    ) -> dict[str, float]:
         """`ppo_epochs` for `passes` passes (it reads the count from the config, so lend it that)."""
         epochs = self.config.epochs
         self.config.epochs = passes
@@ -500,22 +539,26 @@ class SFDPO(Algorithm):
         if cfg.social:
             critics.append(CriticTarget(self.social_critic, prep.x, prep.v_s, prep.ret_s))
         personal_passes = -(-cfg.epochs // 2) if cfg.social else cfg.epochs
-        personal = self.ppo_passes(personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p),
-                                   critics)
+        personal = self.ppo_passes(
+            personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p), critics
+        )
         stats["loss_p"] = personal["policy_loss"]
         stats["value_loss"] = personal["value_loss"]
         stats["entropy"] = personal["entropy"]
         stats["policy_loss"] = personal["policy_loss"]
         if cfg.social:
             social_passes = cfg.epochs - personal_passes
-            social = self.ppo_passes(social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s),
-                                     critics)
+            social = self.ppo_passes(
+                social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s), critics
+            )
             stats["loss_s"] = social["policy_loss"]
-            stats["value_loss"] = (personal_passes * personal["value_loss"]
-                                   + social_passes * social["value_loss"]) / cfg.epochs
+            stats["value_loss"] = (
+                personal_passes * personal["value_loss"] + social_passes * social["value_loss"]
+            ) / cfg.epochs
             stats["entropy"] = social["entropy"]
-            stats["policy_loss"] = (personal_passes * personal["policy_loss"]
-                                    + social_passes * social["policy_loss"]) / cfg.epochs
+            stats["policy_loss"] = (
+                personal_passes * personal["policy_loss"] + social_passes * social["policy_loss"]
+            ) / cfg.epochs
             stats["social_reward_mean"] = prep.r_s.mean().item()
         if self.safety is not None:
             stats["crash_rows"] = float(collided(b.features, b.done, self.safety).sum().item())
@@ -530,7 +573,7 @@ class SFDPO(Algorithm):
             std = self.omega.std()
         for name, value in zip(self.feature_names, mean_w.tolist()):
             stats[f"pref_w_{name}"] = value
-        learned = self.feature_names[self.n_objective - self.omega.n_learned_objective:]
+        learned = self.feature_names[self.n_objective - self.omega.n_learned_objective :]
         for name, value in zip(learned, std.tolist()):
             stats[f"pref_std_{name}"] = value  # in logit units
         return stats

@@ -8,7 +8,6 @@ collides or times out; HVs are never agents.
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 from typing import Any
 
@@ -17,8 +16,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from sfdpo_sumo.env.actions import commands
-from sfdpo_sumo.env.features import (PROGRESS_SCALE, driving_features, priority_conflict_severity,
-                                     terminal_features)
+from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, priority_conflict_severity, terminal_features
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
 from sfdpo_sumo.env.traffic import Traffic, TrafficView
@@ -35,9 +33,16 @@ SAFETY = FEATURES.index("safety")
 class SumoDrivingEnv(ParallelEnv):
     metadata = {"name": "sfdpo_sumo_driving", "render_modes": []}
 
-    def __init__(self, scenario: str | Scenario, seed: int | None = None, backend: str = "libsumo",
-                 gui: bool = False, sumo_outputs: str | None = None, collision_outputs: str | None = None,
-                 **options: Any) -> None:
+    def __init__(
+        self,
+        scenario: str | Scenario,
+        seed: int | None = None,
+        backend: str = "libsumo",
+        gui: bool = False,
+        sumo_outputs: str | None = None,
+        collision_outputs: str | None = None,
+        **options: Any,
+    ) -> None:
         """sumo_outputs: a folder for SUMO's own files per episode (tripinfo, SSM, fcd, statistic,
         collisions); collision_outputs: a folder for the collision output alone (when sumo_outputs is
         not given). `finish_outputs()` after an episode flushes them; with tripinfo, vehicle records use it."""
@@ -46,9 +51,17 @@ class SumoDrivingEnv(ParallelEnv):
         self.network = self.scenario.network
         s = self.settings
         self.kernel = SumoKernel(
-            self.scenario.net_file, self.scenario.route_files, s.step_length, backend=backend, gui=gui,
-            output_dir=sumo_outputs, collision_dir=collision_outputs, extra_args=["--scale", f"{s.demand_scale}"],
-            ssm_ttc=s.ttc_threshold, signal_ids=self.network.signal_ids, leader_range=s.observation_radius,
+            self.scenario.net_file,
+            self.scenario.route_files,
+            s.step_length,
+            backend=backend,
+            gui=gui,
+            output_dir=sumo_outputs,
+            collision_dir=collision_outputs,
+            extra_args=["--scale", f"{s.demand_scale}"],
+            ssm_ttc=s.ttc_threshold,
+            signal_ids=self.network.signal_ids,
+            leader_range=s.observation_radius,
         )
         self.traffic = Traffic(self.network)
         self._signal_links = [(m.signal, m.signal_link) for m in self.network.movements]
@@ -59,8 +72,10 @@ class SumoDrivingEnv(ParallelEnv):
         self._persona_probabilities = probabilities / probabilities.sum()
         # Features of a step driven alone at the speed limit (SFDPO's ideal), without and with the goal
         # reached: the ideal trip reaches its goal whenever the real one does.
-        free_progress = (max(self.network.edge_speed.values()) * s.decision_interval / PROGRESS_SCALE
-                         - s.time_cost * s.decision_interval)
+        free_progress = (
+            max(self.network.edge_speed.values()) * s.decision_interval / PROGRESS_SCALE
+            - s.time_cost * s.decision_interval
+        )
         self._free_flow = np.zeros((2, len(FEATURES)))
         self._free_flow[:, PROGRESS] = free_progress
         self._free_flow[1, GOAL] = 1.0
@@ -74,11 +89,9 @@ class SumoDrivingEnv(ParallelEnv):
         self._done = True
 
     # -- PettingZoo API ---------------------------------------------------------------------
-    @functools.lru_cache(maxsize=None)
     def observation_space(self, agent: str) -> spaces.Box:
         return self._observation_space
 
-    @functools.lru_cache(maxsize=None)
     def action_space(self, agent: str) -> spaces.Box:
         return self._action_space
 
@@ -137,7 +150,7 @@ class SumoDrivingEnv(ParallelEnv):
         near_all = self._neighbourhood(state, view, union_rows)
         if driving:
             near_driving = near_all if not newcomers else near_all.take(np.arange(len(driving)))
-            features.update(self._driving_features(driving, union_rows[:len(driving)], state, view, near_driving))
+            features.update(self._driving_features(driving, union_rows[: len(driving)], state, view, near_driving))
         if self.settings.time_cost:  # every second in the network costs, standing ones included
             for agent_features in features.values():
                 agent_features[PROGRESS] -= self.settings.time_cost * self.settings.decision_interval
@@ -169,9 +182,13 @@ class SumoDrivingEnv(ParallelEnv):
             rewards[agent] = float(w @ f)
             terminations[agent] = outcome.get(agent) in ("arrived", "collision")
             truncations[agent] = outcome.get(agent) == "timeout"
-            info = {"features": dict(zip(FEATURES, f.tolist())), "feature_vector": f,
-                    "free_flow": self._free_flow[int(f[GOAL] > 0)], "weights": w,
-                    "persona": self._agent_persona[agent]}
+            info = {
+                "features": dict(zip(FEATURES, f.tolist())),
+                "feature_vector": f,
+                "free_flow": self._free_flow[int(f[GOAL] > 0)],
+                "weights": w,
+                "persona": self._agent_persona[agent],
+            }
             info.update(group_info.get(agent, {"neighbours": [], "group": [agent]}))
             if agent in outcome:
                 info["outcome"] = outcome[agent]
@@ -180,8 +197,7 @@ class SumoDrivingEnv(ParallelEnv):
         # Vehicles that crashed leave the traffic (as SUMO's collision.action=remove would do);
         # AVs that timed out too. Removal takes effect before the next step.
         if self._step_collisions or outcome:
-            gone = {v for c in self._step_collisions for v in c[:2]} | {
-                a for a, o in outcome.items() if o == "timeout"}
+            gone = {v for c in self._step_collisions for v in c[:2]} | {a for a, o in outcome.items() if o == "timeout"}
             self.kernel.remove(sorted(v for v in gone if v in rows))
         self.agents = [a for a in continuing]
         if horizon_reached:
@@ -203,8 +219,9 @@ class SumoDrivingEnv(ParallelEnv):
 
     # -- episode results --------------------------------------------------------------------
     def episode_metrics(self) -> dict[str, float]:
-        return episode_metrics(self.vehicle_records(), self.deadlocks.count, len(self._collisions_pairs()),
-                               self.kernel.time)
+        return episode_metrics(
+            self.vehicle_records(), self.deadlocks.count, len(self._collisions_pairs()), self.kernel.time
+        )
 
     def vehicle_records(self) -> list[dict]:
         """One record per vehicle. After finish_outputs(), travel_time, time_loss, waiting_time,
@@ -214,8 +231,12 @@ class SumoDrivingEnv(ParallelEnv):
             for record in records:
                 trip = self._tripinfo.get(record["vehicle_id"])
                 if trip is not None:
-                    record.update(travel_time=trip["duration"], time_loss=trip["timeLoss"],
-                                  waiting_time=trip["waitingTime"], route_length=trip["routeLength"])
+                    record.update(
+                        travel_time=trip["duration"],
+                        time_loss=trip["timeLoss"],
+                        waiting_time=trip["waitingTime"],
+                        route_length=trip["routeLength"],
+                    )
                     if record["outcome"] != "arrived" and not np.isnan(record["arrival"]):
                         record["arrival"] = record["depart"] + trip["duration"]  # removal or episode end
                     distance = record["distance"]
@@ -226,15 +247,18 @@ class SumoDrivingEnv(ParallelEnv):
         """Per junction of this episode: throughput, mean delay standing near it, longest queue, deadlocks."""
         hours = max(self.kernel.time, 1e-9) / 3600.0
         deadlocks = np.bincount([e.junction for e in self.deadlocks.events], minlength=len(self.network.junction_ids))
-        return [{
-            "junction": junction_id,
-            "signalised": any(m.signal >= 0 for m in self.network.movements if m.junction == j),
-            "crossings": int(self._junction_crossings[j]),
-            "throughput_veh_h": self._junction_crossings[j] / hours,
-            "mean_delay_s": self._junction_standing_s[j] / max(self._junction_crossings[j], 1),
-            "max_queue": int(self._junction_max_queue[j]),
-            "deadlocks": int(deadlocks[j]),
-        } for j, junction_id in enumerate(self.network.junction_ids)]
+        return [
+            {
+                "junction": junction_id,
+                "signalised": any(m.signal >= 0 for m in self.network.movements if m.junction == j),
+                "crossings": int(self._junction_crossings[j]),
+                "throughput_veh_h": self._junction_crossings[j] / hours,
+                "mean_delay_s": self._junction_standing_s[j] / max(self._junction_crossings[j], 1),
+                "max_queue": int(self._junction_max_queue[j]),
+                "deadlocks": int(deadlocks[j]),
+            }
+            for j, junction_id in enumerate(self.network.junction_ids)
+        ]
 
     def finish_outputs(self) -> dict[str, Path]:
         """Close SUMO so that this episode's output files are complete (the next reset starts it
@@ -250,8 +274,10 @@ class SumoDrivingEnv(ParallelEnv):
     def vehicle_movements(self) -> dict[str, list[int]]:
         """Each vehicle of this episode: its movements (indices into network.movements) along its route."""
         plans, plan = self.traffic.plans, self.traffic.plan
-        return {vehicle_id: plans.movement[plan[slot], :plans.n_crossings[plan[slot]]].tolist()
-                for vehicle_id, slot in self.traffic.slot_of.items()}
+        return {
+            vehicle_id: plans.movement[plan[slot], : plans.n_crossings[plan[slot]]].tolist()
+            for vehicle_id, slot in self.traffic.slot_of.items()
+        }
 
     def _collisions_pairs(self) -> set[frozenset]:
         return {frozenset(c[:2]) for c in self._collisions}
@@ -277,8 +303,9 @@ class SumoDrivingEnv(ParallelEnv):
         newcomers = []
         for vehicle_id, time in events.departed.items():
             is_av = vehicle_id in self._pending
-            self.traffic.register(vehicle_id, self.kernel.route_of(vehicle_id), self.kernel.type_of(vehicle_id),
-                                  is_av, time)
+            self.traffic.register(
+                vehicle_id, self.kernel.route_of(vehicle_id), self.kernel.type_of(vehicle_id), is_av, time
+            )
             if is_av:
                 self._pending.discard(vehicle_id)
                 newcomers.append(vehicle_id)
@@ -313,8 +340,15 @@ class SumoDrivingEnv(ParallelEnv):
         standing_for = view.standing_for
         if self.network.signal_ids:  # waiting at a red (or yellow) light is the signal's doing, not a deadlock
             standing_for = np.where((view.signal_state >= YELLOW) & ~view.in_junction, 0.0, standing_for)
-        self.deadlocks.update(state.time, state.ids, view.next_junction, view.dist_to_entry, view.in_junction,
-                              standing_for, view.crossed_junctions)
+        self.deadlocks.update(
+            state.time,
+            state.ids,
+            view.next_junction,
+            view.dist_to_entry,
+            view.in_junction,
+            standing_for,
+            view.crossed_junctions,
+        )
         self._state, self._view = state, view
         self._rows = dict(zip(state.ids, range(len(state))))
         return state, view
@@ -324,8 +358,14 @@ class SumoDrivingEnv(ParallelEnv):
         n = len(self.network.junction_ids)
         if view.crossed_junctions.size:
             self._junction_crossings += np.bincount(view.crossed_junctions, minlength=n)
-        queue = count_near_junctions(view.next_junction, view.dist_to_entry, view.in_junction,
-                                     state.speed < STANDING_SPEED, float(self.settings.deadlock_radius), n)
+        queue = count_near_junctions(
+            view.next_junction,
+            view.dist_to_entry,
+            view.in_junction,
+            state.speed < STANDING_SPEED,
+            float(self.settings.deadlock_radius),
+            n,
+        )
         self._junction_standing_s += queue * self.settings.decision_interval
         np.maximum(self._junction_max_queue, queue, out=self._junction_max_queue)
 
@@ -348,9 +388,14 @@ class SumoDrivingEnv(ParallelEnv):
         for i, agent in enumerate(newcomers):
             observations[agent] = obs_now[i]
             self._last_obs[agent] = obs_now[i]
-            infos[agent] = {"features": dict(zip(FEATURES, zero.tolist())), "feature_vector": zero,
-                            "free_flow": zero, "weights": self._agent_weights[agent],
-                            "persona": self._agent_persona[agent], **group_info[agent]}
+            infos[agent] = {
+                "features": dict(zip(FEATURES, zero.tolist())),
+                "feature_vector": zero,
+                "free_flow": zero,
+                "weights": self._agent_weights[agent],
+                "persona": self._agent_persona[agent],
+                **group_info[agent],
+            }
         self.agents = list(newcomers)
         return observations, infos
 
@@ -361,12 +406,15 @@ class SumoDrivingEnv(ParallelEnv):
             action = np.array([actions.get(agent, zero) for agent in live], dtype=np.float64).reshape(len(live), 2)
         except (ValueError, TypeError):
             bad = next(a for a in live if np.asarray(actions.get(a, zero)).size != 2)
-            raise ValueError(f"action for {bad} must have 2 entries (acceleration, lane intent), "
-                             f"got {np.asarray(actions[bad]).shape}") from None
+            raise ValueError(
+                f"action for {bad} must have 2 entries (acceleration, lane intent), "
+                f"got {np.asarray(actions[bad]).shape}"
+            ) from None
         if not np.isfinite(action).all():
             bad = live[int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])]
-            raise ValueError(f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); "
-                             "the policy produced NaN or inf")
+            raise ValueError(
+                f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); the policy produced NaN or inf"
+            )
         return action  # clipped to the action space by env.actions.commands
 
     def _actuate(self, live: list[str], action: np.ndarray) -> None:
@@ -375,20 +423,38 @@ class SumoDrivingEnv(ParallelEnv):
             present = [i for i, a in enumerate(live) if a in rows]
             live, action = [live[i] for i in present], action[present]
         r = np.fromiter(map(rows.__getitem__, live), dtype=np.int64, count=len(live))
-        acceleration, target_lane = commands(action, r, state.speed, view.speed_limit, state.lane_index, view.lane_mask,
-                                             view.in_junction, self._accel_max, self._decel,
-                                             float(self.settings.decision_interval))
+        acceleration, target_lane = commands(
+            action,
+            r,
+            state.speed,
+            view.speed_limit,
+            state.lane_index,
+            view.lane_mask,
+            view.in_junction,
+            self._accel_max,
+            self._decel,
+            float(self.settings.decision_interval),
+        )
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, state: VehicleState, view: TrafficView, rows: np.ndarray) -> Neighbourhood | None:
         if len(rows) == 0:
             return None
         s = self.settings
-        return neighbourhood(state, view, rows, s.neighbours, s.observation_radius, self.network.conflicts,
-                             self.network.must_yield, self._accel_max)
+        return neighbourhood(
+            state,
+            view,
+            rows,
+            s.neighbours,
+            s.observation_radius,
+            self.network.conflicts,
+            self.network.must_yield,
+            self._accel_max,
+        )
 
-    def _observations(self, state: VehicleState, view: TrafficView, rows: np.ndarray,
-                      near: Neighbourhood | None) -> np.ndarray:
+    def _observations(
+        self, state: VehicleState, view: TrafficView, rows: np.ndarray, near: Neighbourhood | None
+    ) -> np.ndarray:
         s = self.settings
         if len(rows) == 0:
             return np.zeros((0, self.obs_size), np.float32)
@@ -397,11 +463,23 @@ class SumoDrivingEnv(ParallelEnv):
         slots = view.slot[rows]
         time_in = state.time - self.traffic.depart[slots]
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
-        return build_observations(state, view, rows, near, weights, self.network.max_lanes, s.observation_radius,
-                                  s.max_time_in_network, time_in, route_length, self._decel)
+        return build_observations(
+            state,
+            view,
+            rows,
+            near,
+            weights,
+            self.network.max_lanes,
+            s.observation_radius,
+            s.max_time_in_network,
+            time_in,
+            route_length,
+            self._decel,
+        )
 
-    def _terminal_features(self, live: list[str], outcome: dict[str, str], view: TrafficView,
-                           rows: dict[str, int]) -> dict[str, np.ndarray]:
+    def _terminal_features(
+        self, live: list[str], outcome: dict[str, str], view: TrafficView, rows: dict[str, int]
+    ) -> dict[str, np.ndarray]:
         """Features of agents whose trip ended in this step by arrival or collision."""
         traffic = self.traffic
         ended = [a for a in live if outcome.get(a) in ("arrived", "collision")]
@@ -418,20 +496,33 @@ class SumoDrivingEnv(ParallelEnv):
             else:  # crashed on insertion and already removed
                 progress.append(0.0)
         arrived = np.array([outcome[a] == "arrived" for a in ended])
-        return dict(zip(ended, terminal_features(np.array(progress), arrived, ~arrived,
-                                                 self.settings.collision_penalty)))
+        return dict(
+            zip(ended, terminal_features(np.array(progress), arrived, ~arrived, self.settings.collision_penalty))
+        )
 
-    def _driving_features(self, agents: list[str], r: np.ndarray, state: VehicleState, view: TrafficView,
-                          near: Neighbourhood) -> dict[str, np.ndarray]:
+    def _driving_features(
+        self, agents: list[str], r: np.ndarray, state: VehicleState, view: TrafficView, near: Neighbourhood
+    ) -> dict[str, np.ndarray]:
         safe = np.maximum(near.index, 0)
         s = self.settings
-        b = driving_features(view.progress[r], state.accel[r], view.previous_accel[r], self._decel, near,
-                             state.speed[safe], state.accel[safe], state.speed[r], s.ttc_threshold,
-                             s.decision_interval)
+        b = driving_features(
+            view.progress[r],
+            state.accel[r],
+            view.previous_accel[r],
+            self._decel,
+            near,
+            state.speed[safe],
+            state.accel[safe],
+            state.speed[r],
+            s.ttc_threshold,
+            s.decision_interval,
+        )
         if s.conflict_cost:
             speed = state.speed[r]
             committed = view.in_junction[r] | (view.dist_to_entry[r] < speed * speed / (2.0 * self._decel))
-            b[:, SAFETY] -= s.conflict_cost * s.decision_interval * priority_conflict_severity(near.yield_pet, committed)
+            b[:, SAFETY] -= (
+                s.conflict_cost * s.decision_interval * priority_conflict_severity(near.yield_pet, committed)
+            )
         return dict(zip(agents, b))
 
     def _groups(self, agents: list[str], near: Neighbourhood | None) -> dict:

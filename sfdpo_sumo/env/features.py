@@ -29,23 +29,57 @@ HARD_BRAKING = 0.5  # m/s^2: decelerations milder than this are ordinary driving
 BRAKING_SCALE = 4.5  # m/s^2, a passenger car's comfortable decel
 INDEX = {name: i for i, name in enumerate(FEATURES)}
 N_FEATURES = len(FEATURES)
-PROGRESS, COMFORT, SAFETY, COURTESY, HARMONY = (INDEX[f] for f in ("progress", "comfort", "safety", "courtesy", "harmony"))
+PROGRESS, COMFORT, SAFETY, COURTESY, HARMONY = (
+    INDEX[f] for f in ("progress", "comfort", "safety", "courtesy", "harmony")
+)
 
 
-def driving_features(progress_m: np.ndarray, accel: np.ndarray, previous_accel: np.ndarray, decel: float,
-                     near: Neighbourhood, neighbour_speed: np.ndarray, neighbour_accel: np.ndarray,
-                     ego_speed: np.ndarray, ttc_threshold: float, dt: float) -> np.ndarray:
+def driving_features(
+    progress_m: np.ndarray,
+    accel: np.ndarray,
+    previous_accel: np.ndarray,
+    decel: float,
+    near: Neighbourhood,
+    neighbour_speed: np.ndarray,
+    neighbour_accel: np.ndarray,
+    ego_speed: np.ndarray,
+    ttc_threshold: float,
+    dt: float,
+) -> np.ndarray:
     """Features of agents still driving after the step (no collision, no arrival)."""
-    return _driving_features(np.asarray(progress_m, dtype=np.float64), np.asarray(accel, dtype=np.float64),
-                             np.asarray(previous_accel, dtype=np.float64), float(decel), near.ttc, near.leader_ttc,
-                             near.yields_to_ego, near.present, np.ascontiguousarray(neighbour_speed, dtype=np.float64),
-                             np.ascontiguousarray(neighbour_accel, dtype=np.float64),
-                             np.asarray(ego_speed, dtype=np.float64), float(ttc_threshold), float(dt))
+    return _driving_features(
+        np.asarray(progress_m, dtype=np.float64),
+        np.asarray(accel, dtype=np.float64),
+        np.asarray(previous_accel, dtype=np.float64),
+        float(decel),
+        near.ttc,
+        near.leader_ttc,
+        near.yields_to_ego,
+        near.present,
+        np.ascontiguousarray(neighbour_speed, dtype=np.float64),
+        np.ascontiguousarray(neighbour_accel, dtype=np.float64),
+        np.asarray(ego_speed, dtype=np.float64),
+        float(ttc_threshold),
+        float(dt),
+    )
 
 
 @njit(cache=True)
-def _driving_features(progress_m, accel, previous_accel, decel, ttc, leader_ttc, yields_to_ego, present, neighbour_speed,
-                      neighbour_accel, ego_speed, ttc_threshold, dt):
+def _driving_features(
+    progress_m,
+    accel,
+    previous_accel,
+    decel,
+    ttc,
+    leader_ttc,
+    yields_to_ego,
+    present,
+    neighbour_speed,
+    neighbour_accel,
+    ego_speed,
+    ttc_threshold,
+    dt,
+):
     a, k = ttc.shape
     b = np.zeros((a, N_FEATURES))
     for i in range(a):
@@ -79,8 +113,9 @@ def priority_conflict_severity(yield_pet: np.ndarray, committed: np.ndarray) -> 
     return np.where(committed, depth, 0.0)
 
 
-def terminal_features(progress_m: np.ndarray, arrived: np.ndarray, collided: np.ndarray,
-                      collision_penalty: float = COLLISION_PENALTY) -> np.ndarray:
+def terminal_features(
+    progress_m: np.ndarray, arrived: np.ndarray, collided: np.ndarray, collision_penalty: float = COLLISION_PENALTY
+) -> np.ndarray:
     """Features of agents whose trip ended in this step."""
     b = np.zeros((len(progress_m), len(FEATURES)))
     b[:, INDEX["progress"]] = progress_m / PROGRESS_SCALE

@@ -62,7 +62,7 @@ class Neighbourhood:
     leader_closing: np.ndarray  # [A] m/s, ego's speed minus the leader's
     leader_ttc: np.ndarray  # [A] s, inf when not closing
 
-    def take(self, selection: np.ndarray) -> "Neighbourhood":
+    def take(self, selection: np.ndarray) -> Neighbourhood:
         """The same neighbourhood for a subset of its agents."""
         fields = {name: getattr(self, name)[selection] for name in self.__dataclass_fields__}
         fields["agent_distance"] = self.agent_distance[np.ix_(selection, selection)]
@@ -70,15 +70,39 @@ class Neighbourhood:
         return Neighbourhood(**fields)
 
 
-def neighbourhood(state: VehicleState, view: TrafficView, agent_rows: np.ndarray, k: int, radius: float,
-                  conflicts: np.ndarray, must_yield: np.ndarray, accel_max: float) -> Neighbourhood:
+def neighbourhood(
+    state: VehicleState,
+    view: TrafficView,
+    agent_rows: np.ndarray,
+    k: int,
+    radius: float,
+    conflicts: np.ndarray,
+    must_yield: np.ndarray,
+    accel_max: float,
+) -> Neighbourhood:
     """conflicts, must_yield: [M + 1, M + 1] movement foes, and who gives way to whom (RoadNetwork);
     accel_max: the agents' (AV type's) acceleration, for the "go now" PETs."""
-    fields = _neighbourhood(state.x, state.y, state.speed, state.angle, state.lane_index, view.road_code,
-                            view.next_movement, view.in_junction, view.dist_to_entry, view.dist_to_exit,
-                            view.speed_limit, state.leader, state.leader_gap,
-                            np.ascontiguousarray(agent_rows, dtype=np.int64), int(k), float(radius), conflicts,
-                            must_yield, float(accel_max))
+    fields = _neighbourhood(
+        state.x,
+        state.y,
+        state.speed,
+        state.angle,
+        state.lane_index,
+        view.road_code,
+        view.next_movement,
+        view.in_junction,
+        view.dist_to_entry,
+        view.dist_to_exit,
+        view.speed_limit,
+        state.leader,
+        state.leader_gap,
+        np.ascontiguousarray(agent_rows, dtype=np.int64),
+        int(k),
+        float(radius),
+        conflicts,
+        must_yield,
+        float(accel_max),
+    )
     return Neighbourhood(*fields)
 
 
@@ -98,9 +122,27 @@ def time_to_cover(distance, speed, accel, top_speed):
 
 
 @njit(cache=True)
-def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junction, dist_to_entry,
-                   dist_to_exit, speed_limit, leader, leader_gap, agent_rows, k, radius, conflicts, must_yield,
-                   accel_max):
+def _neighbourhood(
+    x,
+    y,
+    speed,
+    angle,
+    lane_index,
+    road_code,
+    movement,
+    in_junction,
+    dist_to_entry,
+    dist_to_exit,
+    speed_limit,
+    leader,
+    leader_gap,
+    agent_rows,
+    k,
+    radius,
+    conflicts,
+    must_yield,
+    accel_max,
+):
     n, a = x.size, agent_rows.size
     # Positions, headings and velocities as complex numbers: rotating into the ego frame is one
     # multiplication by the conjugate ego heading (real part = ahead, imaginary part = to the left).
@@ -160,8 +202,9 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
             ego_leader_closing[i] = speed[ego] - speed[leader[ego]]
             if ego_leader_closing[i] > CLOSING_MIN:
                 ego_leader_ttc[i] = ego_leader_gap[i] / ego_leader_closing[i]
-        go_arrival = 0.0 if in_junction[ego] else time_to_cover(dist_to_entry[ego], speed[ego], accel_max,
-                                                                 speed_limit[ego])
+        go_arrival = (
+            0.0 if in_junction[ego] else time_to_cover(dist_to_entry[ego], speed[ego], accel_max, speed_limit[ego])
+        )
         go_clearance = time_to_cover(dist_to_exit[ego], speed[ego], accel_max, speed_limit[ego])
         for j in range(n):
             d = abs(position[j] - position[ego])
@@ -218,7 +261,34 @@ def _neighbourhood(x, y, speed, angle, lane_index, road_code, movement, in_junct
             closing = -(relative * relative_velocity.conjugate()).real / max(best_distance, 1e-6)
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
-    return (index, present, dist, forward, left, rel_forward, rel_left, heading_cos, heading_sin, conflict,
-            has_right_of_way, pet, ahead_in_lane, relevant, yields, ttc, agent_distance, agent_conflict, conflict_time,
-            conflict_inside, conflict_pet, yield_time, yield_inside, yield_pet, conflict_go_pet, yield_go_pet,
-            ego_leader_gap, ego_leader_closing, ego_leader_ttc)
+    return (
+        index,
+        present,
+        dist,
+        forward,
+        left,
+        rel_forward,
+        rel_left,
+        heading_cos,
+        heading_sin,
+        conflict,
+        has_right_of_way,
+        pet,
+        ahead_in_lane,
+        relevant,
+        yields,
+        ttc,
+        agent_distance,
+        agent_conflict,
+        conflict_time,
+        conflict_inside,
+        conflict_pet,
+        yield_time,
+        yield_inside,
+        yield_pet,
+        conflict_go_pet,
+        yield_go_pet,
+        ego_leader_gap,
+        ego_leader_closing,
+        ego_leader_ttc,
+    )

@@ -16,7 +16,6 @@ import numpy as np
 
 from sfdpo_sumo.scenario.network import RoadNetwork
 
-
 ENTRY, EXIT = range(2)  # columns of crossing_where
 MOVEMENT, JUNCTION, DIRECTION, LANES = range(4)  # columns of crossing_what
 

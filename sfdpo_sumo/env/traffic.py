@@ -79,12 +79,32 @@ class Traffic:
         self.last_movement = np.full(capacity, -1, dtype=np.int64)
 
     def _grow(self) -> None:
-        for name in ("is_av", "plan", "depart", "arrival", "offset", "crossings_done", "standing_since",
-                     "odometer", "waiting_time", "time_loss", "route_pos", "accel", "red_light_violations", "last_signal",
-                     "last_movement"):
+        for name in (
+            "is_av",
+            "plan",
+            "depart",
+            "arrival",
+            "offset",
+            "crossings_done",
+            "standing_since",
+            "odometer",
+            "waiting_time",
+            "time_loss",
+            "route_pos",
+            "accel",
+            "red_light_violations",
+            "last_signal",
+            "last_movement",
+        ):
             array = getattr(self, name)
-            filler = {"arrival": np.nan, "offset": np.nan, "standing_since": np.nan, "route_pos": np.nan,
-                      "last_signal": -1, "last_movement": -1}.get(name, 0)
+            filler = {
+                "arrival": np.nan,
+                "offset": np.nan,
+                "standing_since": np.nan,
+                "route_pos": np.nan,
+                "last_signal": -1,
+                "last_movement": -1,
+            }.get(name, 0)
             setattr(self, name, np.concatenate([array, np.full_like(array, filler)]))
 
     def _new_road(self, road: str) -> int:
@@ -120,27 +140,83 @@ class Traffic:
         slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=n)
         # Roads (edges, or internal lanes of junctions) get a code on first sight; their facts are arrays.
         code_of = self._road_code
-        road_code = np.fromiter((code_of[r] if r in code_of else self._new_road(r) for r in state.road),
-                                dtype=np.int64, count=n)
+        road_code = np.fromiter(
+            (code_of[r] if r in code_of else self._new_road(r) for r in state.road), dtype=np.int64, count=n
+        )
         signals = self._no_signals if movement_signal is None else movement_signal
         plans = self.plans
         derived = _derive(
-            state.time, slot, road_code, state.speed, state.accel, state.lane_pos, state.odometer,
-            state.waiting_time, state.time_loss, self._road_internal, self._road_lanes, self._road_speed,
-            self.plan, plans.length, plans.exit, plans.crossing_where, plans.crossing_what, signals,
-            movement_signal is not None, self.offset, self.crossings_done, self.standing_since, self.route_pos,
-            self.accel, self.odometer, self.waiting_time, self.time_loss, self.red_light_violations,
-            self.last_signal, self.last_movement)
-        (route_pos, dist_to_entry, dist_to_exit, dist_to_goal, next_junction, movement, direction, in_junction,
-         lane_mask, speed_limit, standing_for, progress, previous_accel, crossed, signal_state, signal_distance,
-         ran_red) = derived
+            state.time,
+            slot,
+            road_code,
+            state.speed,
+            state.accel,
+            state.lane_pos,
+            state.odometer,
+            state.waiting_time,
+            state.time_loss,
+            self._road_internal,
+            self._road_lanes,
+            self._road_speed,
+            self.plan,
+            plans.length,
+            plans.exit,
+            plans.crossing_where,
+            plans.crossing_what,
+            signals,
+            movement_signal is not None,
+            self.offset,
+            self.crossings_done,
+            self.standing_since,
+            self.route_pos,
+            self.accel,
+            self.odometer,
+            self.waiting_time,
+            self.time_loss,
+            self.red_light_violations,
+            self.last_signal,
+            self.last_movement,
+        )
+        (
+            route_pos,
+            dist_to_entry,
+            dist_to_exit,
+            dist_to_goal,
+            next_junction,
+            movement,
+            direction,
+            in_junction,
+            lane_mask,
+            speed_limit,
+            standing_for,
+            progress,
+            previous_accel,
+            crossed,
+            signal_state,
+            signal_distance,
+            ran_red,
+        ) = derived
         return TrafficView(
-            slot=slot, is_av=self.is_av[slot], route_pos=route_pos, dist_to_entry=dist_to_entry,
-            dist_to_exit=dist_to_exit, dist_to_goal=dist_to_goal, next_junction=next_junction,
-            next_movement=movement, direction=direction, in_junction=in_junction, lane_mask=lane_mask,
-            road_code=road_code, speed_limit=speed_limit, standing_for=standing_for, progress=progress,
-            previous_accel=previous_accel, crossed_junctions=crossed, signal_distance=signal_distance,
-            signal_state=signal_state, ran_red=ran_red,
+            slot=slot,
+            is_av=self.is_av[slot],
+            route_pos=route_pos,
+            dist_to_entry=dist_to_entry,
+            dist_to_exit=dist_to_exit,
+            dist_to_goal=dist_to_goal,
+            next_junction=next_junction,
+            next_movement=movement,
+            direction=direction,
+            in_junction=in_junction,
+            lane_mask=lane_mask,
+            road_code=road_code,
+            speed_limit=speed_limit,
+            standing_for=standing_for,
+            progress=progress,
+            previous_accel=previous_accel,
+            crossed_junctions=crossed,
+            signal_distance=signal_distance,
+            signal_state=signal_state,
+            ran_red=ran_red,
         )
 
     def records(self, now: float) -> list[dict]:
@@ -149,29 +225,59 @@ class Traffic:
         for slot, vehicle_id in enumerate(self.ids):
             end = self.arrival[slot] if not np.isnan(self.arrival[slot]) else now
             travel_time = end - self.depart[slot]
-            records.append({
-                "vehicle_id": vehicle_id,
-                "kind": "av" if self.is_av[slot] else "hv",
-                "vtype": self.type_of[slot],
-                "depart": float(self.depart[slot]),
-                "arrival": float(self.arrival[slot]),
-                "travel_time": float(travel_time),
-                "route_length": float(self.plans.length[self.plan[slot]]),
-                "distance": float(self.odometer[slot]),
-                "mean_speed": float(self.odometer[slot] / travel_time) if travel_time > 0 else 0.0,
-                "time_loss": float(self.time_loss[slot]),
-                "waiting_time": float(self.waiting_time[slot]),
-                "red_light_violations": int(self.red_light_violations[slot]),
-                "outcome": self.outcome[slot],
-            })
+            records.append(
+                {
+                    "vehicle_id": vehicle_id,
+                    "kind": "av" if self.is_av[slot] else "hv",
+                    "vtype": self.type_of[slot],
+                    "depart": float(self.depart[slot]),
+                    "arrival": float(self.arrival[slot]),
+                    "travel_time": float(travel_time),
+                    "route_length": float(self.plans.length[self.plan[slot]]),
+                    "distance": float(self.odometer[slot]),
+                    "mean_speed": float(self.odometer[slot] / travel_time) if travel_time > 0 else 0.0,
+                    "time_loss": float(self.time_loss[slot]),
+                    "waiting_time": float(self.waiting_time[slot]),
+                    "red_light_violations": int(self.red_light_violations[slot]),
+                    "outcome": self.outcome[slot],
+                }
+            )
         return records
 
 
 @njit(cache=True)
-def _derive(time, slot, road_code, speed, accel, lane_pos, odometer, waiting_time, time_loss, road_internal,
-            road_lanes, road_speed, plan_of_slot, plan_length, plan_exit, crossing_where, crossing_what,
-            movement_signal, signalised, offset, crossings_done, standing_since, last_route_pos, last_accel,
-            last_odometer, last_waiting_time, last_time_loss, red_light_violations, last_signal, last_movement):
+def _derive(
+    time,
+    slot,
+    road_code,
+    speed,
+    accel,
+    lane_pos,
+    odometer,
+    waiting_time,
+    time_loss,
+    road_internal,
+    road_lanes,
+    road_speed,
+    plan_of_slot,
+    plan_length,
+    plan_exit,
+    crossing_where,
+    crossing_what,
+    movement_signal,
+    signalised,
+    offset,
+    crossings_done,
+    standing_since,
+    last_route_pos,
+    last_accel,
+    last_odometer,
+    last_waiting_time,
+    last_time_loss,
+    red_light_violations,
+    last_signal,
+    last_movement,
+):
     """One pass over the vehicles: route geometry, standing times and signals, from the bulk read and
     the slot-indexed memory of earlier reads (updated in place)."""
     n = slot.size
@@ -198,7 +304,11 @@ def _derive(time, slot, road_code, speed, accel, lane_pos, odometer, waiting_tim
         for c in range(plan_exit.shape[1]):
             done += plan_exit[plan, c] <= position
         m = crossing_what[plan, done, MOVEMENT]  # the next crossing, or the sentinel row
-        movement[i], next_junction[i], direction[i] = m, crossing_what[plan, done, JUNCTION], crossing_what[plan, done, DIRECTION]
+        movement[i], next_junction[i], direction[i] = (
+            m,
+            crossing_what[plan, done, JUNCTION],
+            crossing_what[plan, done, DIRECTION],
+        )
         dist_to_entry[i] = max(crossing_where[plan, done, ENTRY] - position, 0.0)  # inf when none is ahead
         dist_to_exit[i] = max(crossing_where[plan, done, EXIT] - position, 0.0)
         dist_to_goal[i] = max(plan_length[plan] - position, 0.0)
@@ -234,6 +344,22 @@ def _derive(time, slot, road_code, speed, accel, lane_pos, odometer, waiting_tim
                 red_light_violations[s] += 1
             last_signal[s] = -1 if inside else state
             last_movement[s] = -1 if inside else m
-    return (route_pos, dist_to_entry, dist_to_exit, dist_to_goal, next_junction, movement, direction, in_junction,
-            lane_mask, speed_limit, standing_for, progress, previous_accel, crossed[:n_crossed].copy(), signal_state,
-            signal_distance, ran_red[:n_red].copy())
+    return (
+        route_pos,
+        dist_to_entry,
+        dist_to_exit,
+        dist_to_goal,
+        next_junction,
+        movement,
+        direction,
+        in_junction,
+        lane_mask,
+        speed_limit,
+        standing_for,
+        progress,
+        previous_accel,
+        crossed[:n_crossed].copy(),
+        signal_state,
+        signal_distance,
+        ran_red[:n_red].copy(),
+    )

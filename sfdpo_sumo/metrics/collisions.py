@@ -17,8 +17,22 @@ from pathlib import Path
 
 from sfdpo_sumo.scenario.network import RoadNetwork
 
-COLUMNS = ("episode", "time", "collider", "victim", "collider_kind", "victim_kind", "type", "kind", "lane",
-           "junction", "pos", "collider_speed", "victim_speed", "right_of_way")
+COLUMNS = (
+    "episode",
+    "time",
+    "collider",
+    "victim",
+    "collider_kind",
+    "victim_kind",
+    "type",
+    "kind",
+    "lane",
+    "junction",
+    "pos",
+    "collider_speed",
+    "victim_speed",
+    "right_of_way",
+)
 PEDESTRIAN_TYPES = {"sharedLane", "crossing", "walkingarea", "junctionPedestrian"}
 
 
@@ -27,8 +41,13 @@ def read_collision_output(path: Path) -> list[dict]:
     return [dict(element.attrib) for element in ElementTree.parse(path).getroot().iter("collision")]
 
 
-def read_collisions(path: Path, network: RoadNetwork, av_type: str, movements: dict[str, list[int]],
-                    lanes: dict[str, tuple[list[tuple[float, float]], float]]) -> list[dict]:
+def read_collisions(
+    path: Path,
+    network: RoadNetwork,
+    av_type: str,
+    movements: dict[str, list[int]],
+    lanes: dict[str, tuple[list[tuple[float, float]], float]],
+) -> list[dict]:
     """One row per SUMO collision (COLUMNS but episode). movements: each vehicle's movements along
     its route (SumoDrivingEnv.vehicle_movements); lanes: lane id -> (shape, width), for telling a
     rear-end on one lane (lane_geometry)."""
@@ -37,17 +56,25 @@ def read_collisions(path: Path, network: RoadNetwork, av_type: str, movements: d
         lane = c["lane"]
         junction = network.internal_junction.get(lane)
         same_lane = _contact_on_lane(c, lanes.get(lane))
-        rows.append({
-            "time": float(c["time"]), "collider": c["collider"], "victim": c["victim"],
-            "collider_kind": "av" if c["colliderType"] == av_type else "hv",
-            "victim_kind": "av" if c["victimType"] == av_type else "hv",
-            "type": c["type"], "kind": crash_kind(c["type"], junction is not None, same_lane), "lane": lane,
-            "junction": network.junction_ids[junction] if junction is not None else "",
-            "pos": _number(c.get("pos")),
-            "collider_speed": _number(c.get("colliderSpeed")), "victim_speed": _number(c.get("victimSpeed")),
-            "right_of_way": "" if junction is None else right_of_way(
-                network, junction, movements.get(c["collider"], []), movements.get(c["victim"], [])),
-        })
+        rows.append(
+            {
+                "time": float(c["time"]),
+                "collider": c["collider"],
+                "victim": c["victim"],
+                "collider_kind": "av" if c["colliderType"] == av_type else "hv",
+                "victim_kind": "av" if c["victimType"] == av_type else "hv",
+                "type": c["type"],
+                "kind": crash_kind(c["type"], junction is not None, same_lane),
+                "lane": lane,
+                "junction": network.junction_ids[junction] if junction is not None else "",
+                "pos": _number(c.get("pos")),
+                "collider_speed": _number(c.get("colliderSpeed")),
+                "victim_speed": _number(c.get("victimSpeed")),
+                "right_of_way": ""
+                if junction is None
+                else right_of_way(network, junction, movements.get(c["collider"], []), movements.get(c["victim"], [])),
+            }
+        )
     return rows
 
 
@@ -67,7 +94,7 @@ def crash_kind(sumo_type: str, on_internal_lane: bool, same_lane: bool) -> str:
 
 
 def right_of_way(network: RoadNetwork, junction: int, collider: list[int], victim: list[int]) -> str:
-    """"collider" or "victim": the one whose movement through the junction the other's must yield to
+    """ "collider" or "victim": the one whose movement through the junction the other's must yield to
     (RoadNetwork.must_yield, SUMO's <request response>); empty when neither or both must yield
     (one movement, no conflict) or a movement is unknown."""
     a, b = _movement_at(network, junction, collider), _movement_at(network, junction, victim)
@@ -84,8 +111,11 @@ def lane_geometry(net_file: Path) -> dict[str, tuple[list[tuple[float, float]], 
     import sumolib
 
     net = sumolib.net.readNet(str(net_file), withInternal=True)
-    return {lane.getID(): (lane.getShape(), float(lane.getWidth()))
-            for edge in net.getEdges(withInternal=True) for lane in edge.getLanes()}
+    return {
+        lane.getID(): (lane.getShape(), float(lane.getWidth()))
+        for edge in net.getEdges(withInternal=True)
+        for lane in edge.getLanes()
+    }
 
 
 def crash_xy(lane_shape: list[tuple[float, float]], pos: float) -> tuple[float, float]:
@@ -109,8 +139,9 @@ def _contact_on_lane(collision: dict, lane: tuple[list[tuple[float, float]], flo
     if lane is None or None in points:
         return True
     shape, width = lane
-    return all(distancePointToPolygon(tuple(float(v) for v in p.split(",")[:2]), shape) <= width / 2 + 0.1
-               for p in points)
+    return all(
+        distancePointToPolygon(tuple(float(v) for v in p.split(",")[:2]), shape) <= width / 2 + 0.1 for p in points
+    )
 
 
 def _number(text: str | None) -> float:

@@ -8,10 +8,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import pandas as pd
 
-from sfdpo_sumo.errors import UserError  # noqa: E402
+from sfdpo_sumo.errors import UserError
 
 METRICS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "mean_travel_time_av", "mean_travel_time_hv")
 

@@ -15,17 +15,20 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import pandas as pd
 
-from sfdpo_sumo.errors import UserError  # noqa: E402
-from sfdpo_sumo.metrics.plots import learning_curves  # noqa: E402
+from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.metrics.plots import learning_curves
 
 CRASH_KINDS = ("junction", "rear-end", "lane change")  # the table's first columns; others follow if present
 CRASH_COLOURS = {"junction": "tab:red", "rear-end": "tab:blue", "lane change": "tab:orange"}
 PAIR_MARKERS = {"AV-AV": "o", "AV-HV": "^", "HV-AV": "v", "HV-HV": "s"}
-PAPER_METRICS = (("success_rate", "success rate", "fraction of AVs"), ("disparity_ratio", "disparity ratio", "max / min AV speed"),
-                 ("deadlocks", "deadlocks", "per episode"))
+PAPER_METRICS = (
+    ("success_rate", "success rate", "fraction of AVs"),
+    ("disparity_ratio", "disparity ratio", "max / min AV speed"),
+    ("deadlocks", "deadlocks", "per episode"),
+)
 
 
 def _evaluation_folders(folder: Path) -> list[Path]:
@@ -77,7 +80,9 @@ def read_fcd(path: Path) -> pd.DataFrame:
     for timestep in ElementTree.parse(path).getroot().iter("timestep"):
         time = float(timestep.get("time"))
         for vehicle in timestep.iter("vehicle"):
-            rows.append((time, vehicle.get("id"), vehicle.get("lane"), float(vehicle.get("pos")), float(vehicle.get("speed"))))
+            rows.append(
+                (time, vehicle.get("id"), vehicle.get("lane"), float(vehicle.get("pos")), float(vehicle.get("speed")))
+            )
     return pd.DataFrame(rows, columns=["time", "vehicle_id", "lane", "pos", "speed"])
 
 
@@ -85,16 +90,21 @@ def time_space(fcd: pd.DataFrame, out: Path, approaches: list[str] | None = None
     """One panel per approach (an edge leading into a junction), position along it against time."""
     fcd = fcd.assign(edge=fcd["lane"].str.rsplit("_", n=1).str[0])
     present = set(fcd["edge"])
-    approaches = [e for e in (approaches or dict.fromkeys(fcd["edge"])) if e in present and not e.startswith(":")][:max_panels]
+    approaches = [e for e in (approaches or dict.fromkeys(fcd["edge"])) if e in present and not e.startswith(":")][
+        :max_panels
+    ]
     columns = min(4, len(approaches))
     rows = -(-len(approaches) // columns)
-    figure, axes = plt.subplots(rows, columns, figsize=(4.2 * columns, 3.4 * rows), squeeze=False,
-                                constrained_layout=True)
+    figure, axes = plt.subplots(
+        rows, columns, figsize=(4.2 * columns, 3.4 * rows), squeeze=False, constrained_layout=True
+    )
     for axis, edge in zip(axes.flat, approaches):
         on_edge = fcd[fcd["edge"] == edge]
-        scatter = axis.scatter(on_edge["time"], on_edge["pos"], c=on_edge["speed"], s=2, cmap="viridis", vmin=0, vmax=15)
+        scatter = axis.scatter(
+            on_edge["time"], on_edge["pos"], c=on_edge["speed"], s=2, cmap="viridis", vmin=0, vmax=15
+        )
         axis.set(title=f"approach {edge}", xlabel="time (s)", ylabel="position on edge (m)")
-    for axis in list(axes.flat)[len(approaches):]:
+    for axis in list(axes.flat)[len(approaches) :]:
         axis.axis("off")
     figure.colorbar(scatter, ax=axes, label="speed (m/s)", shrink=0.8)
     figure.suptitle("time-space diagrams per approach (first episode, SUMO fcd)", fontsize=11)
@@ -114,10 +124,22 @@ def conflict_map(conflicts: pd.DataFrame, net_file: Path, out: Path, ttc_thresho
             x, y = zip(*lane.getShape())
             axis.plot(x, y, color="0.75", linewidth=2, zorder=1)
     serious = conflicts["min_ttc"] < ttc_threshold
-    axis.scatter(conflicts.loc[~serious, "x"], conflicts.loc[~serious, "y"], s=10, color="tab:orange",
-                 label=f"conflict, min TTC >= {ttc_threshold:g} s or n/a", zorder=2)
-    axis.scatter(conflicts.loc[serious, "x"], conflicts.loc[serious, "y"], s=18, color="tab:red",
-                 label=f"min TTC < {ttc_threshold:g} s", zorder=3)
+    axis.scatter(
+        conflicts.loc[~serious, "x"],
+        conflicts.loc[~serious, "y"],
+        s=10,
+        color="tab:orange",
+        label=f"conflict, min TTC >= {ttc_threshold:g} s or n/a",
+        zorder=2,
+    )
+    axis.scatter(
+        conflicts.loc[serious, "x"],
+        conflicts.loc[serious, "y"],
+        s=18,
+        color="tab:red",
+        label=f"min TTC < {ttc_threshold:g} s",
+        zorder=3,
+    )
     axis.set(title=f"SSM conflicts over the network ({len(conflicts)})", xlabel="x (m)", ylabel="y (m)")
     axis.set_aspect("equal")
     axis.legend(loc="upper right", fontsize=8)
@@ -131,8 +153,9 @@ def _pairs(collisions: pd.DataFrame) -> pd.Series:
     return collisions["collider_kind"].str.upper() + "-" + collisions["victim_kind"].str.upper()
 
 
-def crash_map(collisions: pd.DataFrame, net_file: Path, junction_xy: list[tuple[float, float]], out: Path,
-              margin: float = 40.0) -> Path:
+def crash_map(
+    collisions: pd.DataFrame, net_file: Path, junction_xy: list[tuple[float, float]], out: Path, margin: float = 40.0
+) -> Path:
     """Crash positions (lane + pos on the lane's shape) over the network, zoomed on the junctions."""
     from sfdpo_sumo.metrics.collisions import crash_xy, lane_geometry
 
@@ -142,18 +165,32 @@ def crash_map(collisions: pd.DataFrame, net_file: Path, junction_xy: list[tuple[
         x, y = zip(*shape)
         axis.plot(x, y, color="0.8", linewidth=1.5, zorder=1)
     known = collisions[collisions["lane"].isin(list(lanes))]
-    xy = pd.DataFrame([crash_xy(lanes[r.lane][0], r.pos) for r in known.itertuples()], columns=["x", "y"],
-                      index=known.index)
+    xy = pd.DataFrame(
+        [crash_xy(lanes[r.lane][0], r.pos) for r in known.itertuples()], columns=["x", "y"], index=known.index
+    )
     known = known.join(xy).assign(pair=_pairs(known))
     xs, ys = zip(*junction_xy)
     x_low, x_high, y_low, y_high = min(xs) - margin, max(xs) + margin, min(ys) - margin, max(ys) + margin
     for (kind, pair), group in known.groupby(["kind", "pair"]):
-        axis.scatter(group["x"], group["y"], s=36, marker=PAIR_MARKERS.get(pair, "x"),
-                     color=CRASH_COLOURS.get(kind, "0.3"), edgecolor="black", linewidth=0.4,
-                     label=f"{kind}, {pair} ({len(group)})", zorder=3)
+        axis.scatter(
+            group["x"],
+            group["y"],
+            s=36,
+            marker=PAIR_MARKERS.get(pair, "x"),
+            color=CRASH_COLOURS.get(kind, "0.3"),
+            edgecolor="black",
+            linewidth=0.4,
+            label=f"{kind}, {pair} ({len(group)})",
+            zorder=3,
+        )
     shown = known["x"].between(x_low, x_high) & known["y"].between(y_low, y_high)
-    axis.set(xlim=(x_low, x_high), ylim=(y_low, y_high), xlabel="x (m)", ylabel="y (m)",
-             title=f"crashes within {margin:g} m of the junctions: {int(shown.sum())} of {len(collisions)}")
+    axis.set(
+        xlim=(x_low, x_high),
+        ylim=(y_low, y_high),
+        xlabel="x (m)",
+        ylabel="y (m)",
+        title=f"crashes within {margin:g} m of the junctions: {int(shown.sum())} of {len(collisions)}",
+    )
     axis.set_aspect("equal")
     if len(known):
         axis.legend(loc="upper right", fontsize=8, title="kind, collider-victim")
@@ -167,15 +204,23 @@ def crash_table(collisions: pd.DataFrame) -> list[str]:
     """report.md lines: crashes by collider-victim kinds and crash kind, and who had the right of way."""
     kinds = list(CRASH_KINDS) + sorted(set(collisions["kind"]) - set(CRASH_KINDS))
     counts = pd.crosstab(_pairs(collisions), collisions["kind"]).reindex(
-        index=list(PAIR_MARKERS), columns=kinds, fill_value=0)
+        index=list(PAIR_MARKERS), columns=kinds, fill_value=0
+    )
     lines = ["| collider-victim | " + " | ".join(kinds) + " | all |", "|---" * (len(kinds) + 2) + "|"]
-    lines += [f"| {pair} | " + " | ".join(str(int(v)) for v in row) + f" | {int(row.sum())} |"
-              for pair, row in counts.iterrows()]
+    lines += [
+        f"| {pair} | " + " | ".join(str(int(v)) for v in row) + f" | {int(row.sum())} |"
+        for pair, row in counts.iterrows()
+    ]
     at_junction = collisions.loc[collisions["kind"] == "junction", "right_of_way"].fillna("")
     if len(at_junction):
-        lines += ["", (f"Right of way at junction crashes (SUMO's right-of-way matrix): the collider had it in "
-                       f"{(at_junction == 'collider').sum()}, the victim in {(at_junction == 'victim').sum()}, "
-                       f"undefined in {(at_junction == '').sum()}.")]
+        lines += [
+            "",
+            (
+                f"Right of way at junction crashes (SUMO's right-of-way matrix): the collider had it in "
+                f"{(at_junction == 'collider').sum()}, the victim in {(at_junction == 'victim').sum()}, "
+                f"undefined in {(at_junction == '').sum()}."
+            ),
+        ]
     return lines
 
 
@@ -204,26 +249,41 @@ def build_report(folder: Path) -> Path:
     if (folder / "progress.csv").exists():
         figures.append(("Learning curves", learning_curves(folder / "progress.csv", out, title=folder.name)))
         last = pd.read_csv(folder / "progress.csv").iloc[-1]
-        lines += [f"Training: {int(last['env_steps'])} env steps, {int(last['agent_steps'])} agent steps in "
-                  f"{last['wall_s']:.0f} s; last iteration's success rate {last['success_rate']:.3f}.", ""]
+        lines += [
+            f"Training: {int(last['env_steps'])} env steps, {int(last['agent_steps'])} agent steps in "
+            f"{last['wall_s']:.0f} s; last iteration's success rate {last['success_rate']:.3f}.",
+            "",
+        ]
     evaluations = _evaluation_folders(folder)
     evaluations += sorted(p.parent for p in folder.glob("*/*/episodes.csv")) if not evaluations else []
     if not evaluations and not figures:
         raise UserError(f"{folder} holds neither progress.csv nor episodes.csv; run train or evaluate first")
     if evaluations:
         episodes = pd.concat([pd.read_csv(f / "episodes.csv") for f in evaluations], ignore_index=True)
-        vehicles = pd.concat([pd.read_csv(f / "vehicles.csv") for f in evaluations if (f / "vehicles.csv").exists()],
-                             ignore_index=True)
+        vehicles = pd.concat(
+            [pd.read_csv(f / "vehicles.csv") for f in evaluations if (f / "vehicles.csv").exists()], ignore_index=True
+        )
         figures.append(("The paper's three metrics", paper_metrics(episodes, out)))
         if len(vehicles):
             figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
-        summary = episodes.groupby("policy")[["success_rate", "disparity_ratio", "deadlocks", "collisions",
-                                              "mean_travel_time_av", "mean_travel_time_hv"]].mean()
-        lines += ["| policy | success rate | disparity ratio | deadlocks | collisions | AV travel time (s) | HV travel time (s) |",
-                  "|---|---|---|---|---|---|---|"]
-        lines += [f"| {p} | {r.success_rate:.3f} | {r.disparity_ratio:.2f} | {r.deadlocks:.2f} | {r.collisions:.2f} | "
-                  f"{r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |" for p, r in summary.iterrows()]
-        lines += ["", f"Episodes: {len(episodes)} (traffic seeds {episodes['seed'].min()}-{episodes['seed'].max()}).", ""]
+        summary = episodes.groupby("policy")[
+            ["success_rate", "disparity_ratio", "deadlocks", "collisions", "mean_travel_time_av", "mean_travel_time_hv"]
+        ].mean()
+        lines += [
+            "| policy | success rate | disparity ratio | deadlocks | collisions "
+            "| AV travel time (s) | HV travel time (s) |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {p} | {r.success_rate:.3f} | {r.disparity_ratio:.2f} | {r.deadlocks:.2f} | {r.collisions:.2f} | "
+            f"{r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |"
+            for p, r in summary.iterrows()
+        ]
+        lines += [
+            "",
+            f"Episodes: {len(episodes)} (traffic seeds {episodes['seed'].min()}-{episodes['seed'].max()}).",
+            "",
+        ]
         fcd_files = sorted(p for f in evaluations for p in (f / "sumo").glob("*.fcd.xml"))
         if fcd_files:
             net = folder_of_net(evaluations[0])
@@ -241,8 +301,10 @@ def build_report(folder: Path) -> Path:
                 figures.append(("Conflict map", conflict_map(conflicts, described, out)))
         collision_files = [f / "collisions.csv" for f in evaluations if (f / "collisions.csv").exists()]
         if collision_files:
-            collisions = pd.concat([pd.read_csv(p, keep_default_na=False, na_values={"pos": [""]})
-                                    for p in collision_files], ignore_index=True)
+            collisions = pd.concat(
+                [pd.read_csv(p, keep_default_na=False, na_values={"pos": [""]}) for p in collision_files],
+                ignore_index=True,
+            )
             lines += ["## Crashes", ""]
             if not len(collisions):
                 lines += [f"No collisions in the {len(episodes)} episodes.", ""]

@@ -11,11 +11,26 @@ import numpy as np
 
 # MSDevice_SSM::EncounterType
 SSM_ENCOUNTER_TYPES = {
-    0: "no_conflict_ahead", 1: "following", 2: "following_follower", 3: "following_leader",
-    4: "adjacent_lanes", 5: "merging", 6: "merging_leader", 7: "merging_follower", 8: "merging_adjacent",
-    9: "crossing", 10: "crossing_leader", 11: "crossing_follower", 12: "ego_entered_conflict_area",
-    13: "foe_entered_conflict_area", 14: "ego_left_conflict_area", 15: "foe_left_conflict_area",
-    16: "both_left_conflict_area", 17: "following_passed", 18: "merging_passed", 111: "collision",
+    0: "no_conflict_ahead",
+    1: "following",
+    2: "following_follower",
+    3: "following_leader",
+    4: "adjacent_lanes",
+    5: "merging",
+    6: "merging_leader",
+    7: "merging_follower",
+    8: "merging_adjacent",
+    9: "crossing",
+    10: "crossing_leader",
+    11: "crossing_follower",
+    12: "ego_entered_conflict_area",
+    13: "foe_entered_conflict_area",
+    14: "ego_left_conflict_area",
+    15: "foe_left_conflict_area",
+    16: "both_left_conflict_area",
+    17: "following_passed",
+    18: "merging_passed",
+    111: "collision",
 }
 
 
@@ -30,13 +45,20 @@ def read_tripinfo(path: Path) -> dict[str, dict[str, float]]:
     """vehicle id -> duration, timeLoss, waitingTime, routeLength, arrival (s, m)."""
     trips = {}
     for trip in ElementTree.parse(path).getroot().iter("tripinfo"):
-        trips[trip.get("id")] = {key: _number(trip.get(key))
-                                 for key in ("depart", "arrival", "duration", "timeLoss", "waitingTime", "routeLength")}
+        trips[trip.get("id")] = {
+            key: _number(trip.get(key))
+            for key in ("depart", "arrival", "duration", "timeLoss", "waitingTime", "routeLength")
+        }
     return trips
 
 
-def read_conflicts(path: Path, kinds: dict[str, str], junction_ids: list[str],
-                   junction_xy: list[tuple[float, float]], junction_radius: float = 50.0) -> list[dict]:
+def read_conflicts(
+    path: Path,
+    kinds: dict[str, str],
+    junction_ids: list[str],
+    junction_xy: list[tuple[float, float]],
+    junction_radius: float = 50.0,
+) -> list[dict]:
     """One row per SSM conflict; `junction` is the nearest crossable junction within junction_radius."""
     rows = []
     xy = np.array(junction_xy, dtype=float).reshape(-1, 2)
@@ -51,19 +73,30 @@ def read_conflicts(path: Path, kinds: dict[str, str], junction_ids: list[str],
             distances = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
             if distances.min() <= junction_radius:
                 junction = junction_ids[int(distances.argmin())]
-        code = ttc.get("type") if ttc is not None and ttc.get("type") not in (None, "NA") else (
-            pet.get("type") if pet is not None else None)
+        code = (
+            ttc.get("type")
+            if ttc is not None and ttc.get("type") not in (None, "NA")
+            else (pet.get("type") if pet is not None else None)
+        )
         ego, foe = conflict.get("ego"), conflict.get("foe")
-        rows.append({
-            "begin": _number(conflict.get("begin")), "end": _number(conflict.get("end")),
-            "time": _number(ttc.get("time")) if ttc is not None else math.nan,
-            "ego": ego, "foe": foe, "ego_kind": kinds.get(ego, ""), "foe_kind": kinds.get(foe, ""),
-            "conflict_type": SSM_ENCOUNTER_TYPES.get(int(code), f"type_{code}") if code not in (None, "NA") else "",
-            "min_ttc": _number(ttc.get("value")) if ttc is not None else math.nan,
-            "pet": _number(pet.get("value")) if pet is not None else math.nan,
-            "max_drac": _number(drac.get("value")) if drac is not None else math.nan,
-            "x": x, "y": y, "junction": junction,
-        })
+        rows.append(
+            {
+                "begin": _number(conflict.get("begin")),
+                "end": _number(conflict.get("end")),
+                "time": _number(ttc.get("time")) if ttc is not None else math.nan,
+                "ego": ego,
+                "foe": foe,
+                "ego_kind": kinds.get(ego, ""),
+                "foe_kind": kinds.get(foe, ""),
+                "conflict_type": SSM_ENCOUNTER_TYPES.get(int(code), f"type_{code}") if code not in (None, "NA") else "",
+                "min_ttc": _number(ttc.get("value")) if ttc is not None else math.nan,
+                "pet": _number(pet.get("value")) if pet is not None else math.nan,
+                "max_drac": _number(drac.get("value")) if drac is not None else math.nan,
+                "x": x,
+                "y": y,
+                "junction": junction,
+            }
+        )
     return rows
 
 

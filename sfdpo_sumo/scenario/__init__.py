@@ -12,5 +12,14 @@ from sfdpo_sumo.scenario.scenario import (
     load_scenario,
 )
 
-__all__ = ["FEATURES", "MAX_WEIGHT", "N_OBJECTIVE", "Persona", "RoadNetwork", "Scenario", "Settings",
-           "known_scenarios", "load_scenario"]
+__all__ = [
+    "FEATURES",
+    "MAX_WEIGHT",
+    "N_OBJECTIVE",
+    "Persona",
+    "RoadNetwork",
+    "Scenario",
+    "Settings",
+    "known_scenarios",
+    "load_scenario",
+]

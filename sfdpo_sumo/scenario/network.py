@@ -40,7 +40,7 @@ class RoadNetwork:
         self.net_file = Path(net_file)
         try:
             net = sumolib.net.readNet(str(net_file), withInternal=True)
-        except Exception as error:  # noqa: BLE001  sumolib raises SAX and value errors alike
+        except Exception as error:  # sumolib raises SAX and value errors alike
             raise ScenarioError(
                 f"cannot read network {net_file}: {' '.join(str(error).split())}; "
                 "check the file is a SUMO .net.xml (netconvert output)"
@@ -55,8 +55,10 @@ class RoadNetwork:
             self.edge_lanes[edge.getID()] = len(edge.getLanes())
             self.edge_speed[edge.getID()] = float(edge.getSpeed())
         if not self.edge_length:
-            raise ScenarioError(f"network {net_file} has no drivable edges (none allows passenger cars); "
-                                "give it roads with netedit or netconvert")
+            raise ScenarioError(
+                f"network {net_file} has no drivable edges (none allows passenger cars); "
+                "give it roads with netedit or netconvert"
+            )
 
         self.signal_ids: list[str] = []
         self.junction_ids: list[str] = []
@@ -83,11 +85,17 @@ class RoadNetwork:
                 if index is None:
                     index = len(self.movements)
                     self._movement_index[key] = index
-                    self.movements.append(Movement(
-                        index=index, from_edge=key[0], to_edge=key[1], junction=junction,
-                        direction=DIRECTIONS.get(connection.getDirection(), 1),
-                        internal_length=_internal_length(net, connection), from_lanes=0,
-                    ))
+                    self.movements.append(
+                        Movement(
+                            index=index,
+                            from_edge=key[0],
+                            to_edge=key[1],
+                            junction=junction,
+                            direction=DIRECTIONS.get(connection.getDirection(), 1),
+                            internal_length=_internal_length(net, connection),
+                            from_lanes=0,
+                        )
+                    )
                     foes_of.append(node)
                 movement = self.movements[index]
                 movement.from_lanes |= 1 << connection.getFromLane().getIndex()
@@ -122,10 +130,7 @@ class RoadNetwork:
                 if ma.junction != mb.junction:
                     continue
                 node = node_of_movement[a]
-                foe = any(
-                    node.areFoes(i, j) or node.areFoes(j, i)
-                    for i in ma.link_indices for j in mb.link_indices
-                )
+                foe = any(node.areFoes(i, j) or node.areFoes(j, i) for i in ma.link_indices for j in mb.link_indices)
                 # Two movements into the same edge merge there even where SUMO marks no foe.
                 conflicts[a, b] = conflicts[b, a] = foe or ma.to_edge == mb.to_edge
         return conflicts

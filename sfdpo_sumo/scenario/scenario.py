@@ -80,9 +80,17 @@ class Settings:
     av_control: str = "learner"  # "learner": the actions drive the AVs; "sumo": SUMO's driver model does
 
     def validate(self) -> None:
-        positive = ("step_length", "decision_interval", "horizon", "max_time_in_network",
-                    "observation_radius", "neighbour_radius", "ttc_threshold", "deadlock_time",
-                    "deadlock_radius")
+        positive = (
+            "step_length",
+            "decision_interval",
+            "horizon",
+            "max_time_in_network",
+            "observation_radius",
+            "neighbour_radius",
+            "ttc_threshold",
+            "deadlock_time",
+            "deadlock_radius",
+        )
         for name in positive:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
@@ -92,8 +100,10 @@ class Settings:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")
         if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
-            raise UserError(f"option collision_penalty={self.collision_penalty!r} must be a number above 2.5 "
-                            "(SFDPO tells a crash by a safety feature of -2.5 or less)")
+            raise UserError(
+                f"option collision_penalty={self.collision_penalty!r} must be a number above 2.5 "
+                "(SFDPO tells a crash by a safety feature of -2.5 or less)"
+            )
         for name in ("av_count", "neighbours"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
@@ -153,8 +163,9 @@ def _resolve(name_or_path: str | Path) -> tuple[Path, Path | None, list[Path] | 
     if (REPO_NETWORKS / text).is_dir():
         return (REPO_NETWORKS / text).resolve(), None, None
     known = ", ".join(known_scenarios()) or "none found"
-    raise ScenarioError(f"unknown scenario {text!r}; known scenarios: {known} "
-                        "(or give a scenario folder, a .sumocfg or a .net.xml)")
+    raise ScenarioError(
+        f"unknown scenario {text!r}; known scenarios: {known} (or give a scenario folder, a .sumocfg or a .net.xml)"
+    )
 
 
 def _read_sumocfg(path: Path) -> tuple[Path, Path, list[Path]]:
@@ -169,7 +180,9 @@ def _read_sumocfg(path: Path) -> tuple[Path, Path, list[Path]]:
         raise ScenarioError(f"{path} names no <net-file>; add one in its <input> section")
     base = path.resolve().parent
     routes = root.find(".//route-files")
-    route_files = [base / r.strip() for r in routes.get("value", "").split(",") if r.strip()] if routes is not None else []
+    route_files = (
+        [base / r.strip() for r in routes.get("value", "").split(",") if r.strip()] if routes is not None else []
+    )
     for file in [base / net.get("value"), *route_files]:
         if not file.is_file():
             raise ScenarioError(f"{path} refers to {file.name}, which does not exist next to it")
@@ -196,8 +209,9 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     if not route_files:
         from sfdpo_sumo.scenario.demand import generate_demand
 
-        route_files = [generate_demand(net_file, network, settings.vehicles_per_hour, settings.demand_seed,
-                                       settings.av_type)]
+        route_files = [
+            generate_demand(net_file, network, settings.vehicles_per_hour, settings.demand_seed, settings.av_type)
+        ]
     routes = _read_routes(route_files)
     for route_id, edges in routes.items():
         missing = [e for e in edges if not network.has_edge(e)]
@@ -207,10 +221,14 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     for route_id in scenario.av_routes:
         if route_id not in routes:
             raise ScenarioError(f"av_routes names route {route_id!r}, which no demand file of {name} defines")
-    crossing = [r for r in scenario.av_routes if any(network.movement(a, b) for a, b in zip(routes[r][:-1], routes[r][1:]))]
+    crossing = [
+        r for r in scenario.av_routes if any(network.movement(a, b) for a, b in zip(routes[r][:-1], routes[r][1:]))
+    ]
     if not crossing:
-        raise ScenarioError(f"no AV route of {name} crosses a junction, so the demand leaves no AV to train; "
-                            "give routes through an intersection (or drop the .rou.xml to generate them)")
+        raise ScenarioError(
+            f"no AV route of {name} crosses a junction, so the demand leaves no AV to train; "
+            "give routes through an intersection (or drop the .rou.xml to generate them)"
+        )
     return scenario
 
 

@@ -38,14 +38,23 @@ class DeadlockDetector:
     def count(self) -> int:
         return len(self.events)
 
-    def update(self, time: float, ids: list[str], next_junction: np.ndarray, dist_to_entry: np.ndarray,
-               in_junction: np.ndarray, standing_for: np.ndarray, crossed: np.ndarray) -> None:
+    def update(
+        self,
+        time: float,
+        ids: list[str],
+        next_junction: np.ndarray,
+        dist_to_entry: np.ndarray,
+        in_junction: np.ndarray,
+        standing_for: np.ndarray,
+        crossed: np.ndarray,
+    ) -> None:
         """crossed: junction indices crossed since the last update (a vehicle left them)."""
         if crossed.size:
             self._last_crossing[crossed] = time
         stuck = standing_for >= self.standing_time
-        stuck_per_junction = count_near_junctions(next_junction, dist_to_entry, in_junction, stuck, float(self.radius),
-                                                  self.n_junctions)
+        stuck_per_junction = count_near_junctions(
+            next_junction, dist_to_entry, in_junction, stuck, float(self.radius), self.n_junctions
+        )
         quiet = time - self._last_crossing >= self.standing_time
         active = (stuck_per_junction >= 2) & quiet
         for junction in np.flatnonzero(active).tolist():

@@ -9,9 +9,9 @@ into numpy arrays in one pass.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -131,11 +131,22 @@ class SumoKernel:
         folder = self.output_dir
         folder.mkdir(parents=True, exist_ok=True)
         return [
-            "--tripinfo-output", str(folder / f"{tag}.tripinfo.xml"), "--tripinfo-output.write-unfinished", "true",
-            "--device.ssm.probability", "1", "--device.ssm.measures", "TTC DRAC PET",
-            "--device.ssm.thresholds", f"{self.ssm_ttc:g} 3.0 2.0", "--device.ssm.file", str(folder / f"{tag}.ssm.xml"),
-            "--fcd-output", str(folder / f"{tag}.fcd.xml"),
-            "--statistic-output", str(folder / f"{tag}.statistic.xml"),
+            "--tripinfo-output",
+            str(folder / f"{tag}.tripinfo.xml"),
+            "--tripinfo-output.write-unfinished",
+            "true",
+            "--device.ssm.probability",
+            "1",
+            "--device.ssm.measures",
+            "TTC DRAC PET",
+            "--device.ssm.thresholds",
+            f"{self.ssm_ttc:g} 3.0 2.0",
+            "--device.ssm.file",
+            str(folder / f"{tag}.ssm.xml"),
+            "--fcd-output",
+            str(folder / f"{tag}.fcd.xml"),
+            "--statistic-output",
+            str(folder / f"{tag}.statistic.xml"),
         ]
 
     def output_files(self, tag: str) -> dict[str, Path]:
@@ -148,27 +159,42 @@ class SumoKernel:
 
     def _arguments(self, seed: int, tag: str | None = None) -> list[str]:
         args = [
-            "-n", str(self.net_file),
-            "-r", ",".join(str(p) for p in self.route_files),
-            "--step-length", f"{self.step_length}",
-            "--seed", str(int(seed)),
+            "-n",
+            str(self.net_file),
+            "-r",
+            ",".join(str(p) for p in self.route_files),
+            "--step-length",
+            f"{self.step_length}",
+            "--seed",
+            str(int(seed)),
             # Crashes must be seen, not hidden: warn keeps both vehicles and reports the pair.
-            "--collision.action", "warn",
-            "--collision.check-junctions", "true",
+            "--collision.action",
+            "warn",
+            "--collision.check-junctions",
+            "true",
             # Grid-locked vehicles must stay, or a deadlock is never observed.
-            "--time-to-teleport", "-1",
+            "--time-to-teleport",
+            "-1",
             # Accumulated waiting time over the whole trip, as tripinfo's waitingTime counts it.
-            "--waiting-time-memory", "100000",
-            "--no-step-log", "true",
-            "--no-warnings", "true",
-            "--duration-log.disable", "true",
+            "--waiting-time-memory",
+            "100000",
+            "--no-step-log",
+            "true",
+            "--no-warnings",
+            "true",
+            "--duration-log.disable",
+            "true",
         ]
         if self.collision_dir is not None and tag is not None:
             # Several processes may share an output folder: SUMO prepends a per-process prefix to
             # every output file name (output_files() knows it).
             self.collision_dir.mkdir(parents=True, exist_ok=True)
-            args += ["--output-prefix", self._prefix,
-                     "--collision-output", str(self.collision_dir / f"{tag}.collisions.xml")]
+            args += [
+                "--output-prefix",
+                self._prefix,
+                "--collision-output",
+                str(self.collision_dir / f"{tag}.collisions.xml"),
+            ]
             if self.output_dir is not None:
                 args += self._output_arguments(tag)
         return args + self.extra_args
@@ -188,7 +214,7 @@ class SumoKernel:
         except self._sumo.TraCIException as error:  # libsumo reports bad input files this way
             self._started = False
             raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
-        except Exception as error:  # noqa: BLE001  traci raises FatalTraCIError and others
+        except Exception as error:  # traci raises FatalTraCIError and others
             self._started = False
             raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
         self.time = float(self._sumo.simulation.getTime())
@@ -212,8 +238,12 @@ class SumoKernel:
     def add_vehicle(self, vehicle_id: str, route_id: str, type_id: str, depart: float) -> None:
         try:
             self._sumo.vehicle.add(
-                vehicle_id, route_id, typeID=type_id, depart=f"{depart:.2f}",
-                departLane="best", departSpeed="max",
+                vehicle_id,
+                route_id,
+                typeID=type_id,
+                depart=f"{depart:.2f}",
+                departLane="best",
+                departSpeed="max",
             )
         except self._sumo.TraCIException as error:
             raise ScenarioError(f"cannot add vehicle {vehicle_id} on route {route_id}: {_one_line(error)}") from None
@@ -275,8 +305,13 @@ class SumoKernel:
         ids = list(results)
         position, speed, accel, angle, lane, lane_pos, odo, wait, loss, road_var = self._variables
         values = results.values()
-        table = np.array([(*v[position], v[speed], v[accel], v[angle], v[lane], v[lane_pos], v[odo], v[wait], v[loss])
-                          for v in values], dtype=np.float64).reshape(len(ids), 10)
+        table = np.array(
+            [
+                (*v[position], v[speed], v[accel], v[angle], v[lane], v[lane_pos], v[odo], v[wait], v[loss])
+                for v in values
+            ],
+            dtype=np.float64,
+        ).reshape(len(ids), 10)
         columns = np.ascontiguousarray(table.T)
         leader = np.full(len(ids), -1, np.int64)
         leader_gap = np.full(len(ids), np.inf)
@@ -290,11 +325,21 @@ class SumoKernel:
                     leader[i] = row_of[found[0]]
                     leader_gap[i] = found[1] + min_gap
         return VehicleState(
-            time=self.time, ids=ids,
-            x=columns[0], y=columns[1], speed=columns[2], accel=columns[3], angle=columns[4],
-            lane_index=columns[5].astype(np.int64), lane_pos=columns[6], odometer=columns[7],
-            waiting_time=columns[8], time_loss=columns[9], road=[v[road_var] for v in values],
-            leader=leader, leader_gap=leader_gap,
+            time=self.time,
+            ids=ids,
+            x=columns[0],
+            y=columns[1],
+            speed=columns[2],
+            accel=columns[3],
+            angle=columns[4],
+            lane_index=columns[5].astype(np.int64),
+            lane_pos=columns[6],
+            odometer=columns[7],
+            waiting_time=columns[8],
+            time_loss=columns[9],
+            road=[v[road_var] for v in values],
+            leader=leader,
+            leader_gap=leader_gap,
         )
 
     def signal_states(self) -> list[str]:
@@ -331,8 +376,9 @@ class SumoKernel:
             vehicle.subscribe(vehicle_id, self._av_variables, invalid, invalid, self._leader_parameters)
             self._min_gap[vehicle_id] = vehicle.getMinGap(vehicle_id)
 
-    def apply(self, vehicle_ids: Sequence[str], accelerations: np.ndarray, target_lanes: np.ndarray,
-              duration: float) -> None:
+    def apply(
+        self, vehicle_ids: Sequence[str], accelerations: np.ndarray, target_lanes: np.ndarray, duration: float
+    ) -> None:
         """Hold each acceleration for `duration` s; change lane where target_lanes >= 0.
 
         SUMO has no bulk setter, so this is the one per-vehicle loop; it takes effect next step.

@@ -24,5 +24,5 @@ def load_checkpoint(path: Path) -> dict[str, Any]:
         raise UserError(f"no checkpoint at {path}; train first (make train) or give the path of a .pt file")
     try:
         return torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as error:  # noqa: BLE001  torch raises many kinds for a bad file
+    except Exception as error:  # torch raises many kinds for a bad file
         raise UserError(f"cannot read checkpoint {path}: {' '.join(str(error).split())[:200]}") from None

@@ -20,8 +20,9 @@ class CheckpointPolicy:
         self.name = config["algo"]
         self.env_options = dict(config.get("env_options", {}))
         self.obs_dim = state["obs_dim"]
-        self.algorithm = make_algorithm(config["algo"], self.obs_dim, len(FEATURES), N_OBJECTIVE, seed=seed,
-                                        **config.get("algo_config", {}))
+        self.algorithm = make_algorithm(
+            config["algo"], self.obs_dim, len(FEATURES), N_OBJECTIVE, seed=seed, **config.get("algo_config", {})
+        )
         self.algorithm.load_actor_state_dict(state["actor"])
         self.rng = np.random.default_rng(seed)
         self.contexts: dict[str, np.ndarray] = {}
@@ -40,8 +41,10 @@ class CheckpointPolicy:
             self.contexts.update(zip(new, self.algorithm.sample_context(len(new), self.rng)))
         obs = np.stack([observations[a] for a in agents])
         if obs.shape[1] != self.obs_dim:
-            raise ValueError(f"checkpoint expects observations of size {self.obs_dim}, the scenario gives "
-                             f"{obs.shape[1]}; use the neighbours setting it was trained with")
+            raise ValueError(
+                f"checkpoint expects observations of size {self.obs_dim}, the scenario gives "
+                f"{obs.shape[1]}; use the neighbours setting it was trained with"
+            )
         context = np.stack([self.contexts[a] for a in agents]).reshape(len(agents), -1).astype(np.float32)
         actions, _ = self.algorithm.act(obs, context, deterministic=True)
         return {a: np.clip(actions[i], -1.0, 1.0) for i, a in enumerate(agents)}

@@ -68,8 +68,13 @@ class RayWorkerPool:
         ray = self._ray = _import_ray()
         self._owns_ray = not ray.is_initialized() and address is None
         if not ray.is_initialized():
-            ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                     ignore_reinit_error=True, **({} if address else {"num_cpus": max(n_workers, 1)}))
+            ray.init(
+                address=address,
+                include_dashboard=False,
+                log_to_driver=False,
+                ignore_reinit_error=True,
+                **({} if address else {"num_cpus": max(n_workers, 1)}),
+            )
         self.spec = spec
         self._files = scenario_files(spec.scenario, spec.env_options)
         self._actor_class = ray.remote(num_cpus=1, max_restarts=0)(_RolloutActor)
@@ -96,7 +101,7 @@ class RayWorkerPool:
         log.warning("worker %d (pid %d) %s; replaced, its episodes dropped", index, self._pids[index], why)
         try:
             self._ray.kill(self._actors[index])
-        except Exception:  # noqa: BLE001  already gone
+        except Exception:  # already gone
             pass
         self.replaced += 1
         self._start(index)
@@ -118,7 +123,7 @@ class RayWorkerPool:
         for actor in self._actors:
             try:
                 self._ray.kill(actor)
-            except Exception:  # noqa: BLE001
+            except Exception:
                 pass
         if self._owns_ray:
             self._ray.shutdown()

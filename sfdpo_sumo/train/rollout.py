@@ -29,12 +29,15 @@ class EpisodeRollout:
         self.agent_steps = len(self.arrays["logp"])
 
 
-def play_episode(env, algorithm: Algorithm, seed: int, rng: np.random.Generator,
-                 deterministic: bool = False) -> EpisodeRollout:
+def play_episode(
+    env, algorithm: Algorithm, seed: int, rng: np.random.Generator, deterministic: bool = False
+) -> EpisodeRollout:
     observations, infos = env.reset(seed=seed)
     contexts: dict[str, np.ndarray] = {}
     last_info = dict(infos)
-    rows: list[tuple] = []  # (agent, t, obs, context, action, logp, features, weights, free_flow, done, neighbours, group)
+    rows: list[
+        tuple
+    ] = []  # (agent, t, obs, context, action, logp, features, weights, free_flow, done, neighbours, group)
     t = 0
     while env.agents:
         agents = list(env.agents)
@@ -45,12 +48,26 @@ def play_episode(env, algorithm: Algorithm, seed: int, rng: np.random.Generator,
         context = np.stack([contexts[a] for a in agents]).reshape(len(agents), -1).astype(np.float32)
         actions, logp = algorithm.act(obs, context, deterministic=deterministic)
         observations, _, terminations, truncations, infos = env.step(
-            {a: np.clip(actions[i], -1.0, 1.0) for i, a in enumerate(agents)})
+            {a: np.clip(actions[i], -1.0, 1.0) for i, a in enumerate(agents)}
+        )
         for i, agent in enumerate(agents):
             info = infos[agent]
-            rows.append((agent, t, obs[i], context[i], actions[i], logp[i], info["feature_vector"],
-                         info["weights"], info["free_flow"], terminations[agent] or truncations[agent],
-                         last_info[agent]["neighbours"], last_info[agent]["group"]))
+            rows.append(
+                (
+                    agent,
+                    t,
+                    obs[i],
+                    context[i],
+                    actions[i],
+                    logp[i],
+                    info["feature_vector"],
+                    info["weights"],
+                    info["free_flow"],
+                    terminations[agent] or truncations[agent],
+                    last_info[agent]["neighbours"],
+                    last_info[agent]["group"],
+                )
+            )
         last_info.update(infos)
         t += 1
     return EpisodeRollout(_layout(rows), env.episode_metrics(), env_steps=t)
@@ -66,7 +83,7 @@ def _layout(rows: list[tuple]) -> dict[str, np.ndarray]:
         width = max((len(x) for x in lists), default=0) or 1
         table = np.full((len(rows), width), -1, dtype=np.int64)
         for i, x in enumerate(lists):
-            table[i, :len(x)] = x
+            table[i, : len(x)] = x
         return table
 
     return {

@@ -46,8 +46,15 @@ log = logging.getLogger("sfdpo_sumo.train")
 TRAIN_SEED_BASE = 1_000_000
 VALIDATION_SEED_BASE = 500_000
 SEEDS_PER_TASK = 1000
-EPISODE_COLUMNS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts",
-                   "mean_travel_time_av", "mean_travel_time_hv")
+EPISODE_COLUMNS = (
+    "success_rate",
+    "disparity_ratio",
+    "deadlocks",
+    "collisions",
+    "timeouts",
+    "mean_travel_time_av",
+    "mean_travel_time_hv",
+)
 VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio")
 
 
@@ -130,8 +137,11 @@ def _validate(pool, algorithm, config: TrainConfig) -> dict[str, float]:
     total, workers = config.validation_episodes, config.workers
     counts = [total // workers + (w < total % workers) for w in range(workers)]
     firsts = np.cumsum([0, *counts[:-1]])
-    tasks = [Task(actor, 0, VALIDATION_SEED_BASE + int(first), act_seed=w, episodes=count, deterministic=True)
-             for w, (first, count) in enumerate(zip(firsts, counts)) if count > 0]
+    tasks = [
+        Task(actor, 0, VALIDATION_SEED_BASE + int(first), act_seed=w, episodes=count, deterministic=True)
+        for w, (first, count) in enumerate(zip(firsts, counts))
+        if count > 0
+    ]
     episodes, _ = pool.collect(tasks)
     if len(episodes) < total:  # a worker died: a score on less traffic is not comparable
         log.warning("validation came back with %d of %d episodes; not scored", len(episodes), total)
@@ -150,16 +160,25 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         state = load_checkpoint(latest)
         saved = TrainConfig(**state["config"])
         if (saved.algo, saved.scenario) != (config.algo, config.scenario):
-            raise UserError(f"--resume: {out} holds a {saved.algo} run on {saved.scenario}; "
-                            f"asked for {config.algo} on {config.scenario}")
-        config = dataclasses.replace(saved, steps=config.steps, workers=config.workers, out=config.out,
-                                     backend=config.backend, ray_address=config.ray_address)
+            raise UserError(
+                f"--resume: {out} holds a {saved.algo} run on {saved.scenario}; "
+                f"asked for {config.algo} on {config.scenario}"
+            )
+        config = dataclasses.replace(
+            saved,
+            steps=config.steps,
+            workers=config.workers,
+            out=config.out,
+            backend=config.backend,
+            ray_address=config.ray_address,
+        )
     elif (out / "progress.csv").exists():
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     _setup_logging(out)
-    (out / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config), "versions": _versions()},
-                                                indent=2) + "\n")
+    (out / "config.json").write_text(
+        json.dumps({"config": dataclasses.asdict(config), "versions": _versions()}, indent=2) + "\n"
+    )
 
     # SIGINT must reach us as KeyboardInterrupt (save, then exit), even when started from a shell
     # that set it to "ignore" for background jobs.
@@ -174,11 +193,13 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
 
     probe = make_env(config.scenario, **config.env_options)
     obs_dim = probe.obs_size
-    spec = WorkerSpec(config.scenario, config.env_options, config.algo, config.algo_config, obs_dim,
-                      len(FEATURES), N_OBJECTIVE)
+    spec = WorkerSpec(
+        config.scenario, config.env_options, config.algo, config.algo_config, obs_dim, len(FEATURES), N_OBJECTIVE
+    )
     try:
-        algorithm = make_algorithm(config.algo, obs_dim, len(FEATURES), N_OBJECTIVE, seed=config.seed,
-                                   **config.algo_config)
+        algorithm = make_algorithm(
+            config.algo, obs_dim, len(FEATURES), N_OBJECTIVE, seed=config.seed, **config.algo_config
+        )
     except ValueError as error:
         raise UserError(str(error)) from None
 
@@ -192,12 +213,20 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
     progress_csv = CsvAppender(out / "progress.csv")
 
     def checkpoint(path: Path) -> None:
-        save_checkpoint(path, {
-            "config": dataclasses.asdict(config), "algorithm": algorithm.state_dict(),
-            "actor": algorithm.actor_state_dict(), "obs_dim": obs_dim, "iteration": iteration,
-            "env_steps": env_steps, "agent_steps": agent_steps, "wall_s": wall_before + time.perf_counter() - start,
-            "best_success": best_success,
-        })
+        save_checkpoint(
+            path,
+            {
+                "config": dataclasses.asdict(config),
+                "algorithm": algorithm.state_dict(),
+                "actor": algorithm.actor_state_dict(),
+                "obs_dim": obs_dim,
+                "iteration": iteration,
+                "env_steps": env_steps,
+                "agent_steps": agent_steps,
+                "wall_s": wall_before + time.perf_counter() - start,
+                "best_success": best_success,
+            },
+        )
 
     start = time.perf_counter()
     if config.backend == "ray":
@@ -206,15 +235,28 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         pool = RayWorkerPool(spec, config.workers, config.ray_address)
     else:
         pool = WorkerPool(spec, config.workers)
-    bar = tqdm(total=config.steps, initial=min(env_steps, config.steps), unit="step", desc=f"train {config.algo}",
-               disable=not progress, dynamic_ncols=True)
+    bar = tqdm(
+        total=config.steps,
+        initial=min(env_steps, config.steps),
+        unit="step",
+        desc=f"train {config.algo}",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
     try:
         while env_steps < config.steps:
             share = -(-config.steps_per_iteration // config.workers)
             algorithm.set_progress(env_steps / config.steps)  # schedules (the std's), before sampling
             actor = algorithm.actor_state_dict()
-            tasks = [Task(actor, share, TRAIN_SEED_BASE * (config.seed + 1) + (iteration * config.workers + w) * SEEDS_PER_TASK,
-                          act_seed=config.seed * 1_000_003 + iteration * 101 + w) for w in range(config.workers)]
+            tasks = [
+                Task(
+                    actor,
+                    share,
+                    TRAIN_SEED_BASE * (config.seed + 1) + (iteration * config.workers + w) * SEEDS_PER_TASK,
+                    act_seed=config.seed * 1_000_003 + iteration * 101 + w,
+                )
+                for w in range(config.workers)
+            ]
             episodes, sample_wall = pool.collect(tasks)
             if not episodes:
                 log.warning("iteration %d: no episode came back; sampling again", iteration)
@@ -243,12 +285,22 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                 score = validation["val_success_rate"]
             else:
                 score = summary["success_rate"] if not config.validation_episodes else float("nan")
-            row = {"iteration": iteration, "env_steps": env_steps, "agent_steps": agent_steps,
-                   "wall_s": round(wall_before + time.perf_counter() - start, 2),
-                   "agent_steps_per_s": new_agent_steps / max(sample_wall, 1e-9), "episodes": len(episodes),
-                   # Where the iteration's time went: the workers' sampling, the learner, validation.
-                   "sample_s": round(sample_wall, 3), "update_s": round(update_s, 3), "validate_s": round(validate_s, 3),
-                   **summary, **validation, "workers_replaced": pool.replaced, **stats}
+            row = {
+                "iteration": iteration,
+                "env_steps": env_steps,
+                "agent_steps": agent_steps,
+                "wall_s": round(wall_before + time.perf_counter() - start, 2),
+                "agent_steps_per_s": new_agent_steps / max(sample_wall, 1e-9),
+                "episodes": len(episodes),
+                # Where the iteration's time went: the workers' sampling, the learner, validation.
+                "sample_s": round(sample_wall, 3),
+                "update_s": round(update_s, 3),
+                "validate_s": round(validate_s, 3),
+                **summary,
+                **validation,
+                "workers_replaced": pool.replaced,
+                **stats,
+            }
             progress_csv.append([row])
             if interrupted:
                 raise KeyboardInterrupt

@@ -52,8 +52,9 @@ def build_worker(index: int, spec: WorkerSpec):
     from sfdpo_sumo.algos import make_algorithm
 
     env = make_env(spec.scenario, **spec.env_options)
-    algorithm = make_algorithm(spec.algo, spec.obs_dim, spec.feature_dim, spec.n_objective, seed=index,
-                               **spec.algo_config)
+    algorithm = make_algorithm(
+        spec.algo, spec.obs_dim, spec.feature_dim, spec.n_objective, seed=index, **spec.algo_config
+    )
     return env, algorithm
 
 
@@ -106,8 +107,9 @@ class WorkerPool:
 
     def _start(self, index: int) -> None:
         parent, child = self._context.Pipe()
-        process = self._context.Process(target=_worker_main, args=(index, self.spec, child), daemon=True,
-                                        name=f"rollout-worker-{index}")
+        process = self._context.Process(
+            target=_worker_main, args=(index, self.spec, child), daemon=True, name=f"rollout-worker-{index}"
+        )
         process.start()
         child.close()
         self._workers[index] = (process, parent)
