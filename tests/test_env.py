@@ -288,3 +288,38 @@ def test_a_minor_road_av_running_into_priority_traffic_pays_the_conflict_cost():
     assert len(costs[0.0]) == len(costs[1.0])  # the cost changes the reward, not the traffic
     extra = costs[0.0] - costs[1.0]
     assert (extra >= 0).all() and (extra > 0.2).sum() >= 3
+
+
+def test_tanh_gap_encoding_sharpens_the_safety_margins_around_their_thresholds():
+    from sfdpo_sumo.env import observations as layout
+
+    def observe(encoding: str) -> np.ndarray:
+        env = make_env("crossing", seed=0, gap_encoding=encoding)
+        obs, _ = env.reset(seed=7000)  # a seed with leaders and conflicts in range
+        rows = []
+        for _ in range(25):  # the same actions, so both envs see the same traffic
+            obs, *_ = env.step({a: np.array([0.3, 0.0]) for a in env.agents})
+            rows += [obs[a] for a in sorted(env.agents)]
+        env.close()
+        return np.array(rows)
+
+    linear, sharp = observe("linear"), observe("tanh")
+    assert linear.shape == sharp.shape
+    scales = {"conflict_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
+              "yield_go_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
+              "stop_margin": (layout.JUNCTION_DISTANCE_SCALE, layout.MARGIN_TANH_SCALE),
+              "leader_gap": (60.0, layout.MARGIN_TANH_SCALE),  # the observation radius
+              "min_ttc": (layout.TTC_OBSERVED, layout.TTC_TANH_SCALE)}
+    for name, (linear_scale, tanh_scale) in scales.items():
+        column = EGO[name]
+        unsaturated = np.abs(linear[:, column]) < 0.999
+        assert unsaturated.sum() > 5, name
+        expected = np.tanh(linear[unsaturated, column] * linear_scale / tanh_scale)
+        np.testing.assert_allclose(sharp[unsaturated, column], expected, atol=2e-4, err_msg=name)
+        # Near the threshold the tanh reading moves several times faster than the linear one.
+        assert layout.TIME_SCALE / layout.PET_TANH_SCALE > 4
+    others = [c for c in range(len(layout.EGO_FIELDS)) if layout.EGO_FIELDS[c] not in (
+        "conflict_pet", "yield_pet", "conflict_go_pet", "yield_go_pet", "stop_margin", "leader_gap", "min_ttc")]
+    np.testing.assert_array_equal(linear[:, others], sharp[:, others])
+    with pytest.raises(Exception, match="gap_encoding"):
+        make_env("crossing", gap_encoding="log")

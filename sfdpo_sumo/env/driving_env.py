@@ -475,6 +475,7 @@ class SumoDrivingEnv(ParallelEnv):
             time_in,
             route_length,
             self._decel,
+            s.gap_encoding,
         )
 
     def _terminal_features(

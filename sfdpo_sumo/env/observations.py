@@ -7,6 +7,8 @@ One compiled pass per step writes every agent's row (see neighbourhood.py for wh
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -20,6 +22,11 @@ ACCEL_SCALE = 5.0  # m/s^2
 JUNCTION_DISTANCE_SCALE = 100.0  # m
 TTC_OBSERVED = 10.0  # s; longer times to collision read as 1 (no threat)
 TIME_SCALE = 10.0  # s; times to reach a junction, saturating at 1
+GAP_ENCODINGS = ("linear", "tanh")
+# The "tanh" encoding's scales: tanh(x / scale) has its steepest slope where the decision flips.
+PET_TANH_SCALE = 2.0  # s
+MARGIN_TANH_SCALE = 10.0  # m, stopping margin and leader gap
+TTC_TANH_SCALE = 3.0  # s
 
 EGO_FIELDS = (
     "speed",
@@ -86,7 +93,13 @@ def build_observations(
     time_in_network: np.ndarray,
     route_length: np.ndarray,
     decel: float,
+    gap_encoding: str = "linear",
 ) -> np.ndarray:
+    """gap_encoding: "linear" divides the safety margins (PETs, stopping margin, leader gap, TTC) by
+    their scales like every other field; "tanh" squashes them with tanh around the threshold that
+    decides (a PET of 0 s, a margin of 0 m), so +-0.5 s reads as +-0.24 rather than +-0.05."""
+    if gap_encoding not in GAP_ENCODINGS:
+        raise ValueError(f"gap_encoding must be one of {GAP_ENCODINGS}, got {gap_encoding!r}")
     rows = np.ascontiguousarray(rows, dtype=np.int64)
     return _observations(
         rows,
@@ -132,6 +145,7 @@ def build_observations(
         np.asarray(time_in_network, dtype=np.float64),
         np.asarray(route_length, dtype=np.float64),
         float(decel),
+        gap_encoding == "tanh",
     )
 
 
@@ -139,6 +153,11 @@ def build_observations(
 def _clip(value):
     # NaN stays NaN, as with np.clip: a NaN in an observation is a bug to see, not to hide.
     return 1.0 if value > 1.0 else (-1.0 if value < -1.0 else value)
+
+
+@njit(cache=True)
+def _pet(value, tanh_gap):
+    return math.tanh(value / PET_TANH_SCALE) if tanh_gap else value / TIME_SCALE
 
 
 @njit(cache=True)
@@ -186,6 +205,7 @@ def _observations(
     time_in_network,
     route_length,
     decel,
+    tanh_gap,
 ):
     a, k = index.shape
     n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
@@ -213,9 +233,12 @@ def _observations(
         min_ttc = min(TTC_OBSERVED, leader_ttc[i])
         for slot in range(k):
             min_ttc = min(min_ttc, ttc[i, slot])
-        row[13] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
+        if tanh_gap:
+            row[13] = math.tanh(leader_gap[i] / MARGIN_TANH_SCALE)  # inf: 1
+        else:
+            row[13] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
         row[14] = leader_closing[i] / SPEED_SCALE
-        row[15] = min_ttc / TTC_OBSERVED
+        row[15] = math.tanh(min_ttc / TTC_TANH_SCALE) if tanh_gap else min_ttc / TTC_OBSERVED
         row[16] = signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
         row[17] = signal_state[r] == YELLOW
         row[18] = signal_state[r] == RED
@@ -227,13 +250,14 @@ def _observations(
         row[22] = yield_time[i] / TIME_SCALE
         row[23] = yield_inside[i]
         # Predicted post-encroachment times (negative: ego and the other would meet in the junction).
-        row[24] = conflict_pet[i] / TIME_SCALE
-        row[25] = yield_pet[i] / TIME_SCALE
-        row[26] = conflict_go_pet[i] / TIME_SCALE
-        row[27] = yield_go_pet[i] / TIME_SCALE
+        row[24] = _pet(conflict_pet[i], tanh_gap)
+        row[25] = _pet(yield_pet[i], tanh_gap)
+        row[26] = _pet(conflict_go_pet[i], tanh_gap)
+        row[27] = _pet(yield_go_pet[i], tanh_gap)
         # How far before the junction ego could stop at its comfortable decel (negative: it cannot).
         stopping = speed[r] * speed[r] / (2.0 * decel)
-        row[28] = (0.0 if in_junction[r] else dist_to_entry[r] - stopping) / JUNCTION_DISTANCE_SCALE
+        margin = 0.0 if in_junction[r] else dist_to_entry[r] - stopping
+        row[28] = math.tanh(margin / MARGIN_TANH_SCALE) if tanh_gap else margin / JUNCTION_DISTANCE_SCALE
         for slot in range(k):  # NEIGHBOUR_FIELDS order; absent neighbours stay all zeros
             if present[i, slot]:
                 j, base = index[i, slot], n_ego + slot * n_neighbour
@@ -247,7 +271,7 @@ def _observations(
                 row[base + 7] = min(dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
                 row[base + 8] = conflict[i, slot]
                 row[base + 9] = has_right_of_way[i, slot]
-                row[base + 10] = pet[i, slot] / TIME_SCALE  # inf (no conflict) clips to 1
+                row[base + 10] = _pet(pet[i, slot], tanh_gap)  # inf (no conflict) reads 1
                 row[base + 11] = 1.0
         for f in range(weights.shape[1]):
             row[n_ego + k * n_neighbour + f] = weights[i, f] / MAX_WEIGHT

@@ -68,6 +68,10 @@ class Settings:
     # junction (too close to stop, or in it) on a predicted PET under 1 s with a vehicle ego must give
     # way to (features.priority_conflict_severity). 0: no such cost.
     conflict_cost: float = 0.0
+    # How the observation encodes the safety margins (PETs, stopping margin, leader gap, TTC):
+    # "linear" (value / scale, like every other field) or "tanh" (steepest where the decision flips);
+    # sfdpo_sumo/env/observations.py.
+    gap_encoding: str = "linear"
     neighbours: int = 6  # K nearest vehicles in the observation
     observation_radius: float = 60.0  # m, vehicles farther away are not observed
     neighbour_radius: float = 40.0  # m, CoPO's neighbourhood and SFDPO's interaction groups
@@ -116,6 +120,8 @@ class Settings:
         low, high = self.av_depart_window
         if not 0 <= low <= high < self.horizon:
             raise UserError(f"av_depart_window={self.av_depart_window} must lie within [0, horizon={self.horizon})")
+        if self.gap_encoding not in ("linear", "tanh"):
+            raise UserError(f"option gap_encoding={self.gap_encoding!r} must be 'linear' or 'tanh'")
         if self.av_control not in ("learner", "sumo"):
             raise UserError(f"option av_control={self.av_control!r} must be 'learner' or 'sumo'")
 
