@@ -15,8 +15,9 @@ WORKERS ?= 2
 EVAL_EPISODES ?= 50
 RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/best.pt
+LINT_PATHS := sfdpo_sumo tests experiments
 
-.PHONY: install install-ray test train eval eval-checkpoint bench networks table1 table1-eval tune clean
+.PHONY: install install-ray lint format test train eval eval-checkpoint bench networks table1 table1-eval tune clean
 
 install: $(STAMP)
 
@@ -31,6 +32,17 @@ $(STAMP): pyproject.toml
 # Ray, for `train --backend ray` (an optional extra).
 install-ray: $(STAMP)
 	$(PY) -m pip install -q -e '.[dev,ray]'
+
+# ruff (lint and format check) over the code, mypy over the package; configured in pyproject.toml.
+lint: $(STAMP)
+	$(VENV)/bin/ruff check $(LINT_PATHS)
+	$(VENV)/bin/ruff format --check $(LINT_PATHS)
+	$(VENV)/bin/mypy
+
+# What `make lint` checks, fixed where ruff can: formatting, import order and the like.
+format: $(STAMP)
+	$(VENV)/bin/ruff format $(LINT_PATHS)
+	$(VENV)/bin/ruff check --fix $(LINT_PATHS)
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -15,11 +15,15 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sfdpo_sumo.policies import RandomPolicy
+
+if TYPE_CHECKING:
+    from sfdpo_sumo.train.ray_workers import RayWorkerPool
+    from sfdpo_sumo.train.workers import WorkerPool
 
 # Growth runs on a 5 x 5 two-lane grid from netgenerate (the crossing saturates near 80 vehicles and
 # SUMO's insertion backlog then dominates) with generated demand of 1500 HV/h x these multipliers,
@@ -158,6 +162,7 @@ def _sampling_throughput(
     obs_dim = make_env(scenario, **options).obs_size
     spec = WorkerSpec(scenario, options, "ippo", {}, obs_dim, len(FEATURES), N_OBJECTIVE)
     actor = make_algorithm("ippo", obs_dim, len(FEATURES), N_OBJECTIVE, seed=0).actor_state_dict()
+    pool: WorkerPool | RayWorkerPool
     if backend == "ray":
         from sfdpo_sumo.train.ray_workers import RayWorkerPool
 

@@ -10,14 +10,14 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.train.trainer import TrainConfig
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, not argparse's usage block
+    def error(self, message: str) -> NoReturn:  # one line, not argparse's usage block
         raise UserError(f"{message} (see `python -m sfdpo_sumo {self.prog.split()[-1]} --help`)")
 
 
@@ -212,11 +212,13 @@ def run(argv: Sequence[str] | None = None) -> int:
     elif args.command == "networks":
         from sfdpo_sumo.networks import build_all, build_network
 
-        built = [build_network(folder) for folder in args.folders] if args.folders else build_all()
-        for folder, path in zip(args.folders or built, built):
-            if path is None:
+        built: list[Path | None] = (
+            [build_network(folder) for folder in args.folders] if args.folders else list(build_all())
+        )
+        for folder, net_file in zip(args.folders or built, built):
+            if net_file is None:
                 raise UserError(f"{folder} has no .nod.xml and .edg.xml to build a network from")
-            print(f"built {path}")
+            print(f"built {net_file}")
     return 0
 
 

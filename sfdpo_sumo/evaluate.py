@@ -89,14 +89,14 @@ def _evaluate(
         scenario,
         seed=seed,
         av_control=policy.av_control,
-        sumo_outputs=str(out / "sumo") if sumo_outputs else None,
+        sumo_outputs=str(out / "sumo") if sumo_outputs and out is not None else None,
         collision_outputs=str(scratch) if scratch else None,
         **options,
     )
     csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}
-    for name in csv:
-        (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
     if out:
+        for name in csv:
+            (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
         csv["collisions.csv"] = CsvAppender(out / "collisions.csv", list(crashes.COLUMNS))
         csv["collisions.csv"].write_header()  # written even when nothing crashed
         lanes = crashes.lane_geometry(env.scenario.net_file)
@@ -116,7 +116,7 @@ def _evaluate(
             + "\n"
         )
     ttc_threshold = env.settings.ttc_threshold
-    if sumo_outputs:
+    if sumo_outputs and out is not None:
         from sfdpo_sumo.metrics.sumo_outputs import write_vtypes
 
         (out / "sumo").mkdir(parents=True, exist_ok=True)
@@ -140,6 +140,7 @@ def _evaluate(
             rows.append(row)
             if not out:
                 continue
+            assert files is not None
             records = env.vehicle_records()
             junctions = env.junction_records()
             collisions = crashes.read_collisions(

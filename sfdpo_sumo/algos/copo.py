@@ -222,7 +222,9 @@ class CoPO(Algorithm):
                 loss = lcf_loss(idx)
                 self.optimizers["lcf"].zero_grad()
                 loss.backward()
-                totals["lcf_meta_grad_norm"] += self.lcf.params.grad.norm().item()
+                grad = self.lcf.params.grad
+                assert grad is not None  # backward() has just filled it
+                totals["lcf_meta_grad_norm"] += grad.norm().item()
                 self.optimizers["lcf"].step()
                 totals["lcf_loss"] += loss.item()
                 n_steps += 1

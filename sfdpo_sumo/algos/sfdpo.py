@@ -412,7 +412,7 @@ class SFDPO(Algorithm):
         """
         cfg = self.config
         # Only the trained parameters move (the log-std may be set by a schedule instead).
-        params = {k: v for k, v in self.policy.named_parameters() if v.requires_grad}
+        params: dict[str, Tensor] = {k: v for k, v in self.policy.named_parameters() if v.requires_grad}
 
         def policy_logp(p: dict[str, Tensor], x: Tensor, actions: Tensor) -> Tensor:
             return log_prob(functional_call(self.policy, p, (x,)), actions)
@@ -438,6 +438,7 @@ class SFDPO(Algorithm):
             # r^S of all rows (a row's A^S needs its trajectory's later rewards, and r^S needs the
             # group's w), then GAE with the socialised critic's values held fixed: linear in r^S.
             r_s = socialised_reward(w, b.features, b.free_flow, b.group, self.kept_cost(w, b))
+            assert prep.v_s is not None  # prepared whenever cfg.social
             adv_s, _ = gae(r_s, prep.v_s, b.done, cfg.gamma, cfg.gae_lambda)
             # Normalised over the outer rows WITH gradient: a w that only shifts or scales A^S leaves
             # the outer loss unchanged, so Omega cannot win by rescaling the socialised reward.
@@ -537,6 +538,7 @@ class SFDPO(Algorithm):
         # critic trains in every pass, so each gets `epochs` passes too.
         critics = [CriticTarget(self.feature_critic, prep.x, prep.psi, prep.ret_b)]
         if cfg.social:
+            assert prep.v_s is not None and prep.ret_s is not None  # prepared whenever cfg.social
             critics.append(CriticTarget(self.social_critic, prep.x, prep.v_s, prep.ret_s))
         personal_passes = -(-cfg.epochs // 2) if cfg.social else cfg.epochs
         personal = self.ppo_passes(
@@ -547,6 +549,7 @@ class SFDPO(Algorithm):
         stats["entropy"] = personal["entropy"]
         stats["policy_loss"] = personal["policy_loss"]
         if cfg.social:
+            assert prep.adv_s is not None and prep.r_s is not None  # prepared whenever cfg.social
             social_passes = cfg.epochs - personal_passes
             social = self.ppo_passes(
                 social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s), critics

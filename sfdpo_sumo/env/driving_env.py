@@ -149,6 +149,7 @@ class SumoDrivingEnv(ParallelEnv):
         union_rows = np.array([rows[a] for a in union], dtype=np.int64)
         near_all = self._neighbourhood(state, view, union_rows)
         if driving:
+            assert near_all is not None  # the union holds the driving agents
             near_driving = near_all if not newcomers else near_all.take(np.arange(len(driving)))
             features.update(self._driving_features(driving, union_rows[: len(driving)], state, view, near_driving))
         if self.settings.time_cost:  # every second in the network costs, standing ones included
@@ -164,7 +165,7 @@ class SumoDrivingEnv(ParallelEnv):
             position = {a: i for i, a in enumerate(union)}
             selection = np.array([position[a] for a in continuing], dtype=np.int64)
             obs_rows = union_rows[selection]
-            near = near_all.take(selection) if len(selection) else None
+            near = near_all.take(selection) if len(selection) and near_all is not None else None
         obs_now = self._observations(state, view, obs_rows, near)
         group_info = self._groups(continuing, near)
 
@@ -458,6 +459,7 @@ class SumoDrivingEnv(ParallelEnv):
         s = self.settings
         if len(rows) == 0:
             return np.zeros((0, self.obs_size), np.float32)
+        assert near is not None  # a neighbourhood comes with every non-empty set of rows
         ids = [state.ids[i] for i in rows]
         weights = np.array([self._agent_weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
         slots = view.slot[rows]

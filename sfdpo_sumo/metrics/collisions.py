@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
+from typing import cast
 
 from sfdpo_sumo.scenario.network import RoadNetwork
 
@@ -140,11 +141,14 @@ def _contact_on_lane(collision: dict, lane: tuple[list[tuple[float, float]], flo
         return True
     shape, width = lane
     return all(
-        distancePointToPolygon(tuple(float(v) for v in p.split(",")[:2]), shape) <= width / 2 + 0.1 for p in points
+        distancePointToPolygon(tuple(float(v) for v in p.split(",")[:2]), shape) <= width / 2 + 0.1
+        for p in cast(list[str], points)
     )
 
 
 def _number(text: str | None) -> float:
+    if text is None:
+        return math.nan
     try:
         return float(text)
     except (TypeError, ValueError):

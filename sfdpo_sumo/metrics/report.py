@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
+from typing import cast
 
 import matplotlib
 
@@ -78,10 +79,16 @@ def distributions(vehicles: pd.DataFrame, out: Path) -> Path:
 def read_fcd(path: Path) -> pd.DataFrame:
     rows = []
     for timestep in ElementTree.parse(path).getroot().iter("timestep"):
-        time = float(timestep.get("time"))
+        time = float(cast(str, timestep.get("time")))
         for vehicle in timestep.iter("vehicle"):
             rows.append(
-                (time, vehicle.get("id"), vehicle.get("lane"), float(vehicle.get("pos")), float(vehicle.get("speed")))
+                (
+                    time,
+                    vehicle.get("id"),
+                    vehicle.get("lane"),
+                    float(cast(str, vehicle.get("pos"))),
+                    float(cast(str, vehicle.get("speed"))),
+                )
             )
     return pd.DataFrame(rows, columns=["time", "vehicle_id", "lane", "pos", "speed"])
 

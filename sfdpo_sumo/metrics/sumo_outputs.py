@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -35,6 +36,8 @@ SSM_ENCOUNTER_TYPES = {
 
 
 def _number(text: str | None) -> float:
+    if text is None:
+        return math.nan
     try:
         return float(text)
     except (TypeError, ValueError):
@@ -43,9 +46,9 @@ def _number(text: str | None) -> float:
 
 def read_tripinfo(path: Path) -> dict[str, dict[str, float]]:
     """vehicle id -> duration, timeLoss, waitingTime, routeLength, arrival (s, m)."""
-    trips = {}
+    trips: dict[str, dict[str, float]] = {}
     for trip in ElementTree.parse(path).getroot().iter("tripinfo"):
-        trips[trip.get("id")] = {
+        trips[cast(str, trip.get("id"))] = {
             key: _number(trip.get(key))
             for key in ("depart", "arrival", "duration", "timeLoss", "waitingTime", "routeLength")
         }
@@ -67,7 +70,11 @@ def read_conflicts(
         drac = conflict.find("maxDRAC")
         pet = conflict.find("PET")
         where = next((e for e in (ttc, pet, drac) if e is not None and e.get("position") not in (None, "NA")), None)
-        x, y = (float(v) for v in where.get("position").split(",")) if where is not None else (math.nan, math.nan)
+        x, y = (
+            (float(v) for v in cast(str, where.get("position")).split(","))
+            if where is not None
+            else (math.nan, math.nan)
+        )
         junction = ""
         if where is not None and len(xy):
             distances = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
@@ -78,7 +85,7 @@ def read_conflicts(
             if ttc is not None and ttc.get("type") not in (None, "NA")
             else (pet.get("type") if pet is not None else None)
         )
-        ego, foe = conflict.get("ego"), conflict.get("foe")
+        ego, foe = cast(str, conflict.get("ego")), cast(str, conflict.get("foe"))
         rows.append(
             {
                 "begin": _number(conflict.get("begin")),

@@ -182,17 +182,18 @@ def _read_sumocfg(path: Path) -> tuple[Path, Path, list[Path]]:
     except ElementTree.ParseError as error:
         raise ScenarioError(f"cannot read {path}: {error}") from None
     net = root.find(".//net-file")
-    if net is None or not net.get("value"):
+    net_name = net.get("value") if net is not None else None
+    if not net_name:
         raise ScenarioError(f"{path} names no <net-file>; add one in its <input> section")
     base = path.resolve().parent
     routes = root.find(".//route-files")
     route_files = (
         [base / r.strip() for r in routes.get("value", "").split(",") if r.strip()] if routes is not None else []
     )
-    for file in [base / net.get("value"), *route_files]:
+    for file in [base / net_name, *route_files]:
         if not file.is_file():
             raise ScenarioError(f"{path} refers to {file.name}, which does not exist next to it")
-    return base, base / net.get("value"), route_files
+    return base, base / net_name, route_files
 
 
 def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
@@ -297,6 +298,7 @@ def _read_routes(route_files: list[Path]) -> dict[str, tuple[str, ...]]:
         except ElementTree.ParseError as error:
             raise ScenarioError(f"cannot read demand {path}: {error}") from None
         for route in root.iter("route"):
-            if route.get("id") and route.get("edges"):
-                routes[route.get("id")] = tuple(route.get("edges").split())
+            route_id, edges = route.get("id"), route.get("edges")
+            if route_id and edges:
+                routes[route_id] = tuple(edges.split())
     return routes

@@ -77,8 +77,8 @@ class SumoKernel:
         step_length: float,
         backend: str = "libsumo",
         gui: bool = False,
-        output_dir: Path | None = None,
-        collision_dir: Path | None = None,
+        output_dir: str | Path | None = None,
+        collision_dir: str | Path | None = None,
         extra_args: Sequence[str] = (),
         signal_ids: Sequence[str] = (),
         ssm_ttc: float = 3.0,
@@ -129,6 +129,7 @@ class SumoKernel:
         vehicles still driving at the end), the SSM device on every vehicle (TTC, DRAC, PET conflicts),
         fcd trajectories (replayable in sumo-gui) and statistic output."""
         folder = self.output_dir
+        assert folder is not None, "SUMO's outputs need an output_dir"
         folder.mkdir(parents=True, exist_ok=True)
         return [
             "--tripinfo-output",
@@ -151,8 +152,9 @@ class SumoKernel:
 
     def output_files(self, tag: str) -> dict[str, Path]:
         """The episode's files by kind: OUTPUT_KINDS with an output_dir, and "collisions"."""
-        kinds = OUTPUT_KINDS if self.output_dir is not None else ()
-        files = {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in kinds}
+        files: dict[str, Path] = {}
+        if self.output_dir is not None:
+            files = {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in OUTPUT_KINDS}
         if self.collision_dir is not None:
             files["collisions"] = self.collision_dir / f"{self._prefix}{tag}.collisions.xml"
         return files

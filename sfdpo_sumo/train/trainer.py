@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -37,6 +37,9 @@ from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
 from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
+
+if TYPE_CHECKING:
+    from sfdpo_sumo.train.ray_workers import RayWorkerPool
 
 log = logging.getLogger("sfdpo_sumo.train")
 
@@ -229,6 +232,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         )
 
     start = time.perf_counter()
+    pool: WorkerPool | RayWorkerPool
     if config.backend == "ray":
         from sfdpo_sumo.train.ray_workers import RayWorkerPool
 

@@ -13,7 +13,8 @@ import signal
 import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
-from typing import Any
+from multiprocessing.process import BaseProcess
+from typing import Any, cast
 
 import numpy as np
 
@@ -65,7 +66,8 @@ def run_task(env, algorithm, task: Task) -> tuple[list, float]:
     algorithm.load_actor_state_dict(task.actor_state)
     algorithm.generator.manual_seed(task.act_seed)
     rng = np.random.default_rng(task.act_seed)
-    episodes, steps, seed = [], 0, task.first_seed
+    episodes: list[Any] = []
+    steps, seed = 0, task.first_seed
     start = time.perf_counter()
     while (len(episodes) < task.episodes) if task.episodes > 0 else (steps < task.env_steps):
         episode = play_episode(env, algorithm, seed, rng, deterministic=task.deterministic)
@@ -96,14 +98,14 @@ class WorkerPool:
     def __init__(self, spec: WorkerSpec, n_workers: int) -> None:
         self.spec = spec
         self._context = mp.get_context("spawn")
-        self._workers: list[tuple[mp.Process, Connection] | None] = [None] * n_workers
+        self._workers: list[tuple[BaseProcess, Connection] | None] = [None] * n_workers
         self.replaced = 0
         for index in range(n_workers):
             self._start(index)
 
     @property
     def pids(self) -> list[int]:
-        return [w[0].pid for w in self._workers if w is not None]
+        return [cast(int, w[0].pid) for w in self._workers if w is not None]  # started, so with a pid
 
     def _start(self, index: int) -> None:
         parent, child = self._context.Pipe()
@@ -115,8 +117,13 @@ class WorkerPool:
         self._workers[index] = (process, parent)
         log.info("worker %d started (pid %d)", index, process.pid)
 
+    def _worker(self, index: int) -> tuple[BaseProcess, Connection]:
+        worker = self._workers[index]
+        assert worker is not None, f"worker {index} was never started"
+        return worker
+
     def _replace(self, index: int, why: str) -> None:
-        process, connection = self._workers[index]
+        process, connection = self._worker(index)
         log.warning("worker %d (pid %d) %s; replaced, its episodes dropped", index, process.pid, why)
         connection.close()
         if process.is_alive():
@@ -129,7 +136,7 @@ class WorkerPool:
         """Run one task per worker; return the episodes of those that finished and their max wall time."""
         pending: dict[Connection, int] = {}
         for index, task in enumerate(tasks):
-            process, connection = self._workers[index]
+            process, connection = self._worker(index)
             try:
                 connection.send(task)
                 pending[connection] = index
@@ -138,7 +145,7 @@ class WorkerPool:
         results: dict[int, list] = {}
         wall = 0.0
         while pending:
-            for connection in wait(list(pending), timeout=5.0):
+            for connection in cast(list[Connection], wait(list(pending), timeout=5.0)):
                 index = pending.pop(connection)
                 try:
                     results[index], seconds = connection.recv()
@@ -146,7 +153,7 @@ class WorkerPool:
                 except (EOFError, OSError, ConnectionResetError):
                     self._replace(index, "died")
             for connection, index in list(pending.items()):  # a killed worker may not close its pipe at once
-                if not self._workers[index][0].is_alive():
+                if not self._worker(index)[0].is_alive():
                     pending.pop(connection)
                     self._replace(index, "died")
         # In worker order, not arrival order: the same seed gives the same batch, row for row.
