@@ -22,6 +22,7 @@ import numpy as np
 from sfdpo_sumo.policies import RandomPolicy
 
 if TYPE_CHECKING:
+    from sfdpo_sumo.env.driving_env import SumoDrivingEnv
     from sfdpo_sumo.train.ray_workers import RayWorkerPool
     from sfdpo_sumo.train.workers import WorkerPool
 
@@ -32,7 +33,7 @@ GROWTH_DEMAND_SCALES = (0.3, 1.6, 7.5)
 GROWTH_VEHICLES_PER_HOUR = 1500.0
 
 
-def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
+def _env_episode(env: SumoDrivingEnv, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
     observations, _ = env.reset(seed=seed)
     env.kernel.start_recording()
     start_sim, start = env.kernel.time, time.perf_counter()
@@ -44,7 +45,7 @@ def _env_episode(env, seed: int, policy: RandomPolicy) -> tuple[float, float, li
     return time.perf_counter() - start, env.kernel.time - start_sim, vehicles, agents
 
 
-def _raw_episode(env, seed: int, recording: list) -> tuple[float, float, list[int]]:
+def _raw_episode(env: SumoDrivingEnv, seed: int, recording: list) -> tuple[float, float, list[int]]:
     env.reset(seed=seed)  # same demand, AV schedule and state at the first decision
     start_sim, start = env.kernel.time, time.perf_counter()
     counts = env.kernel.bare_loop(recording, env.settings.steps_per_decision)

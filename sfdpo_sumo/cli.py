@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -38,7 +38,7 @@ def _settings(pairs: Sequence[str]) -> dict[str, Any]:
     return options
 
 
-def _int_at_least(minimum: int):
+def _int_at_least(minimum: int) -> Callable[[str], int]:
     """argparse type: a whole number >= minimum, with a message that says so."""
 
     def parse(text: str) -> int:

@@ -95,7 +95,9 @@ class SumoDrivingEnv(ParallelEnv):
     def action_space(self, agent: str) -> spaces.Box:
         return self._action_space
 
-    def reset(self, seed: int | None = None, options: dict | None = None):
+    def reset(
+        self, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
         """Start an episode with traffic seed `seed` (default: the previous episode's seed + 1)."""
         self.episode_seed = self._next_seed if seed is None else int(seed)
         self._next_seed = self.episode_seed + 1
@@ -118,7 +120,9 @@ class SumoDrivingEnv(ParallelEnv):
         obs, infos = self._observe_new(events_new)
         return obs, infos
 
-    def step(self, actions: dict[str, np.ndarray]):
+    def step(
+        self, actions: dict[str, np.ndarray]
+    ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
         if self._done:
             raise RuntimeError("step() called after the episode ended; call reset() first")
         live = list(self.agents)
@@ -378,7 +382,7 @@ class SumoDrivingEnv(ParallelEnv):
             codes[i] = SIGNAL_STATES.get(states[signal][link], RED) if signal >= 0 else -1
         return codes
 
-    def _observe_new(self, newcomers: list[str]):
+    def _observe_new(self, newcomers: list[str]) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
         state, view, rows = self._state, self._view, self._rows
         obs_rows = np.array([rows[a] for a in newcomers], dtype=np.int64)
         near = self._neighbourhood(state, view, obs_rows)

@@ -6,6 +6,7 @@ import csv
 import math
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 
 class CsvAppender:
@@ -44,7 +45,7 @@ class CsvAppender:
             handle.flush()
 
 
-def _cell(value):
+def _cell(value: Any) -> Any:
     if isinstance(value, float):
         return "" if math.isnan(value) else round(value, 6)
     return value

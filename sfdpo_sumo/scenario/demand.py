@@ -12,12 +12,16 @@ from __future__ import annotations
 import hashlib
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
 from sfdpo_sumo.cache import cache_folder
 from sfdpo_sumo.errors import ScenarioError
+
+if TYPE_CHECKING:
+    from sfdpo_sumo.scenario.network import RoadNetwork
 
 # Human drivers that differ in desired speed, imperfection, headway, gap acceptance and impatience;
 # the same population as the shipped crossing's.
@@ -51,7 +55,9 @@ AV_TYPE = 'accel="2.6" decel="4.5" emergencyDecel="9.0" sigma="0.0" tau="1.0" sp
 MAX_ROUTES = 40
 
 
-def generate_demand(net_file: Path, network, vehicles_per_hour: float, seed: int, av_type: str = "av") -> Path:
+def generate_demand(
+    net_file: Path, network: RoadNetwork, vehicles_per_hour: float, seed: int, av_type: str = "av"
+) -> Path:
     """Write (or reuse) a demand file for net_file; returns its path."""
     digest = hashlib.sha256(Path(net_file).read_bytes()).hexdigest()[:16]
     path = (
@@ -97,7 +103,7 @@ def generate_demand(net_file: Path, network, vehicles_per_hour: float, seed: int
     return path
 
 
-def plan_routes(net_file: Path, network, seed: int) -> list[tuple[str, ...]]:
+def plan_routes(net_file: Path, network: RoadNetwork, seed: int) -> list[tuple[str, ...]]:
     import sumolib
 
     net = sumolib.net.readNet(str(net_file))

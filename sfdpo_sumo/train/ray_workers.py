@@ -12,6 +12,7 @@ import logging
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, run_task
@@ -20,7 +21,7 @@ log = logging.getLogger("sfdpo_sumo.train")
 INSTALL_HINT = "--backend ray needs Ray: pip install -e '.[ray]' (or make install-ray)"
 
 
-def _import_ray():
+def _import_ray() -> Any:
     try:
         import ray
     except ImportError:

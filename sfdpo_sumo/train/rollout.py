@@ -9,11 +9,15 @@ reported with the observation it acted on).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
 from sfdpo_sumo.algos import Algorithm, RolloutBatch
+
+if TYPE_CHECKING:
+    from sfdpo_sumo.env.driving_env import SumoDrivingEnv
 
 
 @dataclass
@@ -30,7 +34,7 @@ class EpisodeRollout:
 
 
 def play_episode(
-    env, algorithm: Algorithm, seed: int, rng: np.random.Generator, deterministic: bool = False
+    env: SumoDrivingEnv, algorithm: Algorithm, seed: int, rng: np.random.Generator, deterministic: bool = False
 ) -> EpisodeRollout:
     observations, infos = env.reset(seed=seed)
     contexts: dict[str, np.ndarray] = {}

@@ -29,7 +29,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from sfdpo_sumo.algos import ALGORITHMS, make_algorithm
+from sfdpo_sumo.algos import ALGORITHMS, Algorithm, make_algorithm
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.metrics.plots import learning_curves
@@ -132,7 +132,7 @@ def _episode_summary(episodes: list) -> dict[str, float]:
     return summary
 
 
-def _validate(pool, algorithm, config: TrainConfig) -> dict[str, float]:
+def _validate(pool: WorkerPool | RayWorkerPool, algorithm: Algorithm, config: TrainConfig) -> dict[str, float]:
     """Mean actions on the fixed validation seeds; the metrics averaged over the episodes."""
     actor = algorithm.actor_state_dict()
     # Exactly seeds base .. base + V - 1 whatever the number of workers, so every validation (also

@@ -14,9 +14,13 @@ import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from sfdpo_sumo.algos import Algorithm
+    from sfdpo_sumo.env.driving_env import SumoDrivingEnv
 
 log = logging.getLogger("sfdpo_sumo.train")
 
@@ -44,7 +48,7 @@ class Task:
     deterministic: bool = False  # mean actions (validation), not samples
 
 
-def build_worker(index: int, spec: WorkerSpec):
+def build_worker(index: int, spec: WorkerSpec) -> tuple[SumoDrivingEnv, Algorithm]:
     """The env and algorithm of one rollout worker (in its own process)."""
     import torch
 
@@ -59,7 +63,7 @@ def build_worker(index: int, spec: WorkerSpec):
     return env, algorithm
 
 
-def run_task(env, algorithm, task: Task) -> tuple[list, float]:
+def run_task(env: SumoDrivingEnv, algorithm: Algorithm, task: Task) -> tuple[list, float]:
     """Play whole episodes with the task's weights until it has its env steps (or its episodes)."""
     from sfdpo_sumo.train.rollout import play_episode
 
