@@ -17,7 +17,7 @@ RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/best.pt
 LINT_PATHS := sfdpo_sumo tests experiments
 
-.PHONY: install install-ray lint format test train eval eval-checkpoint bench networks table1 table1-eval tune clean
+.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks table1 table1-eval tune clean
 
 install: $(STAMP)
 
@@ -46,6 +46,10 @@ format: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# The tests that start no training run (`slow` marks those): every module, in under 2 minutes.
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
 
 # Trains ALGO on SCENARIO, then evaluates the best checkpoint on held-out traffic seeds (EVAL_SEED..).
 # A run folder that exists is resumed, so `make train` again continues it.

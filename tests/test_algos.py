@@ -290,6 +290,7 @@ def test_batch_validation_and_concat():
 # --- learning --------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_ippo_learns_a_one_step_bandit():
     """Reward -(|a - a*|^2) on one-step episodes: PPO must move the mean towards a* and shrink std."""
     algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, hidden_sizes=(32, 32), lr=3e-3, epochs=4, minibatch_size=128)

@@ -37,6 +37,7 @@ def _train(out, backend: str, steps: int, *extra: str) -> list[str]:
     ]
 
 
+@pytest.mark.slow
 def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
     pytest.importorskip("ray", reason="the Ray backend is an optional extra: pip install -e '.[ray]'")
     local, ray_run = tmp_path / "local", tmp_path / "ray"

@@ -6,6 +6,7 @@ import os
 
 import matplotlib.image
 import pandas as pd
+import pytest
 from conftest import cli
 
 
@@ -15,6 +16,7 @@ def _not_empty(path) -> None:
     assert image.std() > 0.01, f"{path} is blank"
 
 
+@pytest.mark.slow
 def test_report_compare_and_replay(tmp_path):
     sumo, random = tmp_path / "sumo", tmp_path / "random"
     for policy, folder in (("sumo", sumo), ("random", random)):

@@ -80,6 +80,7 @@ def _grid(folder) -> str:
     return str(folder / "grid.net.xml")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["crossing", "tjunction", "corridor", "grid"])
 def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
     out = tmp_path / "run"
@@ -114,6 +115,7 @@ def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
     [_signalised_crossing, _unsignalised_junction, _grid],
     ids=["signalised-crossing", "unsignalised-t", "grid"],
 )
+@pytest.mark.slow
 def test_bare_network_from_outside_trains_2000_steps_and_evaluates(tmp_path, make_net):
     net = make_net(tmp_path / "elsewhere")
     out = tmp_path / "run"

@@ -71,6 +71,7 @@ def test_rollout_batch_from_real_episode_is_valid():
         env.close()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
 def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):
     out = tmp_path / algo
@@ -103,6 +104,7 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     assert len(pd.read_csv(evaluation / "vehicles.csv")) > 0
 
 
+@pytest.mark.slow
 def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(
@@ -116,6 +118,7 @@ def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
     assert "replaced" in (out / "train.log").read_text()
 
 
+@pytest.mark.slow
 def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(
@@ -134,6 +137,7 @@ def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
     assert list(_progress(out)["iteration"]) == list(range(1, len(steps) + 1))
 
 
+@pytest.mark.slow
 def test_sigint_saves_and_exits_cleanly(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(

@@ -1,0 +1,305 @@
+"""The numba kernels against plain-numpy references on random inputs.
+
+Each reference is written here from the kernel's documented meaning (kinematics, the ego frame,
+nearest-first selection, closing speed along the line of sight), not from its loops: the time to
+cover a distance comes from bisection on the position function, the ego frame from a rotation
+matrix, the K nearest from a stable sort.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from sfdpo_sumo.env.actions import LANE_INTENT, commands
+from sfdpo_sumo.env.neighbourhood import CLOSING_MIN, VEHICLE_LENGTH, neighbourhood, time_to_cover
+
+SEEDS = range(6)
+
+
+# --- time_to_cover ---------------------------------------------------------------------------
+
+
+def reference_time_to_cover(distance: np.ndarray, speed: np.ndarray, accel: np.ndarray, top: np.ndarray) -> np.ndarray:
+    """Bisection on the distance driven by time t: speed rising at `accel` up to max(top, speed,
+    0.1), then held; without acceleration, cruising at max(speed, 0.1)."""
+    distance, speed, accel, top = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (distance, speed, accel, top))
+    )
+    cruise = np.maximum(top, np.maximum(speed, 0.1))
+    rate = np.where(accel > 0, accel, 1.0)  # placeholder where there is no ramp
+
+    def driven(t: np.ndarray) -> np.ndarray:
+        ramp_end = (cruise - speed) / rate
+        ramping = np.minimum(t, ramp_end)
+        accelerating = speed * ramping + 0.5 * rate * ramping**2 + cruise * np.maximum(t - ramp_end, 0.0)
+        return np.where(accel > 0, accelerating, np.maximum(speed, 0.1) * t)
+
+    low, high = np.zeros_like(distance), np.ones_like(distance)
+    while (driven(high) < distance).any():
+        high = np.where(driven(high) < distance, 2 * high, high)
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        short = driven(middle) < distance
+        low, high = np.where(short, middle, low), np.where(short, high, middle)
+    return np.where(distance <= 0, 0.0, 0.5 * (low + high))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_time_to_cover_matches_the_kinematics(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 400
+    distance = rng.uniform(-5.0, 150.0, n)
+    speed = rng.uniform(0.0, 20.0, n)
+    speed[rng.random(n) < 0.1] = 0.0  # standing starts
+    accel = rng.uniform(-1.0, 4.0, n)  # some without acceleration
+    top = rng.uniform(0.0, 20.0, n)  # some below the current speed
+    got = np.array([time_to_cover(*args) for args in zip(distance, speed, accel, top)])
+    np.testing.assert_allclose(got, reference_time_to_cover(distance, speed, accel, top), rtol=1e-9, atol=1e-9)
+
+
+# --- neighbourhood ---------------------------------------------------------------------------
+
+
+def random_traffic(rng: np.random.Generator, n: int, movements: int) -> tuple[SimpleNamespace, SimpleNamespace]:
+    """A VehicleState and TrafficView with the fields the neighbourhood reads, in the kernel's dtypes.
+    Few roads and lanes, so that vehicles share a lane often; movement -1 is "no junction ahead"."""
+    leader = np.where(rng.random(n) < 0.6, rng.integers(0, n, n), -1).astype(np.int64)
+    state = SimpleNamespace(
+        x=rng.uniform(0.0, 80.0, n),
+        y=rng.uniform(0.0, 80.0, n),
+        speed=rng.uniform(0.0, 15.0, n) * (rng.random(n) > 0.15),
+        angle=rng.uniform(0.0, 360.0, n),
+        lane_index=rng.integers(0, 2, n).astype(np.int64),
+        leader=leader,
+        leader_gap=rng.uniform(-1.0, 60.0, n),
+    )
+    view = SimpleNamespace(
+        road_code=rng.integers(0, 3, n).astype(np.int64),
+        next_movement=rng.integers(-1, movements, n).astype(np.int64),
+        in_junction=rng.random(n) < 0.2,
+        dist_to_entry=rng.uniform(0.0, 80.0, n),
+        dist_to_exit=rng.uniform(5.0, 120.0, n),
+        speed_limit=rng.uniform(8.0, 15.0, n),
+    )
+    view.dist_to_entry[view.in_junction] = 0.0
+    return state, view
+
+
+def random_movements(rng: np.random.Generator, movements: int) -> tuple[np.ndarray, np.ndarray]:
+    """Symmetric foes and who yields among them, padded with a last row and column for "none"."""
+    conflicts = np.zeros((movements + 1, movements + 1), dtype=bool)
+    upper = np.triu(rng.random((movements, movements)) < 0.5, 1)
+    conflicts[:movements, :movements] = upper | upper.T
+    must_yield = conflicts & (rng.random(conflicts.shape) < 0.5)
+    return conflicts, must_yield
+
+
+def reference_neighbourhood(
+    state: SimpleNamespace,
+    view: SimpleNamespace,
+    agents: np.ndarray,
+    k: int,
+    radius: float,
+    conflicts: np.ndarray,
+    must_yield: np.ndarray,
+    accel_max: float,
+) -> dict[str, np.ndarray]:
+    n, a = len(state.x), len(agents)
+    theta = np.radians(state.angle)
+    heading = np.stack([np.sin(theta), np.cos(theta)], axis=1)  # x east, y north; SUMO: 0 = north, clockwise
+    position = np.stack([state.x, state.y], axis=1)
+    velocity = state.speed[:, None] * heading
+    pace = np.maximum(state.speed, 1.0)
+    arrival = np.where(view.in_junction, 0.0, view.dist_to_entry / pace)
+    clearance = view.dist_to_exit / pace
+    move = view.next_movement
+
+    def foes(i: int, j: np.ndarray) -> np.ndarray:
+        return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]]
+
+    per_slot = {
+        "index": np.full((a, k), -1),
+        "present": np.zeros((a, k), bool),
+        "distance": np.zeros((a, k)),
+        "forward": np.zeros((a, k)),
+        "left": np.zeros((a, k)),
+        "rel_forward_speed": np.zeros((a, k)),
+        "rel_left_speed": np.zeros((a, k)),
+        "heading_cos": np.zeros((a, k)),
+        "heading_sin": np.zeros((a, k)),
+        "conflict": np.zeros((a, k), bool),
+        "has_right_of_way": np.zeros((a, k), bool),
+        "pet": np.full((a, k), np.inf),
+        "ahead_in_lane": np.zeros((a, k), bool),
+        "relevant": np.zeros((a, k), bool),
+        "yields_to_ego": np.zeros((a, k), bool),
+        "ttc": np.full((a, k), np.inf),
+    }
+    per_agent = {
+        name: np.full(a, np.inf)
+        for name in ("conflict_time", "conflict_pet", "yield_time", "yield_pet", "conflict_go_pet", "yield_go_pet")
+    }
+    per_agent |= {"conflict_inside": np.zeros(a, bool), "yield_inside": np.zeros(a, bool)}
+    per_agent |= {"leader_gap": np.full(a, np.inf), "leader_closing": np.zeros(a), "leader_ttc": np.full(a, np.inf)}
+    agent_distance, agent_conflict = np.zeros((a, a)), np.zeros((a, a), bool)
+
+    others = np.arange(n)
+    for i, ego in enumerate(agents):
+        d = np.linalg.norm(position - position[ego], axis=1)
+        in_range = (others != ego) & (d <= radius)
+        # The ego frame: rows are ego's forward axis and its left (90 degrees anticlockwise).
+        forward_axis = heading[ego]
+        frame = np.array([forward_axis, [-forward_axis[1], forward_axis[0]]])
+        nearest = [j for j in np.argsort(d, kind="stable") if in_range[j]][:k]
+        for slot, j in enumerate(nearest):
+            relative = frame @ (position[j] - position[ego])
+            relative_velocity = frame @ (velocity[j] - velocity[ego])
+            conflicting = bool(foes(ego, np.array([j]))[0])
+            same_lane = view.road_code[j] == view.road_code[ego] and state.lane_index[j] == state.lane_index[ego]
+            ahead = same_lane and relative[0] > 0
+            closing = -relative @ relative_velocity / d[j]  # how fast the distance shrinks
+            row = per_slot
+            row["index"][i, slot], row["present"][i, slot], row["distance"][i, slot] = j, True, d[j]
+            row["forward"][i, slot], row["left"][i, slot] = relative
+            row["rel_forward_speed"][i, slot], row["rel_left_speed"][i, slot] = relative_velocity
+            row["heading_cos"][i, slot], row["heading_sin"][i, slot] = frame @ heading[j]
+            row["conflict"][i, slot] = conflicting
+            row["has_right_of_way"][i, slot] = conflicting and must_yield[move[ego], move[j]]
+            if conflicting:
+                row["pet"][i, slot] = max(arrival[j] - clearance[ego], arrival[ego] - clearance[j])
+            row["ahead_in_lane"][i, slot] = ahead
+            row["relevant"][i, slot] = conflicting or ahead
+            row["yields_to_ego"][i, slot] = conflicting or (same_lane and relative[0] < 0)
+            if (conflicting or ahead) and closing > CLOSING_MIN:
+                row["ttc"][i, slot] = max(d[j] - VEHICLE_LENGTH, 0.0) / closing
+        # Gap acceptance over every conflicting vehicle, however far.
+        foe = foes(ego, others) & (others != ego)
+        yield_to = foe & must_yield[move[ego], move]
+        encroachment = np.maximum(arrival - clearance[ego], arrival[ego] - clearance)
+        go_arrival = (
+            0.0
+            if view.in_junction[ego]
+            else reference_time_to_cover(view.dist_to_entry[ego], state.speed[ego], accel_max, view.speed_limit[ego])
+        )
+        go_clearance = reference_time_to_cover(
+            view.dist_to_exit[ego], state.speed[ego], accel_max, view.speed_limit[ego]
+        )
+        go_encroachment = np.maximum(arrival - go_clearance, go_arrival - clearance)
+        for prefix, chosen in (("conflict", foe), ("yield", yield_to)):
+            if chosen.any():
+                per_agent[f"{prefix}_time"][i] = arrival[chosen].min()
+                per_agent[f"{prefix}_inside"][i] = view.in_junction[chosen].any()
+                per_agent[f"{prefix}_pet"][i] = encroachment[chosen].min()
+                per_agent[f"{prefix}_go_pet"][i] = go_encroachment[chosen].min()
+        leader = state.leader[ego]
+        if leader >= 0:
+            gap, closing = max(state.leader_gap[ego], 0.0), state.speed[ego] - state.speed[leader]
+            per_agent["leader_gap"][i], per_agent["leader_closing"][i] = gap, closing
+            if closing > CLOSING_MIN:
+                per_agent["leader_ttc"][i] = gap / closing
+        agent_distance[i] = np.where(in_range, d, np.inf)[agents]
+        agent_distance[i, i] = 0.0
+        agent_conflict[i] = foes(ego, agents)
+    return per_slot | per_agent | {"agent_distance": agent_distance, "agent_conflict": agent_conflict}
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_neighbourhood_matches_the_numpy_reference(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n, movements, k, radius, accel_max = int(rng.integers(2, 30)), 6, 6, 40.0, 2.6
+    state, view = random_traffic(rng, n, movements)
+    conflicts, must_yield = random_movements(rng, movements)
+    agents = rng.permutation(n)[: int(rng.integers(1, n + 1))].astype(np.int64)
+    near = neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max)
+    expected = reference_neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max)
+    assert set(expected) == set(near.__dataclass_fields__)
+    for name, want in expected.items():
+        got = getattr(near, name)
+        assert got.shape == want.shape, name
+        if want.dtype == bool:
+            np.testing.assert_array_equal(got, want, err_msg=name)
+        else:
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9, err_msg=name)
+
+
+def test_neighbourhood_of_a_simple_scene() -> None:
+    """By hand: ego heading east at 10 m/s, one car 20 m ahead in its lane at 4 m/s, one 10 m to its
+    left (north) heading north; only the first is closing."""
+    state = SimpleNamespace(
+        x=np.array([0.0, 20.0, 0.0]),
+        y=np.array([0.0, 0.0, 10.0]),
+        speed=np.array([10.0, 4.0, 5.0]),
+        angle=np.array([90.0, 90.0, 0.0]),
+        lane_index=np.zeros(3, np.int64),
+        leader=np.full(3, -1, np.int64),
+        leader_gap=np.zeros(3),
+    )
+    view = SimpleNamespace(
+        road_code=np.array([0, 0, 1], np.int64),
+        next_movement=np.full(3, -1, np.int64),
+        in_junction=np.zeros(3, bool),
+        dist_to_entry=np.full(3, np.inf),
+        dist_to_exit=np.full(3, np.inf),
+        speed_limit=np.full(3, 13.9),
+    )
+    none = np.zeros((1, 1), bool)
+    near = neighbourhood(state, view, np.array([0]), 3, 50.0, none, none, 2.6)
+    np.testing.assert_array_equal(near.index[0], [2, 1, -1])
+    np.testing.assert_allclose(near.forward[0, :2], [0.0, 20.0], atol=1e-12)
+    np.testing.assert_allclose(near.left[0, :2], [10.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(near.rel_forward_speed[0, :2], [-10.0, -6.0], atol=1e-12)
+    np.testing.assert_allclose(near.rel_left_speed[0, :2], [5.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(near.heading_cos[0, :2], [0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(near.heading_sin[0, :2], [1.0, 0.0], atol=1e-12)  # heading north: to ego's left
+    np.testing.assert_array_equal(near.ahead_in_lane[0], [False, True, False])
+    assert near.ttc[0, 1] == pytest.approx((20.0 - VEHICLE_LENGTH) / 6.0) and np.isinf(near.ttc[0, 0])
+
+
+# --- actions.commands ------------------------------------------------------------------------
+
+
+def reference_commands(
+    action: np.ndarray,
+    rows: np.ndarray,
+    speed: np.ndarray,
+    speed_limit: np.ndarray,
+    lane_index: np.ndarray,
+    lane_mask: np.ndarray,
+    in_junction: np.ndarray,
+    accel_max: float,
+    decel: float,
+    dt: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    throttle = np.clip(action[:, 0], -1.0, 1.0)
+    wanted = np.where(throttle >= 0, throttle * accel_max, throttle * decel)
+    # Never past the speed limit within the decision, and never harder than the comfortable deceleration.
+    headroom = (speed_limit[rows] - speed[rows]) / dt
+    acceleration = np.minimum(wanted, np.maximum(headroom, -decel))
+    wish = np.select([action[:, 1] > LANE_INTENT, action[:, 1] < -LANE_INTENT], [1, -1], 0)
+    target = lane_index[rows] + wish
+    allowed = (lane_mask[rows] & (1 << np.clip(target, 0, 62))) != 0
+    granted = (wish != 0) & (target >= 0) & allowed & ~in_junction[rows]
+    return acceleration, np.where(granted, target, -1)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_commands_match_the_numpy_reference(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n, dt = 40, float(rng.choice([0.5, 1.0]))
+    rows = rng.permutation(n)[: int(rng.integers(1, n + 1))].astype(np.int64)
+    action = rng.uniform(-1.5, 1.5, (len(rows), 2))  # outside the Box too
+    action[rng.random(len(rows)) < 0.2, 1] = rng.choice([-LANE_INTENT, LANE_INTENT])  # exactly at the threshold
+    speed = rng.uniform(0.0, 18.0, n)
+    speed_limit = rng.uniform(5.0, 15.0, n)  # some vehicles already faster
+    lane_index = rng.integers(0, 4, n).astype(np.int64)
+    lane_mask = rng.integers(0, 16, n).astype(np.int64)
+    in_junction = rng.random(n) < 0.2
+    args = (action, rows, speed, speed_limit, lane_index, lane_mask, in_junction, 2.6, 4.5, dt)
+    acceleration, target_lane = commands(*args)
+    want_acceleration, want_target = reference_commands(*args)
+    np.testing.assert_allclose(acceleration, want_acceleration, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(target_lane, want_target)
+    assert target_lane.dtype == np.int64 and acceleration.shape == (len(rows),)
