@@ -25,8 +25,7 @@ TIME_SCALE = 10.0  # s; times to reach a junction, saturating at 1
 GAP_ENCODINGS = ("linear", "tanh")
 # The "tanh" encoding's scales: tanh(x / scale) has its steepest slope where the decision flips.
 PET_TANH_SCALE = 2.0  # s
-MARGIN_TANH_SCALE = 10.0  # m, stopping margin and leader gap
-TTC_TANH_SCALE = 3.0  # s
+MARGIN_TANH_SCALE = 10.0  # m, the stopping margin before the junction
 
 EGO_FIELDS = (
     "speed",
@@ -95,8 +94,8 @@ def build_observations(
     decel: float,
     gap_encoding: str = "linear",
 ) -> np.ndarray:
-    """gap_encoding: "linear" divides the safety margins (PETs, stopping margin, leader gap, TTC) by
-    their scales like every other field; "tanh" squashes them with tanh around the threshold that
+    """gap_encoding: "linear" divides the junction's safety margins (PETs, stopping margin) by their
+    scales like every other field; "tanh" squashes them with tanh around the threshold that
     decides (a PET of 0 s, a margin of 0 m), so +-0.5 s reads as +-0.24 rather than +-0.05."""
     if gap_encoding not in GAP_ENCODINGS:
         raise ValueError(f"gap_encoding must be one of {GAP_ENCODINGS}, got {gap_encoding!r}")
@@ -233,12 +232,11 @@ def _observations(
         min_ttc = min(TTC_OBSERVED, leader_ttc[i])
         for slot in range(k):
             min_ttc = min(min_ttc, ttc[i, slot])
-        if tanh_gap:
-            row[13] = math.tanh(leader_gap[i] / MARGIN_TANH_SCALE)  # inf: 1
-        else:
-            row[13] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
+        # Linear in either encoding: a tanh at 10 m hid standing queues 30 m ahead, which an AV at
+        # 14 m/s needs to see (rear-ends rose from 2 to 26 in 100 episodes; experiments/README.md).
+        row[13] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
         row[14] = leader_closing[i] / SPEED_SCALE
-        row[15] = math.tanh(min_ttc / TTC_TANH_SCALE) if tanh_gap else min_ttc / TTC_OBSERVED
+        row[15] = min_ttc / TTC_OBSERVED
         row[16] = signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
         row[17] = signal_state[r] == YELLOW
         row[18] = signal_state[r] == RED

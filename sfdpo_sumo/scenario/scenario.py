@@ -68,7 +68,7 @@ class Settings:
     # junction (too close to stop, or in it) on a predicted PET under 1 s with a vehicle ego must give
     # way to (features.priority_conflict_severity). 0: no such cost.
     conflict_cost: float = 0.0
-    # How the observation encodes the safety margins (PETs, stopping margin, leader gap, TTC):
+    # How the observation encodes the junction's safety margins (PETs, stopping margin):
     # "linear" (value / scale, like every other field) or "tanh" (steepest where the decision flips);
     # sfdpo_sumo/env/observations.py.
     gap_encoding: str = "linear"
