@@ -47,6 +47,31 @@ def _progress(out: Path) -> pd.DataFrame:
     return pd.read_csv(out / "progress.csv")
 
 
+def _tensorboard_scalars(folder: Path) -> dict[str, list[tuple[int, float]]]:
+    """Every scalar in the folder's event files, as TensorBoard shows them: (step, value) per tag."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    accumulator = EventAccumulator(str(folder), size_guidance={"scalars": 0})  # 0: keep them all
+    accumulator.Reload()
+    return {tag: [(e.step, e.value) for e in accumulator.Scalars(tag)] for tag in accumulator.Tags()["scalars"]}
+
+
+def _assert_tensorboard_is_progress(out: Path) -> None:
+    """The run folder's event files hold progress.csv's columns, at step env_steps, with its values."""
+    assert list(out.glob("events.out.tfevents.*")), "no TensorBoard event file beside progress.csv"
+    scalars = _tensorboard_scalars(out)
+    progress = _progress(out)
+    for column in progress.columns:
+        written = progress[column].notna()
+        if not written.any():
+            continue  # a column with no value (NaN in every row) has nothing to draw
+        assert column in scalars, f"{column} missing from the TensorBoard scalars"
+        steps, values = zip(*scalars[column])
+        assert list(steps) == progress.loc[written, "env_steps"].tolist(), column
+        expected = progress.loc[written, column].to_numpy(float)
+        np.testing.assert_allclose(values, expected, rtol=1e-5, atol=1e-5, err_msg=column)
+
+
 def _wait_for_rows(out: Path, rows: int, process: subprocess.Popen, timeout: float = 300) -> None:
     deadline = time.time() + timeout
     while time.time() < deadline:
@@ -94,6 +119,7 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     assert best["iteration"] == validated.loc[validated["val_success_rate"].idxmax(), "iteration"]
     for name in ("config.json", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
         assert (out / name).is_file(), name
+    _assert_tensorboard_is_progress(out)
     evaluation = tmp_path / f"{algo}-eval"
     done = cli(
         "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2", "--out", str(evaluation)
@@ -135,6 +161,9 @@ def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
     assert steps.iloc[-1] >= 6000
     assert (np.diff(steps.to_numpy()) > 0).all(), "env_steps must strictly increase across the resume"
     assert list(_progress(out)["iteration"]) == list(range(1, len(steps) + 1))
+    # The resume appended a second event file; rows dropped from progress.csv are purged from it too.
+    assert len(list(out.glob("events.out.tfevents.*"))) == 2
+    _assert_tensorboard_is_progress(out)
 
 
 @pytest.mark.slow
@@ -149,6 +178,25 @@ def test_sigint_saves_and_exits_cleanly(tmp_path):
     stderr = process.stderr.read()
     assert "Traceback" not in stderr and "--resume" in stderr
     assert (out / "checkpoints" / "latest.pt").is_file()
+
+
+def test_tensorboard_log_keeps_what_a_resume_keeps(tmp_path):
+    """Numbers only, NaN left out, only the given columns; a resume purges the steps after its checkpoint."""
+    from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
+
+    columns = ["env_steps", "success_rate", "val_success_rate", "name"]
+    with TensorBoardLog(tmp_path) as log:
+        for steps in (1000, 2000, 3000):  # 3000: written after the checkpoint at 2000, then killed
+            row = {"env_steps": steps, "success_rate": steps / 1e4, "val_success_rate": float("nan"), "name": "x"}
+            log.write({**row, "not_a_column": 1.0}, steps, columns)
+    with TensorBoardLog(tmp_path, resumed_at=2000) as log:
+        for steps in (2900, 3900):
+            log.write({"env_steps": steps, "success_rate": steps / 1e4, "val_success_rate": 0.5}, steps, columns)
+    scalars = _tensorboard_scalars(tmp_path)
+    assert set(scalars) == {"env_steps", "success_rate", "val_success_rate"}
+    assert [step for step, _ in scalars["success_rate"]] == [1000, 2000, 2900, 3900]
+    assert [value for _, value in scalars["env_steps"]] == [1000, 2000, 2900, 3900]
+    assert scalars["val_success_rate"] == [(2900, 0.5), (3900, 0.5)]
 
 
 def test_existing_run_needs_resume(tmp_path):

@@ -1,10 +1,11 @@
 """The training loop, the same for all three methods: sample with the workers, update, log, save.
 
 A run folder holds config.json (settings and package versions), progress.csv (one row per
-iteration, appended and flushed), train.log, checkpoints/latest.pt and best.pt (atomic), and
-plots/. best.pt is the policy that did best in validation: every `validate_every` iterations (and
-at the end) the workers play `validation_episodes` episodes with mean actions on a fixed set of
-validation traffic seeds, used neither for training nor for evaluation, so checkpoints compete on
+iteration, appended and flushed) and TensorBoard event files with the same scalars
+(metrics/tensorboard_log.py), train.log, checkpoints/latest.pt and best.pt (atomic), and plots/.
+best.pt is the policy that did best in validation: every `validate_every` iterations (and at the
+end) the workers play `validation_episodes` episodes with mean actions on a fixed set of validation
+traffic seeds, used neither for training nor for evaluation, so checkpoints compete on
 the same traffic (the training episodes' own success rate is a noisy, flattering yardstick).
 `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it (a kill
 between the row and the checkpoint) are dropped, so no row repeats and none is lost.
@@ -33,6 +34,7 @@ from sfdpo_sumo.algos import ALGORITHMS, Algorithm, make_algorithm
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.metrics.plots import learning_curves
+from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
@@ -247,7 +249,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         disable=not progress,
         dynamic_ncols=True,
     )
+    tensorboard: TensorBoardLog | None = None
     try:
+        tensorboard = TensorBoardLog(out, resumed_at=env_steps if resume else None)
         while env_steps < config.steps:
             share = -(-config.steps_per_iteration // config.workers)
             algorithm.set_progress(env_steps / config.steps)  # schedules (the std's), before sampling
@@ -306,6 +310,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                 **stats,
             }
             progress_csv.append([row])
+            tensorboard.write(row, env_steps, progress_csv.columns)
             if interrupted:
                 raise KeyboardInterrupt
             if score > best_success:  # NaN (no validation this iteration) never is
@@ -319,6 +324,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         log.info("interrupted at iteration %d; checkpoint saved", iteration)
         raise
     finally:
+        if tensorboard is not None:
+            tensorboard.close()
         bar.close()
         pool.close()
         if (out / "progress.csv").exists():
