@@ -305,18 +305,22 @@ def test_tanh_gap_encoding_sharpens_the_safety_margins_around_their_thresholds()
 
     linear, sharp = observe("linear"), observe("tanh")
     assert linear.shape == sharp.shape
-    scales = {"conflict_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
-              "yield_go_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
-              "stop_margin": (layout.JUNCTION_DISTANCE_SCALE, layout.MARGIN_TANH_SCALE),
-}
+    scales = {
+        "conflict_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
+        "yield_go_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
+        "stop_margin": (layout.JUNCTION_DISTANCE_SCALE, layout.MARGIN_TANH_SCALE),
+    }
     for name, (linear_scale, tanh_scale) in scales.items():
         column = EGO[name]
         unsaturated = np.abs(linear[:, column]) < 0.999
         assert unsaturated.sum() > 5, name
         expected = np.tanh(linear[unsaturated, column] * linear_scale / tanh_scale)
         np.testing.assert_allclose(sharp[unsaturated, column], expected, atol=2e-4, err_msg=name)
-    others = [c for c in range(len(layout.EGO_FIELDS)) if layout.EGO_FIELDS[c] not in (
-        "conflict_pet", "yield_pet", "conflict_go_pet", "yield_go_pet", "stop_margin")]
+    others = [
+        c
+        for c in range(len(layout.EGO_FIELDS))
+        if layout.EGO_FIELDS[c] not in ("conflict_pet", "yield_pet", "conflict_go_pet", "yield_go_pet", "stop_margin")
+    ]
     np.testing.assert_array_equal(linear[:, others], sharp[:, others])
     with pytest.raises(Exception, match="gap_encoding"):
         make_env("crossing", gap_encoding="log")

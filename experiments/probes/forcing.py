@@ -32,8 +32,12 @@ def decode(obs: np.ndarray, encoding: str) -> dict[str, float]:
         pet = layout.PET_TANH_SCALE * math.atanh(min(max(pet, -0.999999), 0.999999))
     else:
         margin, pet = margin * layout.JUNCTION_DISTANCE_SCALE, pet * layout.TIME_SCALE
-    return {"stop_margin": margin, "yield_go_pet": pet, "in_junction": float(obs[layout.EGO["in_junction"]]),
-            "speed": float(obs[layout.EGO["speed"]]) * layout.SPEED_SCALE}
+    return {
+        "stop_margin": margin,
+        "yield_go_pet": pet,
+        "in_junction": float(obs[layout.EGO["in_junction"]]),
+        "speed": float(obs[layout.EGO["speed"]]) * layout.SPEED_SCALE,
+    }
 
 
 def main() -> None:
@@ -60,16 +64,23 @@ def main() -> None:
             for agent, info in infos.items():
                 if "outcome" in info:
                     steps = decisions.get(agent, [])
-                    forced = any(d["stop_margin"] > 2.0 and d["yield_go_pet"] < -0.5 and d["throttle"] > 0
-                                 and not d["in_junction"] for d in steps)
+                    forced = any(
+                        d["stop_margin"] > 2.0
+                        and d["yield_go_pet"] < -0.5
+                        and d["throttle"] > 0
+                        and not d["in_junction"]
+                        for d in steps
+                    )
                     trips.append((forced, info["outcome"] == "collision", steps))
     env.close()
     forced = [t for t in trips if t[0]]
     other = [t for t in trips if not t[0]]
     for name, group in (("forced", forced), ("other", other)):
         crashes = sum(t[1] for t in group)
-        print(f"{name}: {len(group)} trips ({len(group) / max(len(trips), 1):.1%}), {crashes} crashed "
-              f"({crashes / max(len(group), 1):.1%})")
+        print(
+            f"{name}: {len(group)} trips ({len(group) / max(len(trips), 1):.1%}), {crashes} crashed "
+            f"({crashes / max(len(group), 1):.1%})"
+        )
     for _, _, steps in [t for t in trips if t[1]][:3]:
         print("a crashed trip, last decisions:", [{k: round(v, 1) for k, v in d.items()} for d in steps[-4:]])
 
