@@ -78,6 +78,16 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
         np.testing.assert_array_equal(action, again[agent])  # mean action, contexts from the traffic seed
     assert policy.act({}) == {}
+    assert policy.env_options == {"gap_encoding": "linear"}  # saved before the option: it saw "linear"
+    save_checkpoint(
+        path,
+        {
+            "config": {"algo": "copo", "env_options": {"gap_encoding": "tanh"}},
+            "obs_dim": obs_size,
+            "actor": algorithm.actor_state_dict(),
+        },
+    )
+    assert CheckpointPolicy(path, seed=0).env_options == {"gap_encoding": "tanh"}
     with pytest.raises(ValueError, match="neighbours setting"):
         policy.act({"av_0": np.zeros(obs_size + 1, np.float32)})
     with pytest.raises(UserError, match="no checkpoint"):

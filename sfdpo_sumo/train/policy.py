@@ -19,6 +19,8 @@ class CheckpointPolicy:
         config = state["config"]
         self.name = config["algo"]
         self.env_options = dict(config.get("env_options", {}))
+        # Checkpoints from before the gap_encoding option were trained on its "linear" encoding.
+        self.env_options.setdefault("gap_encoding", "linear")
         self.obs_dim = state["obs_dim"]
         self.algorithm = make_algorithm(
             config["algo"], self.obs_dim, len(FEATURES), N_OBJECTIVE, seed=seed, **config.get("algo_config", {})

@@ -35,7 +35,7 @@ from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, load_scenario
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
 from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
@@ -179,6 +179,12 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         )
     elif (out / "progress.csv").exists():
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
+    # The run records the observation encoding it trains with, so a later change of the default cannot
+    # change what its checkpoints see; runs from before the option existed were "linear".
+    encoding = config.env_options.get("gap_encoding") or (
+        "linear" if resume else load_scenario(config.scenario, **config.env_options).settings.gap_encoding
+    )
+    config = dataclasses.replace(config, env_options={**config.env_options, "gap_encoding": encoding})
     out.mkdir(parents=True, exist_ok=True)
     _setup_logging(out)
     (out / "config.json").write_text(
