@@ -68,10 +68,13 @@ class Settings:
     # junction (too close to stop, or in it) on a predicted PET under 1 s with a vehicle ego must give
     # way to (features.priority_conflict_severity). 0: no such cost.
     conflict_cost: float = 0.0
-    # How the observation encodes the junction's safety margins (PETs, stopping margin):
-    # "linear" (value / scale, like every other field) or "tanh" (steepest where the decision flips);
-    # sfdpo_sumo/env/observations.py.
-    gap_encoding: str = "linear"
+    # How the observation encodes the junction's safety margins (PETs, stopping margin): "tanh"
+    # (steepest where the decision flips) or "linear" (value / scale, like every other field; what
+    # runs before the option saw). With "linear", +-0.5 s of PET was +-0.05 of the input, and 85 % of
+    # the crashes followed a decision to go with the danger in plain sight; "tanh" lifted held-out
+    # success from 94.6 to 96.6 % (IPPO) and cut SFDPO's collisions from 0.17 to 0.06 per episode
+    # (experiments/README.md). sfdpo_sumo/env/observations.py.
+    gap_encoding: str = "tanh"
     neighbours: int = 6  # K nearest vehicles in the observation
     observation_radius: float = 60.0  # m, vehicles farther away are not observed
     neighbour_radius: float = 40.0  # m, CoPO's neighbourhood and SFDPO's interaction groups
