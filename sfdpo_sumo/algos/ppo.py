@@ -7,8 +7,9 @@ input), which rewards/critics they learn and which advantage they hand to `ppo_e
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterator, Sequence
+from typing import Any
 
 import numpy as np
 import torch
@@ -88,8 +89,10 @@ def gae(rewards: Tensor, values: Tensor, done: Tensor, gamma: float, lam: float)
     Returns (advantages, returns = advantages + values), both shaped like rewards.
     """
     if rewards.shape != values.shape or rewards.shape[0] != done.shape[0]:
-        raise ValueError(f"gae: shapes differ: rewards {tuple(rewards.shape)}, values "
-                         f"{tuple(values.shape)}, done {tuple(done.shape)}")
+        raise ValueError(
+            f"gae: shapes differ: rewards {tuple(rewards.shape)}, values "
+            f"{tuple(values.shape)}, done {tuple(done.shape)}"
+        )
     n = rewards.shape[0]
     if n == 0:
         return torch.zeros_like(rewards), torch.zeros_like(values)
@@ -180,17 +183,20 @@ class Algorithm:
     name: str = "algorithm"
     config_class: type[PPOConfig] = PPOConfig
 
-    def __init__(self, obs_dim: int, feature_dim: int, n_objective: int, seed: int,
-                 config: PPOConfig | None = None) -> None:
+    def __init__(
+        self, obs_dim: int, feature_dim: int, n_objective: int, seed: int, config: PPOConfig | None = None
+    ) -> None:
         self.config = config if config is not None else self.config_class()
         if not isinstance(self.config, self.config_class):
-            raise TypeError(f"{type(self).__name__} needs a {self.config_class.__name__}, "
-                            f"got {type(self.config).__name__}")
+            raise TypeError(
+                f"{type(self).__name__} needs a {self.config_class.__name__}, got {type(self.config).__name__}"
+            )
         if feature_dim < 1 or not 0 < n_objective <= feature_dim:
             raise ValueError(f"need 0 < n_objective <= feature_dim, got {n_objective}, {feature_dim}")
         if obs_dim < feature_dim:
-            raise ValueError(f"obs_dim {obs_dim} < feature_dim {feature_dim}: the observation must end "
-                             "with the persona weights")
+            raise ValueError(
+                f"obs_dim {obs_dim} < feature_dim {feature_dim}: the observation must end with the persona weights"
+            )
         self.obs_dim, self.feature_dim, self.n_objective = obs_dim, feature_dim, n_objective
         self.device = torch.device(self.config.device)
         # Own generator for action sampling and minibatch shuffling: reproducible from `seed`
@@ -204,8 +210,9 @@ class Algorithm:
             module.to(self.device)
         # One Adam for the policy and the critics (no shared trunk, so one optimizer equals
         # separate ones apart from the joint gradient-norm clip, as in CleanRL).
-        ppo_params = [p for m in [self.policy, *self.learner_modules().values()] for p in m.parameters()
-                      if p.requires_grad]
+        ppo_params = [
+            p for m in [self.policy, *self.learner_modules().values()] for p in m.parameters() if p.requires_grad
+        ]
         self.optimizers: dict[str, torch.optim.Optimizer] = {
             "ppo": torch.optim.Adam(ppo_params, lr=self.config.lr, eps=1e-5)
         }
@@ -248,8 +255,9 @@ class Algorithm:
     def make_policy(self) -> GaussianPolicy:
         """The Gaussian policy over (acceleration, lane intent), the same for every method."""
         cfg = self.config
-        policy = GaussianPolicy(self.policy_input_dim, ACTION_DIM, cfg.hidden_sizes,
-                                (cfg.init_log_std, cfg.lane_init_log_std))
+        policy = GaussianPolicy(
+            self.policy_input_dim, ACTION_DIM, cfg.hidden_sizes, (cfg.init_log_std, cfg.lane_init_log_std)
+        )
         if cfg.final_log_std is not None:
             policy.log_std.requires_grad_(False)  # set by set_progress, not by the optimiser
         return policy
@@ -286,8 +294,14 @@ class Algorithm:
         return actions.cpu().numpy(), log_prob(dist, actions).cpu().numpy()
 
     # --- the PPO update shared by all methods ------------------------------------------------
-    def ppo_epochs(self, policy_inputs: Tensor, actions: Tensor, logp_old: Tensor, advantages: Tensor,
-                   critics: Sequence[CriticTarget]) -> dict[str, float]:
+    def ppo_epochs(
+        self,
+        policy_inputs: Tensor,
+        actions: Tensor,
+        logp_old: Tensor,
+        advantages: Tensor,
+        critics: Sequence[CriticTarget],
+    ) -> dict[str, float]:
         """`epochs` passes of shuffled minibatches on clipped surrogate + value losses.
 
         advantages are used as given (callers normalise them where the config says so).
@@ -302,8 +316,10 @@ class Algorithm:
                 pg_loss = clipped_surrogate(log_prob(dist, actions[idx]), logp_old[idx], advantages[idx], cfg.clip)
                 ent = entropy(dist).mean()
                 v_loss = sum(
-                    (clipped_value_loss(c.critic(c.inputs[idx]), c.old_values[idx], c.returns[idx], cfg.value_clip)
-                     for c in critics),
+                    (
+                        clipped_value_loss(c.critic(c.inputs[idx]), c.old_values[idx], c.returns[idx], cfg.value_clip)
+                        for c in critics
+                    ),
                     torch.zeros((), device=self.device),
                 )
                 loss = pg_loss - cfg.entropy_coef * ent + cfg.value_coef * v_loss
@@ -356,8 +372,10 @@ class Algorithm:
         self.load_actor_state_dict(state["actor"])
         learners = self.learner_modules()
         if set(state["learner"]) != set(learners):
-            raise ValueError(f"{self.name}: checkpoint has critics {sorted(state['learner'])}, this config "
-                             f"has {sorted(learners)} (was it trained with other switches?)")
+            raise ValueError(
+                f"{self.name}: checkpoint has critics {sorted(state['learner'])}, this config "
+                f"has {sorted(learners)} (was it trained with other switches?)"
+            )
         for name, m in learners.items():
             m.load_state_dict(state["learner"][name])
         for name, o in self.optimizers.items():
@@ -370,6 +388,15 @@ def config_field_names(config_class: type[PPOConfig]) -> list[str]:
 
 
 __all__ = [
-    "ACTION_DIM", "PPOConfig", "Algorithm", "CriticTarget", "gae", "normalize", "clipped_surrogate",
-    "clipped_value_loss", "approx_kl", "minibatch_indices", "config_field_names",
+    "ACTION_DIM",
+    "PPOConfig",
+    "Algorithm",
+    "CriticTarget",
+    "gae",
+    "normalize",
+    "clipped_surrogate",
+    "clipped_value_loss",
+    "approx_kl",
+    "minibatch_indices",
+    "config_field_names",
 ]
