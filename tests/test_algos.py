@@ -327,3 +327,23 @@ def test_ippo_learns_a_one_step_bandit():
         algo.update(batch)
     _, final = rollout()
     assert final > initial + 0.5, (initial, final)
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_set_progress_runs_the_rate_and_std_schedules(name):
+    algorithm = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3, anneal_lr=True, final_log_std=-3.0)
+    rates = {key: [g["lr"] for g in opt.param_groups] for key, opt in algorithm.optimizers.items()}
+    algorithm.set_progress(0.25)
+    assert [g["lr"] for g in algorithm.optimizers["ppo"].param_groups] == pytest.approx([7.5e-4])
+    for key, opt in algorithm.optimizers.items():  # the method's own rates (LCF, Omega) keep theirs
+        if key != "ppo":
+            assert [g["lr"] for g in opt.param_groups] == rates[key]
+    start = torch.tensor([algorithm.config.init_log_std, algorithm.config.lane_init_log_std])
+    torch.testing.assert_close(algorithm.policy.log_std.detach(), start + 0.25 * (-3.0 - start))
+    algorithm.set_progress(2.0)  # past the end: clamped
+    assert algorithm.optimizers["ppo"].param_groups[0]["lr"] == 0.0
+    steady = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3)
+    before = steady.policy.log_std.detach().clone()
+    steady.set_progress(0.5)
+    assert steady.optimizers["ppo"].param_groups[0]["lr"] == 1e-3
+    torch.testing.assert_close(steady.policy.log_std.detach(), before)

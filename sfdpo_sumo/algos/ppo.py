@@ -54,6 +54,9 @@ class PPOConfig:
     # not learned but annealed linearly from its initial value to this one over the run, so the
     # policy that is trained ends close to the mean-action policy that is evaluated.
     final_log_std: float | None = None
+    # The PPO optimiser's rate falls linearly from lr to 0 over the run (CleanRL's anneal_lr): late
+    # updates refine the policy rather than move it. Method-specific rates (LCF, Omega) keep theirs.
+    anneal_lr: bool = False
     device: str = "cpu"
 
     def __post_init__(self) -> None:
@@ -263,12 +266,15 @@ class Algorithm:
         return policy
 
     def set_progress(self, fraction: float) -> None:
-        """Tell the learner how far the run is (0 at the start, 1 at the end): the std schedule."""
+        """Tell the learner how far the run is (0 at the start, 1 at the end): the rate and std schedules."""
         cfg = self.config
+        fraction = min(max(float(fraction), 0.0), 1.0)
+        if cfg.anneal_lr:
+            for group in self.optimizers["ppo"].param_groups:
+                group["lr"] = cfg.lr * (1.0 - fraction)
         if cfg.final_log_std is None:
             return
         start = torch.tensor([cfg.init_log_std, cfg.lane_init_log_std], dtype=torch.float32)
-        fraction = min(max(float(fraction), 0.0), 1.0)
         with torch.no_grad():
             self.policy.log_std.copy_(start + fraction * (cfg.final_log_std - start))
 
