@@ -115,7 +115,7 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     # best.pt is the first iteration with the best validation success; only every 2nd (and the last) validates.
     validated = progress.dropna(subset=["val_success_rate"])
     assert validated["iteration"].tolist() == [i for i in progress["iteration"] if i % 2 == 0 or i == len(progress)]
-    best = torch.load(out / "checkpoints" / "best.pt", weights_only=False)
+    best = torch.load(out / "checkpoints" / "best.pt", weights_only=True)
     assert best["iteration"] == validated.loc[validated["val_success_rate"].idxmax(), "iteration"]
     for name in ("config.json", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
         assert (out / name).is_file(), name

@@ -39,7 +39,7 @@ def sh(*args: str) -> None:
 
 def policy_file(checkpoint: Path, target: Path) -> None:
     """Keep what evaluation needs (config, actor weights): a small file fit to commit."""
-    state = torch.load(checkpoint, map_location="cpu", weights_only=False)
+    state = torch.load(checkpoint, map_location="cpu", weights_only=True)
     keep = {k: state[k] for k in ("config", "actor", "obs_dim", "iteration", "env_steps", "agent_steps", "wall_s")}
     torch.save(keep, target)
 
