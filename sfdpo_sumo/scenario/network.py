@@ -3,6 +3,11 @@
 Movements are (incoming edge, outgoing edge) pairs through a junction; two movements conflict when
 any of their lane connections are foes in SUMO's own right-of-way matrix (the `<request foes=...>`
 of the junction), so conflicts come from the network file, never from scenario-specific code.
+
+A junction of type `unregulated` has no such matrix: SUMO writes no `<request>` for it, because its
+drivers pass it without braking for anyone (and SUMO checks no collisions inside it). There nobody
+has to give way, and two movements conflict where their paths through the junction cross (by the
+internal lanes' shapes) or end on the same edge.
 """
 
 from __future__ import annotations
@@ -69,12 +74,16 @@ class RoadNetwork:
         # piece of a left turn (before SUMO's internal waiting junction) is not in the junction's intLanes.
         self.internal_junction: dict[str, int] = {}
         foes_of: list = []
+        paths: list[list[list[tuple[float, float]]]] = []  # per movement: each connection's path
+        self.unregulated: list[str] = []  # junction ids without a right-of-way matrix (type unregulated)
         for node in net.getNodes():
             if node.getType() in NON_CROSSING_TYPES or not node.getConnections():
                 continue
             junction = len(self.junction_ids)
             self.junction_ids.append(node.getID())
             self.junction_xy.append(tuple(node.getCoord()[:2]))
+            if not node._foes:
+                self.unregulated.append(node.getID())
             for connection in node.getConnections():
                 for lane_id in _via_chain(net, connection):
                     self.internal_junction[lane_id] = junction
@@ -97,6 +106,7 @@ class RoadNetwork:
                         )
                     )
                     foes_of.append(node)
+                    paths.append([])
                 movement = self.movements[index]
                 movement.from_lanes |= 1 << connection.getFromLane().getIndex()
                 if connection.getTLSID() and movement.signal < 0:
@@ -106,17 +116,19 @@ class RoadNetwork:
                     movement.signal_link = connection.getTLLinkIndex()
                 if connection.getJunctionIndex() >= 0:
                     movement.link_indices.append(connection.getJunctionIndex())
+                paths[index].append(_via_shape(net, connection))
         if not self.movements:
             raise ScenarioError(
                 f"network {net_file} has no junction to cross (only dead ends); "
                 "add an intersection with netedit or netconvert"
             )
-        self.conflicts = self._conflict_matrix(foes_of)
+        self.conflicts = self._conflict_matrix(foes_of, paths)
         self.must_yield = self._yield_matrix(foes_of)
         self.max_lanes = max(self.edge_lanes.values())
 
-    def _conflict_matrix(self, node_of_movement: list) -> np.ndarray:
-        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes).
+    def _conflict_matrix(self, node_of_movement: list, paths: list) -> np.ndarray:
+        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes; at an
+        unregulated junction, which has none, paths through it that cross).
 
         One extra last row and column, all False, stand for "no movement" (index -1): a vehicle with
         no junction ahead conflicts with nobody, and lookups need no masking. Movements at different
@@ -130,7 +142,10 @@ class RoadNetwork:
                 if ma.junction != mb.junction:
                     continue
                 node = node_of_movement[a]
-                foe = any(node.areFoes(i, j) or node.areFoes(j, i) for i in ma.link_indices for j in mb.link_indices)
+                if node._foes:
+                    foe = any(_foes(node, i, j) or _foes(node, j, i) for i in ma.link_indices for j in mb.link_indices)
+                else:  # unregulated: no matrix, so where the paths cross
+                    foe = ma.from_edge != mb.from_edge and any(_paths_cross(p, q) for p in paths[a] for q in paths[b])
                 # Two movements into the same edge merge there even where SUMO marks no foe.
                 conflicts[a, b] = conflicts[b, a] = foe or ma.to_edge == mb.to_edge
         return conflicts
@@ -158,12 +173,46 @@ class RoadNetwork:
         return edge_id in self.edge_length
 
 
+def _bit(table: dict[int, str], link: int, foe_link: int) -> bool:
+    """Bit `foe_link` of a `<request>` string of `link`, counted from the right as SUMO writes them;
+    False where the junction has no such entry (an unregulated junction has none at all)."""
+    row = table.get(link, "")
+    return 0 <= foe_link < len(row) and row[-(foe_link + 1)] == "1"
+
+
+def _foes(node, link: int, foe_link: int) -> bool:
+    """Whether two links of this node are foes (`<request foes=...>`). sumolib's Node.areFoes
+    indexes its table unchecked: a KeyError at a junction without requests (unregulated) and a
+    wrapped-around negative index for a link number beyond the string."""
+    return _bit(node._foes, link, foe_link)
+
+
 def _response(node, link: int, foe_link: int) -> bool:
     """Whether `link` must yield to `foe_link` at this node: bit `foe_link` of the link's response
-    string, counted from the right (SUMO's net.xml `<request>`; sumolib keeps the strings but only
-    answers the question for connection objects)."""
-    response = node._prohibits.get(link, "")
-    return 0 <= foe_link < len(response) and response[-(foe_link + 1)] == "1"
+    string (SUMO's net.xml `<request response=...>`; sumolib keeps the strings but only answers the
+    question for connection objects)."""
+    return _bit(node._prohibits, link, foe_link)
+
+
+def _via_shape(net, connection) -> list[tuple[float, float]]:
+    """The polyline a connection drives through the junction (its internal lanes' shapes)."""
+    shape: list[tuple[float, float]] = []
+    for lane_id in _via_chain(net, connection):
+        shape += [(float(x), float(y)) for x, y, *_ in net.getLane(lane_id).getShape()]
+    return shape
+
+
+def _paths_cross(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> bool:
+    """Whether two polylines properly cross (touching end points, as paths from one lane share, do not count)."""
+    for (ax, ay), (bx, by) in zip(p[:-1], p[1:]):
+        for (cx, cy), (dx, dy) in zip(q[:-1], q[1:]):
+            d1 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+            d2 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+            d3 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            d4 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+            if d1 * d2 < 0 and d3 * d4 < 0:
+                return True
+    return False
 
 
 def _via_chain(net, connection) -> list[str]:
