@@ -58,7 +58,7 @@ class SumoDrivingEnv(ParallelEnv):
             gui=gui,
             output_dir=sumo_outputs,
             collision_dir=collision_outputs,
-            extra_args=["--scale", f"{s.demand_scale}"],
+            extra_args=["--scale", f"{s.demand_scale}", *_additional_args(self.scenario.additional_files)],
             ssm_ttc=s.ttc_threshold,
             signal_ids=self.network.signal_ids,
             leader_range=s.observation_radius,
@@ -134,7 +134,7 @@ class SumoDrivingEnv(ParallelEnv):
 
         now = self.kernel.time
         rows = self._rows
-        horizon_reached = now >= self.settings.horizon - 1e-9
+        horizon_reached = now >= self.scenario.horizon - 1e-9
         outcome: dict[str, str] = {}
         # Newcomers too: an AV inserted in the last step before the horizon ends with the others.
         for agent in live + newcomers:
@@ -142,7 +142,7 @@ class SumoDrivingEnv(ParallelEnv):
             recorded = self.traffic.outcome[slot]
             if recorded in ("arrived", "collision"):
                 outcome[agent] = recorded
-            elif horizon_reached or now - self.traffic.depart[slot] >= self.settings.max_time_in_network:
+            elif horizon_reached or now - self.traffic.depart[slot] >= self._time_limit[agent]:
                 outcome[agent] = "timeout"
                 self.traffic.finish(agent, "timeout", now)
         features = self._terminal_features(live + newcomers, outcome, view, rows)
@@ -297,6 +297,7 @@ class SumoDrivingEnv(ParallelEnv):
         self.possible_agents = [f"av_{i}" for i in range(s.av_count)]
         self._agent_weights = {}
         self._agent_persona = {}
+        self._time_limit = {a: self.scenario.time_limits[routes[r]] for a, r in zip(self.possible_agents, route_choice)}
         for i, agent in enumerate(self.possible_agents):
             self.kernel.add_vehicle(agent, routes[route_choice[i]], s.av_type, float(departs[i]))
             self._agent_weights[agent] = self._persona_weights[personas[i]]
@@ -330,7 +331,7 @@ class SumoDrivingEnv(ParallelEnv):
     def _advance_until_agents(self) -> list[str]:
         """Step on while no AV is in the network but some are still to come."""
         newcomers: list[str] = []
-        while not newcomers and self._pending and self.kernel.time < self.settings.horizon - 1e-9:
+        while not newcomers and self._pending and self.kernel.time < self.scenario.horizon - 1e-9:
             newcomers = self._advance(self.settings.steps_per_decision)
             self._read()
             if self._step_collisions:
@@ -467,7 +468,8 @@ class SumoDrivingEnv(ParallelEnv):
         ids = [state.ids[i] for i in rows]
         weights = np.array([self._agent_weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
         slots = view.slot[rows]
-        time_in = state.time - self.traffic.depart[slots]
+        # Time in the network as a fraction of the AV's own limit (its route's, Scenario.time_limits).
+        time_in = (state.time - self.traffic.depart[slots]) / np.array([self._time_limit[a] for a in ids])
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
         return build_observations(
             state,
@@ -477,7 +479,7 @@ class SumoDrivingEnv(ParallelEnv):
             weights,
             self.network.max_lanes,
             s.observation_radius,
-            s.max_time_in_network,
+            1.0,
             time_in,
             route_length,
             self._decel,
@@ -558,3 +560,8 @@ class SumoDrivingEnv(ParallelEnv):
             self.traffic.finish(vehicle_id, "unfinished", now)
         self.agents = []
         self._done = True
+
+
+def _additional_args(files: list[Path]) -> list[str]:
+    """SUMO's -a for the scenario's additional files (timed programs for hand-switched lights)."""
+    return ["--additional-files", ",".join(str(f) for f in files)] if files else []

@@ -32,10 +32,27 @@ class Movement:
     junction: int  # index into RoadNetwork.junction_ids
     direction: int  # 0 left (incl. U-turn), 1 straight, 2 right
     internal_length: float  # length of the path through the junction (m)
+    internal_time: float  # s to drive that path at its internal lanes' speed limits
     from_lanes: int  # bitmask of the incoming lanes that connect to to_edge
     link_indices: list[int] = field(default_factory=list)
     signal: int = -1  # index into RoadNetwork.signal_ids, -1 if no traffic light controls it
     signal_link: int = -1  # its link index in that light's state string
+    signal_links: list[int] = field(default_factory=list)  # every lane connection's link index there
+
+
+@dataclass(frozen=True)
+class Phase:
+    duration: float  # s
+    state: str  # one signal character per link index
+    max_duration: float = -1.0  # s, actuated programs' maxDur (-1: none)
+
+
+@dataclass(frozen=True)
+class Program:
+    program_id: str
+    type: str  # static, actuated, delay_based, ...
+    offset: float
+    phases: tuple[Phase, ...]
 
 
 class RoadNetwork:
@@ -44,7 +61,7 @@ class RoadNetwork:
 
         self.net_file = Path(net_file)
         try:
-            net = sumolib.net.readNet(str(net_file), withInternal=True)
+            net = sumolib.net.readNet(str(net_file), withInternal=True, withPrograms=True)
         except Exception as error:  # sumolib raises SAX and value errors alike
             raise ScenarioError(
                 f"cannot read network {net_file}: {' '.join(str(error).split())}; "
@@ -102,6 +119,7 @@ class RoadNetwork:
                             junction=junction,
                             direction=DIRECTIONS.get(connection.getDirection(), 1),
                             internal_length=_internal_length(net, connection),
+                            internal_time=_internal_time(net, connection),
                             from_lanes=0,
                         )
                     )
@@ -114,6 +132,8 @@ class RoadNetwork:
                         self.signal_ids.append(connection.getTLSID())
                     movement.signal = self.signal_ids.index(connection.getTLSID())
                     movement.signal_link = connection.getTLLinkIndex()
+                if connection.getTLSID() and self.signal_ids[movement.signal] == connection.getTLSID():
+                    movement.signal_links.append(connection.getTLLinkIndex())
                 if connection.getJunctionIndex() >= 0:
                     movement.link_indices.append(connection.getJunctionIndex())
                 paths[index].append(_via_shape(net, connection))
@@ -122,6 +142,19 @@ class RoadNetwork:
                 f"network {net_file} has no junction to cross (only dead ends); "
                 "add an intersection with netedit or netconvert"
             )
+        # Every traffic light's programs in file order (SUMO runs the last one loaded), as plain data.
+        self.programs: dict[str, list[Program]] = {
+            tls.getID(): [
+                Program(
+                    program_id,
+                    str(program.getType()),
+                    float(program.getOffset()),
+                    tuple(Phase(float(ph.duration), ph.state, float(ph.maxDur)) for ph in program.getPhases()),
+                )
+                for program_id, program in tls.getPrograms().items()
+            ]
+            for tls in net.getTrafficLights()
+        }
         self.conflicts = self._conflict_matrix(foes_of, paths)
         self.must_yield = self._yield_matrix(foes_of)
         self.max_lanes = max(self.edge_lanes.values())
@@ -171,6 +204,16 @@ class RoadNetwork:
 
     def has_edge(self, edge_id: str) -> bool:
         return edge_id in self.edge_length
+
+    def free_flow_time(self, edges: tuple[str, ...] | list[str]) -> float:
+        """Seconds to drive a route alone at every speed limit: its edges end to end and the paths
+        through its junctions (at their internal lanes' limits, which SUMO lowers for turns)."""
+        time = sum(self.edge_length[e] / max(self.edge_speed[e], 0.1) for e in edges)
+        for a, b in zip(edges[:-1], edges[1:]):
+            movement = self.movement(a, b)
+            if movement is not None:
+                time += movement.internal_time
+        return time
 
 
 def _bit(table: dict[int, str], link: int, foe_link: int) -> bool:
@@ -224,6 +267,11 @@ def _via_chain(net, connection) -> list[str]:
         outgoing = net.getLane(lane_id).getOutgoing()
         lane_id = outgoing[0].getToLane().getID() if outgoing else ""
     return chain
+
+
+def _internal_time(net, connection) -> float:
+    lanes = [net.getLane(lane_id) for lane_id in _via_chain(net, connection)]
+    return sum(float(lane.getLength()) / max(float(lane.getSpeed()), 0.1) for lane in lanes)
 
 
 def _internal_length(net, connection) -> float:

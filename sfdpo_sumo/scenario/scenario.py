@@ -17,6 +17,7 @@ from typing import Any
 
 from sfdpo_sumo.errors import ScenarioError, UserError
 from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.signals import SignalPlan, signal_plan
 
 FEATURES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
 N_OBJECTIVE = 4  # progress, comfort, safety, goal; the rest are subjective (social) features
@@ -47,12 +48,24 @@ class Settings:
     step_length: float = 0.1  # s, SUMO step
     # 1 Hz decisions, as highway-env's default policy frequency: braking from 50 km/h spans ~3 of them.
     decision_interval: float = 1.0  # s between agent decisions
-    horizon: float = 120.0  # s of simulated time per episode
+    # s of simulated time per episode. None (the default): until the last AV could have departed and
+    # used its whole time limit, av_depart_window's end + the longest AV route's limit (rounded up).
+    horizon: float | None = None
     av_count: int = 8  # AVs inserted per episode
     av_depart_window: tuple[float, float] = (0.0, 40.0)  # s, AV departures drawn uniformly in it
     av_type: str = "av"  # vType id of the AVs in the demand file
     av_routes: tuple[str, ...] = ()  # route ids AVs may take; empty: every route in the demand
-    max_time_in_network: float = 90.0  # s, an AV still driving after this times out
+    # s; an AV still driving after this times out. None (the default): each AV's own limit from its
+    # route, time_limit_factor x the route's free-flow travel time (alone, at every speed limit) +
+    # time_limit_margin (signals, giving way, queues). A fixed 90 s cut SUMO's own drivers on routes
+    # of 1-2 km (SUMO's OSM-derived and real-world nets) at 25-62 % success (docs/networks.md).
+    max_time_in_network: float | None = None
+    time_limit_factor: float = 2.0
+    time_limit_margin: float = 60.0  # s
+    # s; a traffic light whose static programs hold a phase longer than this (SUMO's game networks:
+    # 1,000-10,000 s, switched by a player) runs them as one timed program with phases this long at
+    # most (sfdpo_sumo/scenario/signals.py). Real programs stay as they are.
+    max_phase_duration: float = 90.0
     # The goal feature of a trip that times out (or is cut by the horizon) is -timeout_penalty: a
     # trip abandoned is a failure, not a free stop. At 0 a timeout cost only the goal not reached.
     timeout_penalty: float = 0.0
@@ -97,12 +110,17 @@ class Settings:
             "ttc_threshold",
             "deadlock_time",
             "deadlock_radius",
+            "max_phase_duration",
         )
         for name in positive:
             value = getattr(self, name)
+            if value is None and name in ("horizon", "max_time_in_network"):
+                continue  # from the routes, once they are known (Scenario.time_limits)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise UserError(f"option {name}={value!r} must be a positive number")
-        for name in ("demand_scale", "timeout_penalty", "time_cost", "conflict_cost"):
+        if not isinstance(self.time_limit_factor, (int, float)) or not 1 <= self.time_limit_factor < math.inf:
+            raise UserError(f"option time_limit_factor={self.time_limit_factor!r} must be a number >= 1")
+        for name in ("demand_scale", "timeout_penalty", "time_cost", "conflict_cost", "time_limit_margin"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")
@@ -121,7 +139,7 @@ class Settings:
                 f"decision_interval={self.decision_interval} must be a multiple of step_length={self.step_length}"
             )
         low, high = self.av_depart_window
-        if not 0 <= low <= high < self.horizon:
+        if not 0 <= low <= high < (math.inf if self.horizon is None else self.horizon):
             raise UserError(f"av_depart_window={self.av_depart_window} must lie within [0, horizon={self.horizon})")
         if self.gap_encoding not in ("linear", "tanh"):
             raise UserError(f"option gap_encoding={self.gap_encoding!r} must be 'linear' or 'tanh'")
@@ -143,10 +161,24 @@ class Scenario:
     personas: tuple[Persona, ...]
     routes: dict[str, tuple[str, ...]]  # route id -> edges, from the demand files
     network: RoadNetwork = field(repr=False)
+    # Route id -> s an AV on it may drive before it times out (settings.max_time_in_network where set).
+    time_limits: dict[str, float] = field(default_factory=dict)
+    signals: SignalPlan = field(default_factory=SignalPlan)
+
+    @property
+    def additional_files(self) -> list[Path]:
+        """Files SUMO loads after the network (-a): timed programs for hand-switched lights."""
+        return [self.signals.additional_file] if self.signals.additional_file else []
 
     @property
     def av_routes(self) -> list[str]:
         return list(self.settings.av_routes) or sorted(self.routes)
+
+    @property
+    def horizon(self) -> float:
+        """The episode's length in s: settings.horizon, which load_scenario fills in where unset."""
+        assert self.settings.horizon is not None, "load_scenario resolves the horizon"
+        return self.settings.horizon
 
 
 def known_scenarios() -> list[str]:
@@ -205,9 +237,11 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     folder, net_file, route_files = _resolve(name_or_path)
     name = folder.name if net_file is None else Path(net_file).name
     if net_file is None:
-        nets = sorted(folder.glob("*.net.xml"))
+        nets = sorted([*folder.glob("*.net.xml"), *folder.glob("*.net.xml.gz")])
         if len(nets) != 1:
-            raise ScenarioError(f"scenario folder {folder} must hold exactly one .net.xml, found {len(nets)}")
+            raise ScenarioError(
+                f"scenario folder {folder} must hold exactly one .net.xml (or .net.xml.gz), found {len(nets)}"
+            )
         net_file = nets[0]
         route_files = sorted(folder.glob("*.rou.xml"))
         raw = _read_toml(folder / "scenario.toml")
@@ -231,6 +265,12 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     for route_id in scenario.av_routes:
         if route_id not in routes:
             raise ScenarioError(f"av_routes names route {route_id!r}, which no demand file of {name} defines")
+    scenario.signals = signal_plan(network, settings.max_phase_duration)
+    scenario.time_limits = _time_limits(settings, network, routes, scenario.signals)
+    if settings.horizon is None:
+        longest = max(scenario.time_limits[r] for r in scenario.av_routes)
+        settings.horizon = float(math.ceil(settings.av_depart_window[1] + longest))
+        settings.validate()
     crossing = [
         r for r in scenario.av_routes if any(network.movement(a, b) for a, b in zip(routes[r][:-1], routes[r][1:]))
     ]
@@ -240,6 +280,26 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
             "give routes through an intersection (or drop the .rou.xml to generate them)"
         )
     return scenario
+
+
+def _time_limits(
+    settings: Settings, network: RoadNetwork, routes: dict[str, tuple[str, ...]], signals: SignalPlan
+) -> dict[str, float]:
+    """Each route's time limit: the fixed max_time_in_network, or time_limit_factor x its free-flow
+    travel time + time_limit_margin + the longest red of every traffic light on it (docs/networks.md)."""
+    if settings.max_time_in_network is not None:
+        return {route_id: float(settings.max_time_in_network) for route_id in routes}
+    limits = {}
+    for route_id, edges in routes.items():
+        red = 0.0
+        for a, b in zip(edges[:-1], edges[1:]):
+            movement = network.movement(a, b)
+            if movement is not None and movement.signal >= 0:
+                light = network.signal_ids[movement.signal]
+                red += max((signals.longest_red.get((light, k), 0.0) for k in movement.signal_links), default=0.0)
+        free_flow = network.free_flow_time(edges)
+        limits[route_id] = settings.time_limit_factor * free_flow + settings.time_limit_margin + red
+    return limits
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
