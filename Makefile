@@ -17,7 +17,7 @@ RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/best.pt
 LINT_PATHS := sfdpo_sumo tests experiments
 
-.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks table1 table1-eval tune clean
+.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks networks-check table1 table1-eval tune clean
 
 install: $(STAMP)
 
@@ -85,6 +85,13 @@ tune: $(STAMP)
 
 networks: $(STAMP)
 	$(PY) -m sfdpo_sumo networks
+
+# Every road network the eclipse-sumo package ships (tools/game, tools/sumolib/scenario: 28), each
+# evaluated with SUMO's own driver (`evaluate --policy sumo`) or refused, one line each; fails on a
+# traceback or on more than 5 % of AV trips timed out (docs/networks.md).
+CHECK_EPISODES ?= 1
+networks-check: $(STAMP)
+	$(PY) -m sfdpo_sumo networks --check --episodes $(CHECK_EPISODES)
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache

@@ -1,4 +1,4 @@
-"""Command line: `python -m sfdpo_sumo evaluate|bench|networks ...` (the Makefile wraps these).
+"""Command line: `python -m sfdpo_sumo evaluate|bench|networks|train|...` (the Makefile wraps these).
 
 Bad input ends with one line on stderr that says what is wrong and what to do, and exit code 2.
 """
@@ -83,8 +83,27 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", type=Path, default=Path("runs/bench.json"))
     bench.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
 
-    networks = commands.add_parser("networks", help="rebuild .net.xml files from plain-XML sources with netconvert")
-    networks.add_argument("folders", nargs="*", type=Path, help="scenario folders (default: every networks/*/)")
+    networks = commands.add_parser(
+        "networks",
+        help="rebuild .net.xml files from their sources (plain XML or OSM) with netconvert, import an "
+        "OpenStreetMap extract (--osm), or check every network SUMO ships (--check)",
+    )
+    networks.add_argument(
+        "folders",
+        nargs="*",
+        type=Path,
+        help="scenario folders to rebuild (default: every shipped one); with --check, the networks to "
+        "check (default: every network SUMO ships)",
+    )
+    networks.add_argument("--osm", type=Path, metavar="FILE.osm", help="build a scenario folder (--out) from it")
+    networks.add_argument("--out", type=Path, metavar="FOLDER", help="the new scenario folder of --osm")
+    networks.add_argument(
+        "--check",
+        action="store_true",
+        help="evaluate SUMO's own driver on each network, one line each (make networks-check)",
+    )
+    networks.add_argument("--episodes", type=_positive_int, default=1, help="episodes per network with --check")
+    networks.add_argument("--seed", type=_non_negative_int, default=1000, help="first traffic seed with --check")
 
     report = commands.add_parser("report", help="figures and report.md for an evaluation or run folder")
     report.add_argument("folder", type=Path)
@@ -210,16 +229,54 @@ def run(argv: Sequence[str] | None = None) -> int:
     elif args.command == "replay":
         _replay(args)
     elif args.command == "networks":
-        from sfdpo_sumo.networks import build_all, build_network
-
-        built: list[Path | None] = (
-            [build_network(folder) for folder in args.folders] if args.folders else list(build_all())
-        )
-        for folder, net_file in zip(args.folders or built, built):
-            if net_file is None:
-                raise UserError(f"{folder} has no .nod.xml and .edg.xml to build a network from")
-            print(f"built {net_file}")
+        return _networks(args)
     return 0
+
+
+def _networks(args: argparse.Namespace) -> int:
+    if args.check:
+        from sfdpo_sumo.netcheck import check_networks, sumo_networks
+
+        networks = args.folders or sumo_networks()
+        if not networks:
+            raise UserError("found no network in the eclipse-sumo package (tools/game, tools/sumolib/scenario)")
+        results = check_networks(networks, args.episodes, args.seed, report=lambda line: print(line, flush=True))
+        return 0 if all(r.passed for r in results) else 1
+    if args.osm or args.out:
+        if not (args.osm and args.out) or args.folders:
+            raise UserError("--osm FILE.osm and --out FOLDER go together (and without folders to rebuild)")
+        _osm(args.osm, args.out)
+        return 0
+    from sfdpo_sumo.networks import build_all, build_network
+
+    built: list[Path | None] = [build_network(folder) for folder in args.folders] if args.folders else build_all()
+    for folder, net_file in zip(args.folders or built, built):
+        if net_file is None:
+            raise UserError(f"{folder} has no .nod.xml and .edg.xml (nor an .osm file) to build a network from")
+        print(f"built {net_file}")
+    return 0
+
+
+def _osm(osm_file: Path, out: Path) -> None:
+    import shutil
+
+    from sfdpo_sumo.osm import build_osm_scenario
+    from sfdpo_sumo.scenario import load_scenario
+
+    net_file = build_osm_scenario(osm_file, out)
+    try:
+        scenario = load_scenario(out)  # usable as it is: roads, junctions, demand through them
+    except UserError as error:
+        shutil.rmtree(out, ignore_errors=True)
+        raise UserError(f"{osm_file} gives no usable scenario: {error}") from None
+    network = scenario.network
+    signalised = len({m.junction for m in network.movements if m.signal >= 0})
+    print(
+        f"built {net_file} from {osm_file}: {len(network.edge_length)} edges, {len(network.junction_ids)} "
+        f"junctions ({signalised} signalised), {len(scenario.av_routes)} AV routes generated; "
+        f"episodes of up to {scenario.horizon:g} s"
+    )
+    print(f"next: make eval SCENARIO={out}  (or: python -m sfdpo_sumo evaluate --policy sumo --scenario {out})")
 
 
 def _replay(args: argparse.Namespace) -> None:

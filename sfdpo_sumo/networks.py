@@ -12,16 +12,20 @@ from sfdpo_sumo.sim.backend import sumo_binary
 
 
 def build_network(folder: Path) -> Path | None:
-    """netconvert the folder's sources into <name>.net.xml; None if it has no plain-XML sources."""
+    """netconvert the folder's sources into <name>.net.xml: its plain XML, or else the OpenStreetMap
+    file it was built from (sfdpo_sumo/osm.py); None if it has neither."""
+    from sfdpo_sumo.osm import convert, osm_source
+
     folder = Path(folder)
     if not folder.is_dir():
         raise ScenarioError(f"no folder {folder}")
     nodes = sorted(folder.glob("*.nod.xml"))
     edges = sorted(folder.glob("*.edg.xml"))
-    if not nodes or not edges:
-        return None
     existing = sorted(folder.glob("*.net.xml"))
     output = existing[0] if len(existing) == 1 else folder / f"{folder.name}.net.xml"
+    if not nodes or not edges:
+        source = osm_source(folder)
+        return convert(source, output) if source else None
     # Relative names, run inside the folder: the header netconvert writes stays machine-independent.
     command = [
         sumo_binary("netconvert"),
@@ -44,7 +48,10 @@ def build_network(folder: Path) -> Path | None:
     return output
 
 
-def build_all(root: Path = REPO_NETWORKS) -> list[Path]:
+def build_all(root: Path = REPO_NETWORKS) -> list[Path | None]:
+    """Rebuild every scenario folder under root (the checkout's networks/) that has sources."""
+    if not root.is_dir():
+        raise ScenarioError(f"no folder {root} to rebuild; name the scenario folders to rebuild")
     return [p for p in (build_network(folder) for folder in sorted(root.iterdir()) if folder.is_dir()) if p]
 
 
