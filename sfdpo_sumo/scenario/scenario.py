@@ -23,7 +23,11 @@ FEATURES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
 N_OBJECTIVE = 4  # progress, comfort, safety, goal; the rest are subjective (social) features
 MAX_WEIGHT = 10.0  # persona weights live in [0, MAX_WEIGHT]; the observation scales them to [0, 1]
 
+# The shipped scenarios: networks/ beside the package in a checkout; in an installed package (a
+# wheel), the same folders as package data, sfdpo_sumo/scenarios/ (pyproject.toml maps them).
 REPO_NETWORKS = Path(__file__).resolve().parents[2] / "networks"
+PACKAGED_NETWORKS = Path(__file__).resolve().parents[1] / "scenarios"
+NETWORKS_VARIABLE = "SFDPO_SUMO_NETWORKS"
 
 
 @dataclass(frozen=True)
@@ -181,11 +185,39 @@ class Scenario:
         return self.settings.horizon
 
 
+def scenario_roots() -> list[Path]:
+    """Where a scenario given by name is looked for, first match wins (docs/networks.md):
+    the folders in $SFDPO_SUMO_NETWORKS (separated by os.pathsep), ./networks in the working
+    directory, then the shipped scenarios (the checkout's networks/, or the installed package's)."""
+    import os
+
+    roots = [Path(p) for p in os.environ.get(NETWORKS_VARIABLE, "").split(os.pathsep) if p]
+    roots.append(Path.cwd() / "networks")
+    roots.append(REPO_NETWORKS if REPO_NETWORKS.is_dir() else PACKAGED_NETWORKS)
+    unique: list[Path] = []
+    for root in roots:
+        if root.is_dir() and root.resolve() not in unique:
+            unique.append(root.resolve())
+    return unique
+
+
+def _is_scenario(folder: Path) -> bool:
+    return folder.is_dir() and any(p.name.endswith((".net.xml", ".net.xml.gz")) for p in folder.iterdir())
+
+
+def find_scenario(name: str) -> Path | None:
+    """The folder of the scenario called `name` in the first root that has one, or None."""
+    if not name or Path(name).name != name:  # a name, not a path
+        return None
+    for root in scenario_roots():
+        if _is_scenario(root / name):
+            return (root / name).resolve()
+    return None
+
+
 def known_scenarios() -> list[str]:
-    """Scenario folders shipped under networks/."""
-    if not REPO_NETWORKS.is_dir():
-        return []
-    return sorted(p.name for p in REPO_NETWORKS.iterdir() if p.is_dir() and any(p.glob("*.net.xml")))
+    """Names of the scenario folders found in scenario_roots()."""
+    return sorted({p.name for root in scenario_roots() for p in root.iterdir() if _is_scenario(p)})
 
 
 def _resolve(name_or_path: str | Path) -> tuple[Path, Path | None, list[Path] | None]:
@@ -201,11 +233,13 @@ def _resolve(name_or_path: str | Path) -> tuple[Path, Path | None, list[Path] | 
         return path.resolve().parent, path.resolve(), []
     if text.endswith(".sumocfg"):
         return _read_sumocfg(path)
-    if (REPO_NETWORKS / text).is_dir():
-        return (REPO_NETWORKS / text).resolve(), None, None
+    found = find_scenario(text)
+    if found is not None:
+        return found, None, None
     known = ", ".join(known_scenarios()) or "none found"
     raise ScenarioError(
-        f"unknown scenario {text!r}; known scenarios: {known} (or give a scenario folder, a .sumocfg or a .net.xml)"
+        f"unknown scenario {text!r}; known scenarios: {known} (or give a scenario folder, a .sumocfg or a .net.xml; "
+        f"names are looked up in ${NETWORKS_VARIABLE}, ./networks and the shipped scenarios)"
     )
 
 
