@@ -300,7 +300,8 @@ def _replay(args: argparse.Namespace) -> None:
         metrics = env.episode_metrics()
     finally:
         env.close()
-    print(" ".join(f"{k}={metrics[k]:.3g}" for k in ("success_rate", "disparity_ratio", "deadlocks", "collisions")))
+    keys = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "timeouts")
+    print(" ".join(f"{k}={metrics[k]:.3g}" for k in keys))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

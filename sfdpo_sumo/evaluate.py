@@ -26,8 +26,9 @@ SUMMARY_KEYS = (
     "success_rate",
     "disparity_ratio",
     "deadlocks",
-    "collisions",
-    "timeouts",
+    "collisions",  # vehicle pairs, AVs and HVs alike
+    "av_collisions",  # AVs whose trip ended in a collision
+    "timeouts",  # AVs whose trip ended at their time limit or the horizon
     "mean_travel_time_av",
     "mean_travel_time_hv",
     "throughput_veh_h",

@@ -55,6 +55,7 @@ def test_evaluate_sumo_policy_writes_both_csvs(tmp_path):
     collisions = pd.read_csv(tmp_path / "collisions.csv")  # written, with its header, even without crashes
     assert "right_of_way" in collisions.columns and len(collisions) == episodes["collisions"].sum()
     assert "success_rate" in done.stdout
+    assert {"collisions", "av_collisions", "timeouts"} <= {line.split()[0] for line in done.stdout.splitlines()}
 
 
 def test_unknown_scenario_lists_the_known_ones():

@@ -60,6 +60,7 @@ def test_report_compare_and_replay(tmp_path):
         _not_empty(random / "report" / picture)
     markdown = (random / "report" / "report.md").read_text()
     assert "conflict_map.png" in markdown and "| random |" in markdown
+    assert "| collisions / episode | timeouts / episode |" in markdown  # apart, in every summary
 
     done = cli("report", str(run))
     assert done.returncode == 0, done.stderr[-1500:]

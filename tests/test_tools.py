@@ -48,6 +48,7 @@ def test_compare_takes_the_common_seeds(tmp_path) -> None:
     table = pd.read_csv(csv_path)
     assert list(table["policy"]) == ["ippo", "sumo"] and list(table["episodes"]) == [2, 2]  # seeds 2 and 3
     assert table["success_rate_mean"].tolist() == [0.25, 0.5]
+    assert {"collisions_mean", "timeouts_mean"} <= set(table.columns)
     assert table["success_rate_std"].tolist() == [0.25, 0.25]
     assert figure_path.stat().st_size > 5000
     with pytest.raises(UserError, match="at least two"):

@@ -13,7 +13,15 @@ import pandas as pd
 
 from sfdpo_sumo.errors import UserError
 
-METRICS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "mean_travel_time_av", "mean_travel_time_hv")
+METRICS = (
+    "success_rate",
+    "disparity_ratio",
+    "deadlocks",
+    "collisions",
+    "timeouts",
+    "mean_travel_time_av",
+    "mean_travel_time_hv",
+)
 
 
 def _episodes(folder: Path) -> pd.DataFrame:
@@ -33,6 +41,8 @@ def compare(folders: list[Path], out: Path) -> tuple[Path, Path]:
     rows = []
     for folder, table in tables.items():
         common = table[table["seed"].isin(seeds)]
+        if "timeouts" not in common:  # evaluations from before timeouts were recorded
+            common = common.assign(timeouts=float("nan"))
         row = {"folder": folder, "policy": common["policy"].iloc[0], "episodes": len(common)}
         for metric in METRICS:
             row[f"{metric}_mean"] = common[metric].mean()
@@ -43,7 +53,10 @@ def compare(folders: list[Path], out: Path) -> tuple[Path, Path]:
     csv_path = out / "comparison.csv"
     frame.to_csv(csv_path, index=False)
     labels = [f"{r['policy']}\n{Path(r['folder']).name}" for r in rows]
-    figure, axes = plt.subplots(2, 3, figsize=(13, 6.5))
+    columns = -(-len(METRICS) // 2)
+    figure, axes = plt.subplots(2, columns, figsize=(4.4 * columns, 6.5))
+    for axis in axes.flat[len(METRICS) :]:
+        axis.set_visible(False)
     for axis, metric in zip(axes.flat, METRICS):
         axis.bar(labels, frame[f"{metric}_mean"], yerr=frame[f"{metric}_std"], capsize=4, alpha=0.85)
         axis.set_title(metric.replace("_", " "), fontsize=10)

@@ -15,6 +15,8 @@ PANELS = (
     ("disparity_ratio", "disparity ratio", "highest / lowest AV mean speed (1 = even)"),
     ("deadlocks", "deadlocks per episode", "standstills of 2+ vehicles at a junction, >= 10 s"),
     ("collisions", "collisions per episode", "colliding vehicle pairs"),
+    ("timeouts", "timeouts per episode", "AVs stopped by their time limit or the horizon"),
+    ("mean_travel_time_av", "AV travel time (s)", "mean over the AVs that arrived"),
 )
 
 
@@ -24,14 +26,14 @@ def learning_curves(progress_csv: Path | dict[str, Path], out_dir: Path, title: 
     tables = {label: pd.read_csv(path) for label, path in runs.items()}
     progress = next(iter(tables.values()))
     out_dir.mkdir(parents=True, exist_ok=True)
-    figure, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    figure, axes = plt.subplots(2, 3, figsize=(15, 7), sharex=True)
     for axis, (column, label, description) in zip(axes.flat, PANELS):
         for run, table in tables.items():
             if column in table:
                 axis.plot(table["env_steps"], table[column], marker=".", linewidth=1, label=run or None)
         axis.set_title(f"{label}\n{description}", fontsize=9)
         axis.grid(alpha=0.3)
-        if len(tables) > 1:
+        if len(tables) > 1 and axis.lines:
             axis.legend(fontsize=7)
     for axis in axes[1]:
         axis.set_xlabel("env steps (decisions)")

@@ -273,17 +273,27 @@ def build_report(folder: Path) -> Path:
         figures.append(("The paper's three metrics", paper_metrics(episodes, out)))
         if len(vehicles):
             figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
+        if "timeouts" not in episodes:  # evaluations from before timeouts were recorded
+            episodes = episodes.assign(timeouts=float("nan"))
         summary = episodes.groupby("policy")[
-            ["success_rate", "disparity_ratio", "deadlocks", "collisions", "mean_travel_time_av", "mean_travel_time_hv"]
+            [
+                "success_rate",
+                "disparity_ratio",
+                "deadlocks",
+                "collisions",
+                "timeouts",
+                "mean_travel_time_av",
+                "mean_travel_time_hv",
+            ]
         ].mean()
         lines += [
-            "| policy | success rate | disparity ratio | deadlocks | collisions "
+            "| policy | success rate | disparity ratio | deadlocks | collisions / episode | timeouts / episode "
             "| AV travel time (s) | HV travel time (s) |",
-            "|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|",
         ]
         lines += [
             f"| {p} | {r.success_rate:.3f} | {r.disparity_ratio:.2f} | {r.deadlocks:.2f} | {r.collisions:.2f} | "
-            f"{r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |"
+            f"{r.timeouts:.2f} | {r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |"
             for p, r in summary.iterrows()
         ]
         lines += [

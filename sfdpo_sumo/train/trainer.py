@@ -60,7 +60,7 @@ EPISODE_COLUMNS = (
     "mean_travel_time_av",
     "mean_travel_time_hv",
 )
-VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio")
+VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio", "timeouts")
 
 
 @dataclass
