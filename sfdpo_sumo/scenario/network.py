@@ -3,6 +3,11 @@
 Movements are (incoming edge, outgoing edge) pairs through a junction; two movements conflict when
 any of their lane connections are foes in SUMO's own right-of-way matrix (the `<request foes=...>`
 of the junction), so conflicts come from the network file, never from scenario-specific code.
+
+A junction of type `unregulated` has no such matrix: SUMO writes no `<request>` for it, because its
+drivers pass it without braking for anyone (and SUMO checks no collisions inside it). There nobody
+has to give way, and two movements conflict where their paths through the junction cross (by the
+internal lanes' shapes) or end on the same edge.
 """
 
 from __future__ import annotations
@@ -27,10 +32,27 @@ class Movement:
     junction: int  # index into RoadNetwork.junction_ids
     direction: int  # 0 left (incl. U-turn), 1 straight, 2 right
     internal_length: float  # length of the path through the junction (m)
+    internal_time: float  # s to drive that path at its internal lanes' speed limits
     from_lanes: int  # bitmask of the incoming lanes that connect to to_edge
     link_indices: list[int] = field(default_factory=list)
     signal: int = -1  # index into RoadNetwork.signal_ids, -1 if no traffic light controls it
     signal_link: int = -1  # its link index in that light's state string
+    signal_links: list[int] = field(default_factory=list)  # every lane connection's link index there
+
+
+@dataclass(frozen=True)
+class Phase:
+    duration: float  # s
+    state: str  # one signal character per link index
+    max_duration: float = -1.0  # s, actuated programs' maxDur (-1: none)
+
+
+@dataclass(frozen=True)
+class Program:
+    program_id: str
+    type: str  # static, actuated, delay_based, ...
+    offset: float
+    phases: tuple[Phase, ...]
 
 
 class RoadNetwork:
@@ -39,7 +61,7 @@ class RoadNetwork:
 
         self.net_file = Path(net_file)
         try:
-            net = sumolib.net.readNet(str(net_file), withInternal=True)
+            net = sumolib.net.readNet(str(net_file), withInternal=True, withPrograms=True)
         except Exception as error:  # sumolib raises SAX and value errors alike
             raise ScenarioError(
                 f"cannot read network {net_file}: {' '.join(str(error).split())}; "
@@ -69,12 +91,16 @@ class RoadNetwork:
         # piece of a left turn (before SUMO's internal waiting junction) is not in the junction's intLanes.
         self.internal_junction: dict[str, int] = {}
         foes_of: list = []
+        paths: list[list[list[tuple[float, float]]]] = []  # per movement: each connection's path
+        self.unregulated: list[str] = []  # junction ids without a right-of-way matrix (type unregulated)
         for node in net.getNodes():
             if node.getType() in NON_CROSSING_TYPES or not node.getConnections():
                 continue
             junction = len(self.junction_ids)
             self.junction_ids.append(node.getID())
             self.junction_xy.append(tuple(node.getCoord()[:2]))
+            if not node._foes:
+                self.unregulated.append(node.getID())
             for connection in node.getConnections():
                 for lane_id in _via_chain(net, connection):
                     self.internal_junction[lane_id] = junction
@@ -93,10 +119,12 @@ class RoadNetwork:
                             junction=junction,
                             direction=DIRECTIONS.get(connection.getDirection(), 1),
                             internal_length=_internal_length(net, connection),
+                            internal_time=_internal_time(net, connection),
                             from_lanes=0,
                         )
                     )
                     foes_of.append(node)
+                    paths.append([])
                 movement = self.movements[index]
                 movement.from_lanes |= 1 << connection.getFromLane().getIndex()
                 if connection.getTLSID() and movement.signal < 0:
@@ -104,19 +132,36 @@ class RoadNetwork:
                         self.signal_ids.append(connection.getTLSID())
                     movement.signal = self.signal_ids.index(connection.getTLSID())
                     movement.signal_link = connection.getTLLinkIndex()
+                if connection.getTLSID() and self.signal_ids[movement.signal] == connection.getTLSID():
+                    movement.signal_links.append(connection.getTLLinkIndex())
                 if connection.getJunctionIndex() >= 0:
                     movement.link_indices.append(connection.getJunctionIndex())
+                paths[index].append(_via_shape(net, connection))
         if not self.movements:
             raise ScenarioError(
                 f"network {net_file} has no junction to cross (only dead ends); "
                 "add an intersection with netedit or netconvert"
             )
-        self.conflicts = self._conflict_matrix(foes_of)
+        # Every traffic light's programs in file order (SUMO runs the last one loaded), as plain data.
+        self.programs: dict[str, list[Program]] = {
+            tls.getID(): [
+                Program(
+                    program_id,
+                    str(program.getType()),
+                    float(program.getOffset()),
+                    tuple(Phase(float(ph.duration), ph.state, float(ph.maxDur)) for ph in program.getPhases()),
+                )
+                for program_id, program in tls.getPrograms().items()
+            ]
+            for tls in net.getTrafficLights()
+        }
+        self.conflicts = self._conflict_matrix(foes_of, paths)
         self.must_yield = self._yield_matrix(foes_of)
         self.max_lanes = max(self.edge_lanes.values())
 
-    def _conflict_matrix(self, node_of_movement: list) -> np.ndarray:
-        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes).
+    def _conflict_matrix(self, node_of_movement: list, paths: list) -> np.ndarray:
+        """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes; at an
+        unregulated junction, which has none, paths through it that cross).
 
         One extra last row and column, all False, stand for "no movement" (index -1): a vehicle with
         no junction ahead conflicts with nobody, and lookups need no masking. Movements at different
@@ -130,7 +175,10 @@ class RoadNetwork:
                 if ma.junction != mb.junction:
                     continue
                 node = node_of_movement[a]
-                foe = any(node.areFoes(i, j) or node.areFoes(j, i) for i in ma.link_indices for j in mb.link_indices)
+                if node._foes:
+                    foe = any(_foes(node, i, j) or _foes(node, j, i) for i in ma.link_indices for j in mb.link_indices)
+                else:  # unregulated: no matrix, so where the paths cross
+                    foe = ma.from_edge != mb.from_edge and any(_paths_cross(p, q) for p in paths[a] for q in paths[b])
                 # Two movements into the same edge merge there even where SUMO marks no foe.
                 conflicts[a, b] = conflicts[b, a] = foe or ma.to_edge == mb.to_edge
         return conflicts
@@ -157,13 +205,57 @@ class RoadNetwork:
     def has_edge(self, edge_id: str) -> bool:
         return edge_id in self.edge_length
 
+    def free_flow_time(self, edges: tuple[str, ...] | list[str]) -> float:
+        """Seconds to drive a route alone at every speed limit: its edges end to end and the paths
+        through its junctions (at their internal lanes' limits, which SUMO lowers for turns)."""
+        time = sum(self.edge_length[e] / max(self.edge_speed[e], 0.1) for e in edges)
+        for a, b in zip(edges[:-1], edges[1:]):
+            movement = self.movement(a, b)
+            if movement is not None:
+                time += movement.internal_time
+        return time
+
+
+def _bit(table: dict[int, str], link: int, foe_link: int) -> bool:
+    """Bit `foe_link` of a `<request>` string of `link`, counted from the right as SUMO writes them;
+    False where the junction has no such entry (an unregulated junction has none at all)."""
+    row = table.get(link, "")
+    return 0 <= foe_link < len(row) and row[-(foe_link + 1)] == "1"
+
+
+def _foes(node, link: int, foe_link: int) -> bool:
+    """Whether two links of this node are foes (`<request foes=...>`). sumolib's Node.areFoes
+    indexes its table unchecked: a KeyError at a junction without requests (unregulated) and a
+    wrapped-around negative index for a link number beyond the string."""
+    return _bit(node._foes, link, foe_link)
+
 
 def _response(node, link: int, foe_link: int) -> bool:
     """Whether `link` must yield to `foe_link` at this node: bit `foe_link` of the link's response
-    string, counted from the right (SUMO's net.xml `<request>`; sumolib keeps the strings but only
-    answers the question for connection objects)."""
-    response = node._prohibits.get(link, "")
-    return 0 <= foe_link < len(response) and response[-(foe_link + 1)] == "1"
+    string (SUMO's net.xml `<request response=...>`; sumolib keeps the strings but only answers the
+    question for connection objects)."""
+    return _bit(node._prohibits, link, foe_link)
+
+
+def _via_shape(net, connection) -> list[tuple[float, float]]:
+    """The polyline a connection drives through the junction (its internal lanes' shapes)."""
+    shape: list[tuple[float, float]] = []
+    for lane_id in _via_chain(net, connection):
+        shape += [(float(x), float(y)) for x, y, *_ in net.getLane(lane_id).getShape()]
+    return shape
+
+
+def _paths_cross(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> bool:
+    """Whether two polylines properly cross (touching end points, as paths from one lane share, do not count)."""
+    for (ax, ay), (bx, by) in zip(p[:-1], p[1:]):
+        for (cx, cy), (dx, dy) in zip(q[:-1], q[1:]):
+            d1 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+            d2 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+            d3 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            d4 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+            if d1 * d2 < 0 and d3 * d4 < 0:
+                return True
+    return False
 
 
 def _via_chain(net, connection) -> list[str]:
@@ -175,6 +267,11 @@ def _via_chain(net, connection) -> list[str]:
         outgoing = net.getLane(lane_id).getOutgoing()
         lane_id = outgoing[0].getToLane().getID() if outgoing else ""
     return chain
+
+
+def _internal_time(net, connection) -> float:
+    lanes = [net.getLane(lane_id) for lane_id in _via_chain(net, connection)]
+    return sum(float(lane.getLength()) / max(float(lane.getSpeed()), 0.1) for lane in lanes)
 
 
 def _internal_length(net, connection) -> float:
