@@ -1,4 +1,4 @@
-"""Performance yardsticks (DESIGN.md section 6), measured in one run so ratios are comparable.
+"""Performance yardsticks (README, Performance), measured in one run so ratios are comparable.
 
 - raw_s_per_sim_s: wall seconds per simulated second of a bare libsumo loop that steps the same
   simulation and reads the same per-vehicle variables at each decision. "The same simulation"
@@ -20,11 +20,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sfdpo_sumo.policies import RandomPolicy
+from sfdpo_sumo.sim.kernel import StepEvents, SumoKernel
 
 if TYPE_CHECKING:
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
-    from sfdpo_sumo.train.ray_workers import RayWorkerPool
-    from sfdpo_sumo.train.workers import WorkerPool
+    from sfdpo_sumo.train.workers import RolloutPool
 
 # Growth runs on a 5 x 5 two-lane grid from netgenerate (the crossing saturates near 80 vehicles and
 # SUMO's insertion backlog then dominates) with generated demand of 1500 HV/h x these multipliers,
@@ -33,22 +33,100 @@ GROWTH_DEMAND_SCALES = (0.3, 1.6, 7.5)
 GROWTH_VEHICLES_PER_HOUR = 1500.0
 
 
+Recording = list[list[tuple]]  # per advance, the commands sent to SUMO before it: (method name, *arguments)
+
+
+class RecordingKernel:
+    """A SumoKernel that also records every command the env sends SUMO (AV modes, accelerations,
+    lane changes, removals), grouped by the advance they precede, for `bare_loop` to replay. Only
+    the bench uses it: `env.kernel = RecordingKernel(env.kernel)`. The rest goes to the kernel."""
+
+    def __init__(self, kernel: SumoKernel) -> None:
+        self.kernel = kernel
+        self._recording: Recording | None = None
+        self._commands: list[tuple] = []
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.kernel, name)
+
+    def start_recording(self) -> None:
+        self._recording, self._commands = [], []
+
+    def stop_recording(self) -> Recording:
+        recording, self._recording = self._recording or [], None
+        return recording
+
+    def _record(self, *command: Any) -> None:
+        if self._recording is not None:
+            self._commands.append(command)
+
+    def advance(self, n_steps: int) -> StepEvents:
+        if self._recording is not None:
+            self._recording.append(self._commands)
+            self._commands = []
+        return self.kernel.advance(n_steps)
+
+    def take_control(self, vehicle_ids: Any) -> None:
+        self._record("take_control", list(vehicle_ids))
+        self.kernel.take_control(vehicle_ids)
+
+    def apply(self, vehicle_ids: Any, accelerations: np.ndarray, target_lanes: np.ndarray, duration: float) -> None:
+        self._record("apply", list(vehicle_ids), accelerations.copy(), target_lanes.copy(), duration)
+        self.kernel.apply(vehicle_ids, accelerations, target_lanes, duration)
+
+    def remove(self, vehicle_ids: Any) -> None:
+        self._record("remove", list(vehicle_ids))
+        self.kernel.remove(vehicle_ids)
+
+
+def bare_loop(kernel: SumoKernel, recording: Recording, steps_per_decision: int) -> list[int]:
+    """The yardstick for the environment's overhead: replay the same SUMO commands a recorded
+    episode sent (so SUMO computes exactly the same traffic), step, and read the same subscribed
+    variables at each decision; nothing else. Returns the vehicles read per decision."""
+    sumo = kernel.connection
+    subscribe, variables = sumo.vehicle.subscribe, kernel.subscribed_variables
+    counts = []
+    for commands in recording:
+        for name, *arguments in commands:
+            getattr(kernel, name)(*arguments)
+        for _ in range(steps_per_decision):
+            sumo.simulationStep()
+            for vehicle_id in sumo.simulation.getDepartedIDList():
+                subscribe(vehicle_id, variables)
+        counts.append(len(sumo.vehicle.getAllSubscriptionResults()))
+    kernel.time = float(sumo.simulation.getTime())
+    return counts
+
+
+def _recording_kernel(env: SumoDrivingEnv) -> RecordingKernel:
+    """The env's kernel, wrapped in a recorder on first use."""
+    kernel = env.kernel
+    if isinstance(kernel, RecordingKernel):
+        return kernel
+    recorder = RecordingKernel(kernel)
+    env.kernel = recorder  # type: ignore[assignment]  # it duck-types the kernel
+    return recorder
+
+
 def _env_episode(env: SumoDrivingEnv, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
+    """One episode with random actions, its commands recorded (stop_recording() returns them)."""
+    kernel = _recording_kernel(env)
     observations, _ = env.reset(seed=seed)
-    env.kernel.start_recording()
+    kernel.start_recording()
     start_sim, start = env.kernel.time, time.perf_counter()
     vehicles, agents = [], []
     while env.agents:
         agents.append(len(env.agents))
         observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
-        vehicles.append(len(env._state))
+        vehicles.append(len(env.step_state.vehicles))
     return time.perf_counter() - start, env.kernel.time - start_sim, vehicles, agents
 
 
-def _raw_episode(env: SumoDrivingEnv, seed: int, recording: list) -> tuple[float, float, list[int]]:
+def _raw_episode(env: SumoDrivingEnv, seed: int, recording: Recording) -> tuple[float, float, list[int]]:
+    kernel = _recording_kernel(env)
     env.reset(seed=seed)  # same demand, AV schedule and state at the first decision
     start_sim, start = env.kernel.time, time.perf_counter()
-    counts = env.kernel.bare_loop(recording, env.settings.steps_per_decision)
+    counts = bare_loop(kernel.kernel, recording, env.settings.steps_per_decision)
     return time.perf_counter() - start, env.kernel.time - start_sim, counts
 
 
@@ -62,7 +140,7 @@ def run_bench(
     # One untimed episode first: numba compiles the per-step code on first use (once per machine
     # and source state, then cached), which is no part of a step's cost.
     _env_episode(env, seed, policy)
-    env.kernel.stop_recording()
+    _recording_kernel(env).stop_recording()
     raw_wall = raw_sim = env_wall = env_sim = 0.0
     vehicles: list[int] = []
     agents: list[int] = []
@@ -70,7 +148,7 @@ def run_bench(
     try:
         for episode in range(episodes):
             wall, sim, v, a = _env_episode(env, seed + episode, policy)
-            recording = env.kernel.stop_recording()
+            recording = _recording_kernel(env).stop_recording()
             env_wall, env_sim = env_wall + wall, env_sim + sim
             vehicles += v
             agents += a
@@ -136,7 +214,6 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
         policy = RandomPolicy(seed)
         try:
             wall, sim, vehicles, _ = _env_episode(env, seed, policy)
-            env.kernel.stop_recording()
         finally:
             env.close()
         decisions = len(vehicles)
@@ -158,18 +235,12 @@ def _sampling_throughput(
     from sfdpo_sumo import make_env
     from sfdpo_sumo.algos import make_algorithm
     from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
-    from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
+    from sfdpo_sumo.train.workers import Task, WorkerSpec, make_pool
 
     obs_dim = make_env(scenario, **options).obs_size
     spec = WorkerSpec(scenario, options, "ippo", {}, obs_dim, len(FEATURES), N_OBJECTIVE)
     actor = make_algorithm("ippo", obs_dim, len(FEATURES), N_OBJECTIVE, seed=0).actor_state_dict()
-    pool: WorkerPool | RayWorkerPool
-    if backend == "ray":
-        from sfdpo_sumo.train.ray_workers import RayWorkerPool
-
-        pool = RayWorkerPool(spec, workers)
-    else:
-        pool = WorkerPool(spec, workers)
+    pool: RolloutPool = make_pool(spec, workers, backend)
     try:
         pool.collect([Task(actor, 50, 10 * w, w) for w in range(workers)])  # warm up: imports, first load
         start = time.perf_counter()

@@ -5,16 +5,62 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import constant, run_episode
-from pettingzoo.test import parallel_api_test
+from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
+from pettingzoo.utils.conversions import parallel_to_aec
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.env.observations import EGO
+from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.policies import RandomPolicy
 from sfdpo_sumo.scenario import FEATURES
 
 
 def test_pettingzoo_parallel_api(crossing_env):
     parallel_api_test(crossing_env, num_cycles=400)
+
+
+def test_pettingzoo_aec_api_on_parallel_to_aec(crossing_env):
+    api_test(parallel_to_aec(crossing_env), num_cycles=400)
+
+
+def test_pettingzoo_seed_test_with_two_traci_envs_side_by_side():
+    """Two envs stepped in turn in one process: each TraCI env has its own SUMO and connection."""
+    parallel_seed_test(lambda: make_env("crossing", seed=0, backend="traci"), num_cycles=400)
+
+
+def test_possible_agents_are_fixed_at_construction_and_hold_every_agent(crossing_env):
+    possible = list(crossing_env.possible_agents)
+    assert possible == [f"av_{i}" for i in range(crossing_env.settings.av_count)]
+    seen = set()
+    for seed in (0, 1):
+        crossing_env.reset(seed=seed)
+        while crossing_env.agents:
+            seen |= set(crossing_env.agents)
+            crossing_env.step({a: np.array([0.5, 0.0]) for a in crossing_env.agents})
+        assert crossing_env.possible_agents == possible
+    assert seen <= set(possible) and len(seen) > 1
+
+
+def test_a_second_libsumo_env_is_refused_while_the_first_runs(crossing_env):
+    crossing_env.reset(seed=0)
+    other = make_env("crossing", seed=0)
+    try:
+        with pytest.raises(UserError, match="one simulation per process.*backend='traci'"):
+            other.reset(seed=0)
+        crossing_env.close()  # the simulation is free again
+        other.reset(seed=0)
+        assert other.agents
+    finally:
+        other.close()
+
+
+def test_episode_results_before_reset_are_a_clear_error():
+    env = make_env("crossing")
+    for call in (env.episode_metrics, env.junction_records):
+        with pytest.raises(RuntimeError, match="call reset"):
+            call()
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step_state  # noqa: B018
 
 
 def test_reset_starts_with_agents_and_episode_ends_with_none(crossing_env):
@@ -110,14 +156,14 @@ def test_neighbours_are_the_nearest_distinct_vehicles_within_the_radius(crossing
     observations, _ = crossing_env.reset(seed=3)
     checked_sparse = 0
     while crossing_env.agents:
-        state = crossing_env._state
+        state = crossing_env.step_state.vehicles
         position = np.stack([state.x, state.y], axis=1)
         for agent in crossing_env.agents:
             ego = state.ids.index(agent)
             others = np.delete(np.linalg.norm(position - position[ego], axis=1), ego)
             expected = min(k, int((others <= radius).sum()))
             assert observations[agent][present_at].sum() == expected, agent
-            rows = crossing_env._neighbourhood(state, crossing_env._view, np.array([ego])).index[0]
+            rows = crossing_env.neighbourhood([agent]).index[0]
             rows = rows[rows >= 0]
             assert len(set(rows.tolist())) == len(rows) == expected and ego not in rows
             checked_sparse += len(state) <= k
@@ -226,8 +272,8 @@ def test_the_leader_is_seen_however_crowded_and_across_the_junction():
         observations, _ = env.reset(seed=7000)
         while env.agents:
             observations, *_ = env.step({a: np.array([0.4, 0.0]) for a in env.agents})
-            state = env.kernel.read()
-            near = env._neighbourhood(state, env._view, np.array([state.ids.index(a) for a in env.agents]))
+            state = env.step_state.vehicles  # what the observations were built from
+            near = env.neighbourhood(env.agents)
             for i, agent in enumerate(env.agents):
                 row = state.ids.index(agent)
                 leader = state.leader[row]

@@ -1,13 +1,17 @@
 """The multi-agent driving environment: every AV in SUMO is an agent (PettingZoo Parallel API).
 
-One `step` = one decision: apply the agents' actions, advance SUMO `decision_interval` seconds,
-read every vehicle once, then compute observations, reward features, outcomes and metrics for all
-agents at once with numpy. Agents appear when SUMO inserts their AV and leave when it arrives,
-collides or times out; HVs are never agents.
+One `step` = one decision: apply the agents' actions to the vehicles of the previous read, advance
+SUMO `decision_interval` seconds, read every vehicle once (a `StepState`), then compute
+observations, reward features, outcomes and metrics for all agents at once in a few numba-compiled
+passes (env/traffic.py, env/neighbourhood.py, env/observations.py, env/features.py). Agents appear
+when SUMO inserts their AV and leave when it arrives, collides or times out; HVs are never agents.
+`possible_agents` (av_0 .. av_<av_count - 1>) is fixed at construction.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -23,15 +27,37 @@ from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector, count_near_junctions
-from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, STANDING_SPEED, YELLOW, SumoKernel, VehicleState
+from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, STANDING_SPEED, YELLOW, Collision, SumoKernel, VehicleState
 
 GOAL = FEATURES.index("goal")
 PROGRESS = FEATURES.index("progress")
 SAFETY = FEATURES.index("safety")
+ENDED = ("arrived", "collision")  # outcomes that terminate an agent; "timeout" truncates it
+
+Observations = dict[str, np.ndarray]
+Infos = dict[str, dict]
+
+
+@dataclass
+class StepState:
+    """One read of the simulation: every vehicle's state, what the traffic bookkeeping derives from
+    it, and each vehicle's row in both. The next step's actions apply to these vehicles."""
+
+    vehicles: VehicleState
+    view: TrafficView
+    rows: dict[str, int]  # vehicle id -> row in vehicles and view
+
+    @property
+    def time(self) -> float:
+        return self.vehicles.time
+
+    def rows_of(self, vehicle_ids: Sequence[str]) -> np.ndarray:
+        return np.array([self.rows[v] for v in vehicle_ids], dtype=np.int64)
 
 
 class SumoDrivingEnv(ParallelEnv):
     metadata = {"name": "sfdpo_sumo_driving", "render_modes": []}
+    render_mode = None  # no rendering of its own: sumo-gui shows the traffic (backend="traci", gui=True)
 
     def __init__(
         self,
@@ -43,9 +69,12 @@ class SumoDrivingEnv(ParallelEnv):
         collision_outputs: str | None = None,
         **options: Any,
     ) -> None:
-        """sumo_outputs: a folder for SUMO's own files per episode (tripinfo, SSM, fcd, statistic,
-        collisions); collision_outputs: a folder for the collision output alone (when sumo_outputs is
-        not given). `finish_outputs()` after an episode flushes them; with tripinfo, vehicle records use it."""
+        """backend: "libsumo" (in-process, fast; one simulation per process, so a second libsumo env
+        that starts while another holds it is refused) or "traci" (a SUMO process per env over its own
+        labelled connection: slower, but several envs may run side by side). sumo_outputs: a folder for
+        SUMO's own files per episode (tripinfo, SSM, fcd, statistic, collisions); collision_outputs: a
+        folder for the collision output alone (when sumo_outputs is not given). `finish_outputs()` after
+        an episode flushes them; with tripinfo, vehicle records use it."""
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, **options)
         self.settings = self.scenario.settings
         self.network = self.scenario.network
@@ -83,10 +112,24 @@ class SumoDrivingEnv(ParallelEnv):
         self._observation_space = spaces.Box(-1.0, 1.0, (self.obs_size,), np.float32)
         self._action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._next_seed = 0 if seed is None else int(seed)
+        # Every AV that any episode can have: av_count of them, whichever depart.
+        self.possible_agents: list[str] = [f"av_{i}" for i in range(s.av_count)]
+        # The episode's state, set anew by reset().
         self.episode_seed: int | None = None
-        self.possible_agents: list[str] = []
         self.agents: list[str] = []
         self._done = True
+        self._latest: StepState | None = None  # the latest read: the agents' observations came from it
+        self._pending: set[str] = set()  # AVs scheduled that SUMO has not inserted yet
+        self._agent_weights: dict[str, np.ndarray] = {}  # persona weights per AV
+        self._agent_persona: dict[str, str] = {}
+        self._last_obs: Observations = {}  # each agent's latest observation (repeated on its last step)
+        self._collisions: list[Collision] = []
+        self._tripinfo: dict[str, dict] | None = None
+        n_junctions = len(self.network.junction_ids)
+        self._junction_crossings = np.zeros(n_junctions, dtype=np.int64)
+        self._junction_standing_s = np.zeros(n_junctions)  # vehicle-seconds standing near each junction
+        self._junction_max_queue = np.zeros(n_junctions, dtype=np.int64)
+        self._accel_max, self._decel = 0.0, 0.0  # the AV vType's, read from SUMO at reset
 
     # -- PettingZoo API ---------------------------------------------------------------------
     def observation_space(self, agent: str) -> spaces.Box:
@@ -95,84 +138,110 @@ class SumoDrivingEnv(ParallelEnv):
     def action_space(self, agent: str) -> spaces.Box:
         return self._action_space
 
-    def reset(
-        self, seed: int | None = None, options: dict | None = None
-    ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[Observations, Infos]:
         """Start an episode with traffic seed `seed` (default: the previous episode's seed + 1)."""
         self.episode_seed = self._next_seed if seed is None else int(seed)
         self._next_seed = self.episode_seed + 1
         self.kernel.reset(self.episode_seed, tag=f"seed{self.episode_seed}")
-        self._tripinfo: dict[str, dict] | None = None
-        n_junctions = len(self.network.junction_ids)
-        self._junction_crossings = np.zeros(n_junctions, dtype=np.int64)
-        self._junction_standing_s = np.zeros(n_junctions)  # vehicle-seconds standing near each junction
-        self._junction_max_queue = np.zeros(n_junctions, dtype=np.int64)
+        self._tripinfo = None
+        self._junction_crossings[:] = 0
+        self._junction_standing_s[:] = 0.0
+        self._junction_max_queue[:] = 0
         self._accel_max, self._decel = self.kernel.vtype_limits(self.settings.av_type)
         self.traffic.reset()
         self.deadlocks.reset(self.kernel.time)
         self._schedule_avs(np.random.default_rng(self.episode_seed))
         self.agents = []
-        self._collisions: list[tuple[str, str, str, float]] = []
+        self._collisions = []
         self._pending = set(self.possible_agents)
-        self._last_obs: dict[str, np.ndarray] = {}
+        self._last_obs = {}
         self._done = False
-        events_new = self._advance_until_agents()
-        obs, infos = self._observe_new(events_new)
-        return obs, infos
+        newcomers, latest = self._advance_until_agents()
+        assert latest is not None  # an AV is always due within the horizon (Settings.validate)
+        self._latest = latest
+        return self._observe_new(latest, newcomers)
 
     def step(
         self, actions: dict[str, np.ndarray]
-    ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
+    ) -> tuple[Observations, dict[str, float], dict[str, bool], dict[str, bool], Infos]:
         if self._done:
             raise RuntimeError("step() called after the episode ended; call reset() first")
         live = list(self.agents)
         action = self._action_array(actions, live)
         if self.settings.av_control == "learner" and live:
-            self._actuate(live, action)
-        newcomers = self._advance(self.settings.steps_per_decision)
-        state, view = self._read()
+            self._actuate(self.step_state, live, action)
+        newcomers, collisions = self._advance(self.settings.steps_per_decision)
+        now = self._read()
+        self._latest = now
+        acting = live + newcomers  # newcomers too: one inserted in the last step before the horizon ends
+        horizon_reached = now.time >= self.settings.horizon - 1e-9
+        outcome = self._outcomes(acting, now.time, horizon_reached)
+        continuing = [a for a in acting if a not in outcome]
+        features, near = self._step_features(live, newcomers, continuing, outcome, now)
+        obs_rows = now.rows_of(continuing)
+        results = self._results(acting, continuing, outcome, features, self._observations(now, obs_rows, near))
+        infos = results[-1]
+        for agent, group in self._groups(continuing, near).items():
+            infos[agent].update(group)
+        self._remove_crashed_and_timed_out(collisions, outcome, now)
+        self.agents = [] if horizon_reached else continuing
+        if not self.agents:
+            self._after_the_last_agent(horizon_reached, results)
+        return results
 
-        now = self.kernel.time
-        rows = self._rows
-        horizon_reached = now >= self.settings.horizon - 1e-9
+    def _outcomes(self, agents: list[str], now: float, horizon_reached: bool) -> dict[str, str]:
+        """The agents whose trip ended in this step: arrived, collision (recorded while advancing) or
+        timeout (too long in the network, or the horizon), which is recorded here."""
         outcome: dict[str, str] = {}
-        # Newcomers too: an AV inserted in the last step before the horizon ends with the others.
-        for agent in live + newcomers:
+        for agent in agents:
             slot = self.traffic.slot_of[agent]
             recorded = self.traffic.outcome[slot]
-            if recorded in ("arrived", "collision"):
+            if recorded in ENDED:
                 outcome[agent] = recorded
             elif horizon_reached or now - self.traffic.depart[slot] >= self.settings.max_time_in_network:
                 outcome[agent] = "timeout"
                 self.traffic.finish(agent, "timeout", now)
-        features = self._terminal_features(live + newcomers, outcome, view, rows)
-        # One neighbourhood for every agent still in the network: features and observations share it.
-        driving = [a for a in live if a not in features and a in rows]
-        continuing = [a for a in live + newcomers if a not in outcome]
+        return outcome
+
+    def _step_features(
+        self, live: list[str], newcomers: list[str], continuing: list[str], outcome: dict[str, str], now: StepState
+    ) -> tuple[dict[str, np.ndarray], Neighbourhood | None]:
+        """Reward features of the agents that acted (newcomers have none yet), and the neighbourhood
+        of those that go on. One neighbourhood for every agent still in the network: features and
+        observations share it."""
+        s = self.settings
+        features = self._terminal_features(live + newcomers, outcome, now)
+        driving = [a for a in live if a not in features and a in now.rows]
         union = driving + newcomers
-        union_rows = np.array([rows[a] for a in union], dtype=np.int64)
-        near_all = self._neighbourhood(state, view, union_rows)
+        union_rows = now.rows_of(union)
+        near_all = self._neighbourhood(now, union_rows)
         if driving:
             assert near_all is not None  # the union holds the driving agents
             near_driving = near_all if not newcomers else near_all.take(np.arange(len(driving)))
-            features.update(self._driving_features(driving, union_rows[: len(driving)], state, view, near_driving))
-        if self.settings.time_cost:  # every second in the network costs, standing ones included
+            features.update(self._driving_features(driving, union_rows[: len(driving)], now, near_driving))
+        if s.time_cost:  # every second in the network costs, standing ones included
             for agent_features in features.values():
-                agent_features[PROGRESS] -= self.settings.time_cost * self.settings.decision_interval
-        if self.settings.timeout_penalty:
+                agent_features[PROGRESS] -= s.time_cost * s.decision_interval
+        if s.timeout_penalty:
             for agent, result in outcome.items():
                 if result == "timeout":
-                    features.setdefault(agent, np.zeros(len(FEATURES)))[GOAL] = -self.settings.timeout_penalty
+                    features.setdefault(agent, np.zeros(len(FEATURES)))[GOAL] = -s.timeout_penalty
         if continuing == union:  # the usual step: nobody left, so no re-slicing
-            obs_rows, near = union_rows, near_all
-        else:
-            position = {a: i for i, a in enumerate(union)}
-            selection = np.array([position[a] for a in continuing], dtype=np.int64)
-            obs_rows = union_rows[selection]
-            near = near_all.take(selection) if len(selection) and near_all is not None else None
-        obs_now = self._observations(state, view, obs_rows, near)
-        group_info = self._groups(continuing, near)
+            return features, near_all
+        position = {a: i for i, a in enumerate(union)}
+        selection = np.array([position[a] for a in continuing], dtype=np.int64)
+        return features, near_all.take(selection) if len(selection) and near_all is not None else None
 
+    def _results(
+        self,
+        acting: list[str],
+        continuing: list[str],
+        outcome: dict[str, str],
+        features: dict[str, np.ndarray],
+        obs_now: np.ndarray,
+    ) -> tuple[Observations, dict[str, float], dict[str, bool], dict[str, bool], Infos]:
+        """PettingZoo's five dicts for the agents that acted. An agent that left repeats its last
+        observation; groups (neighbours, interaction group) are the caller's to add."""
         observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
         for i, agent in enumerate(continuing):
             observations[agent] = obs_now[i]
@@ -180,12 +249,11 @@ class SumoDrivingEnv(ParallelEnv):
         for agent in outcome:
             if agent not in observations:
                 observations[agent] = self._last_obs.get(agent, np.zeros(self.obs_size, np.float32))
-        weights = self._agent_weights
-        for agent in live + newcomers:
+        for agent in acting:
             f = features.get(agent, np.zeros(len(FEATURES)))
-            w = weights[agent]
+            w = self._agent_weights[agent]
             rewards[agent] = float(w @ f)
-            terminations[agent] = outcome.get(agent) in ("arrived", "collision")
+            terminations[agent] = outcome.get(agent) in ENDED
             truncations[agent] = outcome.get(agent) == "timeout"
             info = {
                 "features": dict(zip(FEATURES, f.tolist())),
@@ -193,40 +261,70 @@ class SumoDrivingEnv(ParallelEnv):
                 "free_flow": self._free_flow[int(f[GOAL] > 0)],
                 "weights": w,
                 "persona": self._agent_persona[agent],
+                "neighbours": [],
+                "group": [agent],
             }
-            info.update(group_info.get(agent, {"neighbours": [], "group": [agent]}))
             if agent in outcome:
                 info["outcome"] = outcome[agent]
             infos[agent] = info
-
-        # Vehicles that crashed leave the traffic (as SUMO's collision.action=remove would do);
-        # AVs that timed out too. Removal takes effect before the next step.
-        if self._step_collisions or outcome:
-            gone = {v for c in self._step_collisions for v in c[:2]} | {a for a, o in outcome.items() if o == "timeout"}
-            self.kernel.remove(sorted(v for v in gone if v in rows))
-        self.agents = [a for a in continuing]
-        if horizon_reached:
-            self.agents = []
-        if not self.agents:
-            later = [] if horizon_reached else self._advance_until_agents()
-            if later:
-                new_obs, new_infos = self._observe_new(later)
-                observations.update(new_obs)
-                infos.update(new_infos)
-                for agent in later:
-                    rewards[agent], terminations[agent], truncations[agent] = 0.0, False, False
-            else:
-                self._finish_episode()
         return observations, rewards, terminations, truncations, infos
+
+    def _remove_crashed_and_timed_out(
+        self, collisions: list[Collision], outcome: dict[str, str], now: StepState
+    ) -> None:
+        """Vehicles that crashed leave the traffic (as SUMO's collision.action=remove would do); AVs
+        that timed out too. Removal takes effect before the next step."""
+        if collisions or outcome:
+            gone = {v for c in collisions for v in c[:2]} | {a for a, o in outcome.items() if o == "timeout"}
+            self.kernel.remove(sorted(v for v in gone if v in now.rows))
+
+    def _after_the_last_agent(
+        self,
+        horizon_reached: bool,
+        results: tuple[Observations, dict[str, float], dict[str, bool], dict[str, bool], Infos],
+    ) -> None:
+        """No agent is left: step on to the next AV's insertion (its observation joins this step's
+        results), or end the episode."""
+        later, latest = ([], None) if horizon_reached else self._advance_until_agents()
+        if latest is not None:
+            self._latest = latest
+        if not later:
+            self._finish_episode()
+            return
+        assert latest is not None  # newcomers come with the read that found them
+        observations, rewards, terminations, truncations, infos = results
+        new_obs, new_infos = self._observe_new(latest, later)
+        observations.update(new_obs)
+        infos.update(new_infos)
+        for agent in later:
+            rewards[agent], terminations[agent], truncations[agent] = 0.0, False, False
 
     def close(self) -> None:
         self.kernel.close()
 
+    # -- the latest read, for tools and tests ----------------------------------------------
+    @property
+    def step_state(self) -> StepState:
+        """The latest read of the simulation: what the agents' current observations were built from."""
+        if self._latest is None:
+            raise RuntimeError("no simulation state before reset(); call reset() first")
+        return self._latest
+
+    def neighbourhood(self, agents: Sequence[str]) -> Neighbourhood | None:
+        """The neighbourhood of these agents (vehicle ids) at the latest read; None for no agents."""
+        now = self.step_state
+        return self._neighbourhood(now, now.rows_of(agents))
+
     # -- episode results --------------------------------------------------------------------
     def episode_metrics(self) -> dict[str, float]:
+        self._require_episode("episode_metrics()")
         return episode_metrics(
             self.vehicle_records(), self.deadlocks.count, len(self._collisions_pairs()), self.kernel.time
         )
+
+    def _require_episode(self, what: str) -> None:
+        if self.episode_seed is None:
+            raise RuntimeError(f"{what} before any episode: call reset() and step through an episode first")
 
     def vehicle_records(self) -> list[dict]:
         """One record per vehicle. After finish_outputs(), travel_time, time_loss, waiting_time,
@@ -250,6 +348,7 @@ class SumoDrivingEnv(ParallelEnv):
 
     def junction_records(self) -> list[dict]:
         """Per junction of this episode: throughput, mean delay standing near it, longest queue, deadlocks."""
+        self._require_episode("junction_records()")
         hours = max(self.kernel.time, 1e-9) / 3600.0
         deadlocks = np.bincount([e.junction for e in self.deadlocks.events], minlength=len(self.network.junction_ids))
         return [
@@ -270,6 +369,7 @@ class SumoDrivingEnv(ParallelEnv):
         again), and read tripinfo, if written, for the vehicle records. Returns the episode's files."""
         from sfdpo_sumo.metrics.sumo_outputs import read_tripinfo
 
+        self._require_episode("finish_outputs()")
         files = self.kernel.output_files(f"seed{self.episode_seed}")
         self.kernel.close()
         if "tripinfo" in files:
@@ -294,7 +394,6 @@ class SumoDrivingEnv(ParallelEnv):
         routes = self.scenario.av_routes
         route_choice = rng.integers(len(routes), size=s.av_count)
         personas = rng.choice(len(self.scenario.personas), size=s.av_count, p=self._persona_probabilities)
-        self.possible_agents = [f"av_{i}" for i in range(s.av_count)]
         self._agent_weights = {}
         self._agent_persona = {}
         for i, agent in enumerate(self.possible_agents):
@@ -302,8 +401,9 @@ class SumoDrivingEnv(ParallelEnv):
             self._agent_weights[agent] = self._persona_weights[personas[i]]
             self._agent_persona[agent] = self.scenario.personas[personas[i]].name
 
-    def _advance(self, n_steps: int) -> list[str]:
-        """Step SUMO; register departures, arrivals and collisions; return the new agents."""
+    def _advance(self, n_steps: int) -> tuple[list[str], list[Collision]]:
+        """Step SUMO; register departures, arrivals and collisions; return the new agents and the
+        collisions of these steps."""
         events = self.kernel.advance(n_steps)
         newcomers = []
         for vehicle_id, time in events.departed.items():
@@ -319,26 +419,29 @@ class SumoDrivingEnv(ParallelEnv):
         for vehicle_id, time in events.arrived.items():
             if vehicle_id in self.traffic.slot_of:
                 self.traffic.finish(vehicle_id, "arrived", time)
-        self._step_collisions = events.collisions
         for collider, victim, _, time in events.collisions:
             for vehicle_id in (collider, victim):
                 if vehicle_id in self.traffic.slot_of:
                     self.traffic.finish(vehicle_id, "collision", time)
         self._collisions.extend(events.collisions)
-        return newcomers
+        return newcomers, events.collisions
 
-    def _advance_until_agents(self) -> list[str]:
-        """Step on while no AV is in the network but some are still to come."""
+    def _advance_until_agents(self) -> tuple[list[str], StepState | None]:
+        """Step on while no AV is in the network but some are still to come. Returns the AVs that
+        came (and still drive) and the latest read (None if no step was due)."""
         newcomers: list[str] = []
+        latest = None
         while not newcomers and self._pending and self.kernel.time < self.settings.horizon - 1e-9:
-            newcomers = self._advance(self.settings.steps_per_decision)
-            self._read()
-            if self._step_collisions:
-                self.kernel.remove(sorted({v for c in self._step_collisions for v in c[:2]}))
+            newcomers, collisions = self._advance(self.settings.steps_per_decision)
+            latest = self._read()
+            if collisions:
+                self.kernel.remove(sorted({v for c in collisions for v in c[:2]}))
         newcomers = [a for a in newcomers if self.traffic.outcome[self.traffic.slot_of[a]] == "driving"]
-        return newcomers
+        return newcomers, latest
 
-    def _read(self) -> tuple[VehicleState, TrafficView]:
+    def _read(self) -> StepState:
+        """Read every vehicle, derive the traffic view, and count this step's junction statistics and
+        deadlocks."""
         state = self.kernel.read()
         view = self.traffic.view(state, self._movement_signals() if self.network.signal_ids else None)
         self._junction_statistics(state, view)
@@ -354,9 +457,7 @@ class SumoDrivingEnv(ParallelEnv):
             standing_for,
             view.crossed_junctions,
         )
-        self._state, self._view = state, view
-        self._rows = dict(zip(state.ids, range(len(state))))
-        return state, view
+        return StepState(state, view, dict(zip(state.ids, range(len(state)))))
 
     def _junction_statistics(self, state: VehicleState, view: TrafficView) -> None:
         """Per junction: vehicles that crossed it, and the queue standing within deadlock_radius of it."""
@@ -382,11 +483,11 @@ class SumoDrivingEnv(ParallelEnv):
             codes[i] = SIGNAL_STATES.get(states[signal][link], RED) if signal >= 0 else -1
         return codes
 
-    def _observe_new(self, newcomers: list[str]) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
-        state, view, rows = self._state, self._view, self._rows
-        obs_rows = np.array([rows[a] for a in newcomers], dtype=np.int64)
-        near = self._neighbourhood(state, view, obs_rows)
-        obs_now = self._observations(state, view, obs_rows, near)
+    def _observe_new(self, now: StepState, newcomers: list[str]) -> tuple[Observations, Infos]:
+        """First observations of AVs that just entered (they become the agents), with empty features."""
+        obs_rows = now.rows_of(newcomers)
+        near = self._neighbourhood(now, obs_rows)
+        obs_now = self._observations(now, obs_rows, near)
         group_info = self._groups(newcomers, near)
         observations, infos = {}, {}
         zero = np.zeros(len(FEATURES))
@@ -422,12 +523,14 @@ class SumoDrivingEnv(ParallelEnv):
             )
         return action  # clipped to the action space by env.actions.commands
 
-    def _actuate(self, live: list[str], action: np.ndarray) -> None:
-        state, view, rows = self._state, self._view, self._rows
+    def _actuate(self, now: StepState, live: list[str], action: np.ndarray) -> None:
+        """Send the live agents' actions to their vehicles, as read at `now`."""
+        rows = now.rows
         if len(rows) < len(live) or not all(a in rows for a in live):  # rare: an agent left with no step
             present = [i for i, a in enumerate(live) if a in rows]
             live, action = [live[i] for i in present], action[present]
         r = np.fromiter(map(rows.__getitem__, live), dtype=np.int64, count=len(live))
+        state, view = now.vehicles, now.view
         acceleration, target_lane = commands(
             action,
             r,
@@ -442,13 +545,13 @@ class SumoDrivingEnv(ParallelEnv):
         )
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
-    def _neighbourhood(self, state: VehicleState, view: TrafficView, rows: np.ndarray) -> Neighbourhood | None:
+    def _neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:
         if len(rows) == 0:
             return None
         s = self.settings
         return neighbourhood(
-            state,
-            view,
+            now.vehicles,
+            now.view,
             rows,
             s.neighbours,
             s.observation_radius,
@@ -457,13 +560,12 @@ class SumoDrivingEnv(ParallelEnv):
             self._accel_max,
         )
 
-    def _observations(
-        self, state: VehicleState, view: TrafficView, rows: np.ndarray, near: Neighbourhood | None
-    ) -> np.ndarray:
+    def _observations(self, now: StepState, rows: np.ndarray, near: Neighbourhood | None) -> np.ndarray:
         s = self.settings
         if len(rows) == 0:
             return np.zeros((0, self.obs_size), np.float32)
         assert near is not None  # a neighbourhood comes with every non-empty set of rows
+        state, view = now.vehicles, now.view
         ids = [state.ids[i] for i in rows]
         weights = np.array([self._agent_weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
         slots = view.slot[rows]
@@ -484,12 +586,10 @@ class SumoDrivingEnv(ParallelEnv):
             s.gap_encoding,
         )
 
-    def _terminal_features(
-        self, live: list[str], outcome: dict[str, str], view: TrafficView, rows: dict[str, int]
-    ) -> dict[str, np.ndarray]:
+    def _terminal_features(self, agents: list[str], outcome: dict[str, str], now: StepState) -> dict[str, np.ndarray]:
         """Features of agents whose trip ended in this step by arrival or collision."""
-        traffic = self.traffic
-        ended = [a for a in live if outcome.get(a) in ("arrived", "collision")]
+        traffic, view, rows = self.traffic, now.view, now.rows
+        ended = [a for a in agents if outcome.get(a) in ENDED]
         if not ended:
             return {}
         progress = []
@@ -508,8 +608,9 @@ class SumoDrivingEnv(ParallelEnv):
         )
 
     def _driving_features(
-        self, agents: list[str], r: np.ndarray, state: VehicleState, view: TrafficView, near: Neighbourhood
+        self, agents: list[str], r: np.ndarray, now: StepState, near: Neighbourhood
     ) -> dict[str, np.ndarray]:
+        state, view = now.vehicles, now.view
         safe = np.maximum(near.index, 0)
         s = self.settings
         b = driving_features(

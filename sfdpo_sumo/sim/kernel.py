@@ -4,18 +4,25 @@ Nothing else in the package talks to SUMO. Per decision the environment calls `a
 steps, collecting departures, arrivals and collisions at every step so none is missed) and then
 `read` once: a single `getAllSubscriptionResults` call that returns every vehicle's state, turned
 into numpy arrays in one pass.
+
+libsumo runs one simulation per process: a second kernel that starts while another holds it is
+refused (UserError). With the TraCI backend each kernel opens its own labelled connection to its
+own SUMO process, so several run side by side.
 """
 
 from __future__ import annotations
 
+import itertools
 import os
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from sfdpo_sumo.errors import ScenarioError
+from sfdpo_sumo.errors import ScenarioError, UserError
 from sfdpo_sumo.sim.backend import load_backend, sumo_binary
 
 # speedMode bits (SUMO "Change Vehicle State"): 0 safe speed, 1 max accel, 2 max decel, 3 right of
@@ -29,6 +36,11 @@ STANDING_SPEED = 0.1  # m/s, SUMO's own threshold for "waiting"
 GREEN, YELLOW, RED = 0, 1, 2
 SIGNAL_STATES = {"G": GREEN, "g": GREEN, "s": GREEN, "y": YELLOW, "Y": YELLOW, "r": RED, "R": RED, "u": RED}
 OUTPUT_KINDS = ("tripinfo", "ssm", "fcd", "statistic")  # the files an output_dir gets, besides collisions
+Collision = tuple[str, str, str, float]  # (collider, victim, SUMO's collision type, time)
+
+# The kernel whose simulation libsumo runs in this process now, if any (libsumo has one per process).
+_libsumo_holder: weakref.ref[SumoKernel] | None = None
+_traci_labels = itertools.count()
 
 
 @dataclass
@@ -37,8 +49,8 @@ class StepEvents:
 
     departed: dict[str, float] = field(default_factory=dict)  # id -> departure time
     arrived: dict[str, float] = field(default_factory=dict)  # id -> arrival time
-    # (collider, victim, collision type, time); SUMO reports a pair at every step it overlaps
-    collisions: list[tuple[str, str, str, float]] = field(default_factory=list)
+    # SUMO reports a pair at every step it overlaps
+    collisions: list[Collision] = field(default_factory=list)
 
 
 @dataclass
@@ -68,7 +80,8 @@ class VehicleState:
 
 
 class SumoKernel:
-    """One SUMO simulation. libsumo by default (in-process; one per process), TraCI for sumo-gui."""
+    """One SUMO simulation. libsumo by default (in-process; one per process), TraCI for sumo-gui or
+    for several simulations in one process (a labelled connection each)."""
 
     def __init__(
         self,
@@ -95,8 +108,11 @@ class SumoKernel:
         self.ssm_ttc = ssm_ttc
         self._prefix = f"pid{os.getpid()}_"
         self.extra_args = list(extra_args)
-        self._sumo = load_backend(backend)
-        c = self._sumo.constants
+        self._backend = load_backend(backend)  # the module: start, constants, exceptions
+        # What commands go to: libsumo itself, or this kernel's own TraCI connection once started.
+        self._sumo: Any = self._backend
+        self._label = f"sfdpo-{os.getpid()}-{next(_traci_labels)}" if backend == "traci" else None
+        c = self._backend.constants
         # Order matters: `read` unpacks in this order.
         self._variables = (
             c.VAR_POSITION,
@@ -119,9 +135,16 @@ class SumoKernel:
         self.signal_ids = list(signal_ids)  # traffic lights whose states `signal_states` reads
         self._started = False
         self.time = 0.0
-        # When recording (for the bench), every command sent to SUMO, grouped by the advance it precedes.
-        self._recording: list[list[tuple]] | None = None
-        self._commands: list[tuple] = []
+
+    @property
+    def connection(self) -> Any:
+        """The SUMO client commands go to (the libsumo module, or this kernel's TraCI connection)."""
+        return self._sumo
+
+    @property
+    def subscribed_variables(self) -> tuple[int, ...]:
+        """The variables every vehicle is subscribed to on departure, in `read`'s order."""
+        return self._variables
 
     # -- life cycle -------------------------------------------------------------------------
     def _output_arguments(self, tag: str) -> list[str]:
@@ -209,11 +232,12 @@ class SumoKernel:
         self._drop_subscriptions()
         try:
             if not self._started:
-                self._sumo.start([sumo_binary("sumo-gui" if self.gui else "sumo"), *args])
-                self._started = True
+                self._start([sumo_binary("sumo-gui" if self.gui else "sumo"), *args])
             else:
                 self._sumo.load(args)
-        except self._sumo.TraCIException as error:  # libsumo reports bad input files this way
+        except UserError:
+            raise
+        except self._backend.TraCIException as error:  # libsumo reports bad input files this way
             self._started = False
             raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
         except Exception as error:  # traci raises FatalTraCIError and others
@@ -221,20 +245,42 @@ class SumoKernel:
             raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
         self.time = float(self._sumo.simulation.getTime())
 
+    def _start(self, command: list[str]) -> None:
+        global _libsumo_holder
+        if self._label is not None:
+            self._backend.start(command, label=self._label)
+            self._sumo = self._backend.getConnection(self._label)
+        else:
+            holder = _libsumo_holder() if _libsumo_holder is not None else None
+            if holder is not None and holder is not self and holder._started:
+                raise UserError(
+                    "libsumo runs one simulation per process and another env in this process holds it: "
+                    "close() that env first, or make this one with backend='traci' (a SUMO process of its own, slower)"
+                )
+            self._sumo.start(command)
+            _libsumo_holder = weakref.ref(self)
+        self._started = True
+
     def _drop_subscriptions(self) -> None:
         """libsumo keeps subscriptions across load/close; stale ones would fail the next step."""
         self._min_gap.clear()
         if self._started:
             for vehicle_id in list(self._sumo.vehicle.getAllSubscriptionResults()):
-                self._sumo.vehicle.unsubscribe(vehicle_id)
+                try:
+                    self._sumo.vehicle.unsubscribe(vehicle_id)
+                except self._backend.TraCIException:
+                    pass  # TraCI's results are those of the last step: a vehicle removed since is gone
 
     def close(self) -> None:
         if self._started:
-            self._drop_subscriptions()
+            if self._label is None:  # a TraCI server's subscriptions end with its connection
+                self._drop_subscriptions()
+            self._min_gap.clear()
             try:
                 self._sumo.close()
             finally:
                 self._started = False
+                self._sumo = self._backend
 
     # -- demand -----------------------------------------------------------------------------
     def add_vehicle(self, vehicle_id: str, route_id: str, type_id: str, depart: float) -> None:
@@ -247,7 +293,7 @@ class SumoKernel:
                 departLane="best",
                 departSpeed="max",
             )
-        except self._sumo.TraCIException as error:
+        except self._backend.TraCIException as error:
             raise ScenarioError(f"cannot add vehicle {vehicle_id} on route {route_id}: {_one_line(error)}") from None
 
     def route_of(self, vehicle_id: str) -> tuple[str, ...]:
@@ -261,22 +307,8 @@ class SumoKernel:
         return float(self._sumo.vehicletype.getAccel(type_id)), float(self._sumo.vehicletype.getDecel(type_id))
 
     # -- stepping and reading ---------------------------------------------------------------
-    def start_recording(self) -> None:
-        self._recording, self._commands = [], []
-
-    def stop_recording(self) -> list[list[tuple]]:
-        recording, self._recording = self._recording or [], None
-        return recording
-
-    def _record(self, *command) -> None:
-        if self._recording is not None:
-            self._commands.append(command)
-
     def advance(self, n_steps: int) -> StepEvents:
         sumo = self._sumo
-        if self._recording is not None:
-            self._recording.append(self._commands)
-            self._commands = []
         events = StepEvents()
         subscribe, variables = sumo.vehicle.subscribe, self._variables
         simulation = sumo.simulation
@@ -349,29 +381,10 @@ class SumoKernel:
         get = self._sumo.trafficlight.getRedYellowGreenState
         return [get(tls_id) for tls_id in self.signal_ids]
 
-    def bare_loop(self, recording: list[list[tuple]], steps_per_decision: int) -> list[int]:
-        """The yardstick for the environment's overhead: replay the same SUMO commands a recorded
-        episode sent (so SUMO computes exactly the same traffic), step, and read the same subscribed
-        variables at each decision; nothing else. Returns the vehicles read per decision."""
-        sumo = self._sumo
-        subscribe, variables = sumo.vehicle.subscribe, self._variables
-        counts = []
-        for commands in recording:
-            for name, *arguments in commands:
-                getattr(self, name)(*arguments)
-            for _ in range(steps_per_decision):
-                sumo.simulationStep()
-                for vehicle_id in sumo.simulation.getDepartedIDList():
-                    subscribe(vehicle_id, variables)
-            counts.append(len(sumo.vehicle.getAllSubscriptionResults()))
-        self.time = float(sumo.simulation.getTime())
-        return counts
-
     # -- actuation --------------------------------------------------------------------------
     def take_control(self, vehicle_ids: Sequence[str]) -> None:
         """Hand these vehicles to the learner: no right-of-way or safe-speed checks, no own lane changes."""
-        self._record("take_control", list(vehicle_ids))
-        vehicle, invalid = self._sumo.vehicle, self._sumo.constants.INVALID_DOUBLE_VALUE
+        vehicle, invalid = self._sumo.vehicle, self._backend.constants.INVALID_DOUBLE_VALUE
         for vehicle_id in vehicle_ids:
             vehicle.setSpeedMode(vehicle_id, AV_SPEED_MODE)
             vehicle.setLaneChangeMode(vehicle_id, AV_LANE_CHANGE_MODE)
@@ -385,7 +398,6 @@ class SumoKernel:
 
         SUMO has no bulk setter, so this is the one per-vehicle loop; it takes effect next step.
         """
-        self._record("apply", list(vehicle_ids), accelerations.copy(), target_lanes.copy(), duration)
         vehicle = self._sumo.vehicle
         for vehicle_id, acceleration, lane in zip(vehicle_ids, accelerations.tolist(), target_lanes.tolist()):
             vehicle.setAcceleration(vehicle_id, acceleration, duration)
@@ -393,7 +405,6 @@ class SumoKernel:
                 vehicle.changeLane(vehicle_id, lane, duration)
 
     def remove(self, vehicle_ids: Sequence[str]) -> None:
-        self._record("remove", list(vehicle_ids))
         for vehicle_id in vehicle_ids:
             self._min_gap.pop(vehicle_id, None)
             try:
@@ -401,7 +412,7 @@ class SumoKernel:
                 # subscription at the next step and fails with "Vehicle ... is not known".
                 self._sumo.vehicle.unsubscribe(vehicle_id)
                 self._sumo.vehicle.remove(vehicle_id)
-            except self._sumo.TraCIException:
+            except self._backend.TraCIException:
                 pass  # already gone (arrived in the same step)
 
 

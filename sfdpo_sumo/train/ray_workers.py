@@ -1,5 +1,5 @@
-"""Rollout workers as Ray actors, one SUMO each, with the local pool's interface (`collect`,
-`close`, `pids`, `replaced`), so the learner does not know which backend runs.
+"""Rollout workers as Ray actors, one SUMO each, behind the local pool's interface (the
+RolloutPool protocol of train/workers.py), so the learner does not know which backend runs.
 
 The scenario's files (network, demand, settings) travel to every actor as bytes: a cluster needs
 no shared filesystem. A dead actor is replaced and its episodes dropped, as on the local backend.
@@ -12,10 +12,13 @@ import logging
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, run_task
+
+if TYPE_CHECKING:
+    from sfdpo_sumo.train.rollout import EpisodeRollout
 
 log = logging.getLogger("sfdpo_sumo.train")
 INSTALL_HINT = "--backend ray needs Ray: pip install -e '.[ray]' (or make install-ray)"
@@ -60,11 +63,13 @@ class _RolloutActor:
     def pid(self) -> int:
         return os.getpid()
 
-    def collect(self, task: Task) -> tuple[list, float]:
+    def collect(self, task: Task) -> tuple[list[EpisodeRollout], float]:
         return run_task(self.env, self.algorithm, task)
 
 
 class RayWorkerPool:
+    """A RolloutPool (train/workers.py) of Ray actors."""
+
     def __init__(self, spec: WorkerSpec, n_workers: int, address: str | None = None) -> None:
         ray = self._ray = _import_ray()
         self._owns_ray = not ray.is_initialized() and address is None
@@ -107,10 +112,11 @@ class RayWorkerPool:
         self.replaced += 1
         self._start(index)
 
-    def collect(self, tasks: list[Task]) -> tuple[list, float]:
+    def collect(self, tasks: list[Task]) -> tuple[list[EpisodeRollout], float]:
         ray = self._ray
         futures = {self._actors[i].collect.remote(task): i for i, task in enumerate(tasks)}
-        episodes, wall = [], 0.0
+        episodes: list[EpisodeRollout] = []
+        wall = 0.0
         for future, index in futures.items():
             try:
                 result, seconds = ray.get(future)

@@ -38,10 +38,10 @@ from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, load_scenario
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
-from sfdpo_sumo.train.workers import Task, WorkerPool, WorkerSpec
+from sfdpo_sumo.train.workers import RolloutPool, Task, WorkerSpec, make_pool
 
 if TYPE_CHECKING:
-    from sfdpo_sumo.train.ray_workers import RayWorkerPool
+    from sfdpo_sumo.train.rollout import EpisodeRollout
 
 log = logging.getLogger("sfdpo_sumo.train")
 
@@ -125,7 +125,7 @@ def _trim_progress(path: Path, last_iteration: int) -> None:
         csv.writer(handle).writerows([header, *kept])
 
 
-def _episode_summary(episodes: list) -> dict[str, float]:
+def _episode_summary(episodes: list[EpisodeRollout]) -> dict[str, float]:
     summary = {}
     for key in EPISODE_COLUMNS:
         values = np.array([e.metrics[key] for e in episodes], dtype=float)
@@ -134,7 +134,7 @@ def _episode_summary(episodes: list) -> dict[str, float]:
     return summary
 
 
-def _validate(pool: WorkerPool | RayWorkerPool, algorithm: Algorithm, config: TrainConfig) -> dict[str, float]:
+def _validate(pool: RolloutPool, algorithm: Algorithm, config: TrainConfig) -> dict[str, float]:
     """Mean actions on the fixed validation seeds; the metrics averaged over the episodes."""
     actor = algorithm.actor_state_dict()
     # Exactly seeds base .. base + V - 1 whatever the number of workers, so every validation (also
@@ -240,13 +240,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         )
 
     start = time.perf_counter()
-    pool: WorkerPool | RayWorkerPool
-    if config.backend == "ray":
-        from sfdpo_sumo.train.ray_workers import RayWorkerPool
-
-        pool = RayWorkerPool(spec, config.workers, config.ray_address)
-    else:
-        pool = WorkerPool(spec, config.workers)
+    pool = make_pool(spec, config.workers, config.backend, config.ray_address)
     bar = tqdm(
         total=config.steps,
         initial=min(env_steps, config.steps),

@@ -14,13 +14,14 @@ import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 import numpy as np
 
 if TYPE_CHECKING:
     from sfdpo_sumo.algos import Algorithm
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
+    from sfdpo_sumo.train.rollout import EpisodeRollout
 
 log = logging.getLogger("sfdpo_sumo.train")
 
@@ -48,6 +49,34 @@ class Task:
     deterministic: bool = False  # mean actions (validation), not samples
 
 
+class RolloutPool(Protocol):
+    """What the trainer (and the bench) use of a pool of rollout workers, whichever backend runs
+    them: WorkerPool (local processes) and train.ray_workers.RayWorkerPool (Ray actors)."""
+
+    replaced: int  # workers that died and were replaced
+
+    @property
+    def pids(self) -> list[int]:
+        """Process ids of the workers, in worker order."""
+        ...
+
+    def collect(self, tasks: list[Task]) -> tuple[list[EpisodeRollout], float]:
+        """One task per worker; the episodes of the workers that finished, in worker order (not
+        arrival order), and the longest wall time of a task."""
+        ...
+
+    def close(self) -> None: ...
+
+
+def make_pool(spec: WorkerSpec, n_workers: int, backend: str = "local", ray_address: str | None = None) -> RolloutPool:
+    """A pool of n_workers rollout workers: "local" processes or "ray" actors."""
+    if backend == "ray":
+        from sfdpo_sumo.train.ray_workers import RayWorkerPool
+
+        return RayWorkerPool(spec, n_workers, ray_address)
+    return WorkerPool(spec, n_workers)
+
+
 def build_worker(index: int, spec: WorkerSpec) -> tuple[SumoDrivingEnv, Algorithm]:
     """The env and algorithm of one rollout worker (in its own process)."""
     import torch
@@ -63,14 +92,14 @@ def build_worker(index: int, spec: WorkerSpec) -> tuple[SumoDrivingEnv, Algorith
     return env, algorithm
 
 
-def run_task(env: SumoDrivingEnv, algorithm: Algorithm, task: Task) -> tuple[list, float]:
+def run_task(env: SumoDrivingEnv, algorithm: Algorithm, task: Task) -> tuple[list[EpisodeRollout], float]:
     """Play whole episodes with the task's weights until it has its env steps (or its episodes)."""
     from sfdpo_sumo.train.rollout import play_episode
 
     algorithm.load_actor_state_dict(task.actor_state)
     algorithm.generator.manual_seed(task.act_seed)
     rng = np.random.default_rng(task.act_seed)
-    episodes: list[Any] = []
+    episodes: list[EpisodeRollout] = []
     steps, seed = 0, task.first_seed
     start = time.perf_counter()
     while (len(episodes) < task.episodes) if task.episodes > 0 else (steps < task.env_steps):
@@ -136,7 +165,7 @@ class WorkerPool:
         self.replaced += 1
         self._start(index)
 
-    def collect(self, tasks: list[Task]) -> tuple[list, float]:
+    def collect(self, tasks: list[Task]) -> tuple[list[EpisodeRollout], float]:
         """Run one task per worker; return the episodes of those that finished and their max wall time."""
         pending: dict[Connection, int] = {}
         for index, task in enumerate(tasks):
@@ -146,7 +175,7 @@ class WorkerPool:
                 pending[connection] = index
             except (BrokenPipeError, OSError):
                 self._replace(index, "was gone before its task")
-        results: dict[int, list] = {}
+        results: dict[int, list[EpisodeRollout]] = {}
         wall = 0.0
         while pending:
             for connection in cast(list[Connection], wait(list(pending), timeout=5.0)):
