@@ -163,7 +163,7 @@ def test_neighbours_are_the_nearest_distinct_vehicles_within_the_radius(crossing
             others = np.delete(np.linalg.norm(position - position[ego], axis=1), ego)
             expected = min(k, int((others <= radius).sum()))
             assert observations[agent][present_at].sum() == expected, agent
-            rows = crossing_env.neighbourhood([agent]).index[0]
+            rows = crossing_env.neighbourhood([agent]).rows[0]
             rows = rows[rows >= 0]
             assert len(set(rows.tolist())) == len(rows) == expected and ego not in rows
             checked_sparse += len(state) <= k
@@ -283,7 +283,7 @@ def test_the_leader_is_seen_however_crowded_and_across_the_junction():
                 assert observations[agent][EGO["leader_gap"]] == pytest.approx(
                     min(state.leader_gap[row] / env.settings.observation_radius, 1.0), abs=1e-5
                 )
-                seen_beyond_nearest += near.index[i, 0] != leader
+                seen_beyond_nearest += near.rows[i, 0] != leader
                 seen_across += state.road[leader] != state.road[row]
     finally:
         env.close()

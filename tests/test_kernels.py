@@ -19,6 +19,22 @@ from sfdpo_sumo.env.neighbourhood import CLOSING_MIN, VEHICLE_LENGTH, neighbourh
 SEEDS = range(6)
 
 
+# --- the observation's layout -----------------------------------------------------------------
+
+
+def test_observation_index_constants_name_every_field_once() -> None:
+    """The compiled writer's index constants (EGO_*, NB_*) agree with the field-name tables."""
+    from sfdpo_sumo.env import observations as layout
+
+    for prefix, fields in (("EGO_", layout.EGO_FIELDS), ("NB_", layout.NEIGHBOUR_FIELDS)):
+        constants = {
+            name.removeprefix(prefix).lower(): value
+            for name, value in vars(layout).items()
+            if name.startswith(prefix) and isinstance(value, int)
+        }
+        assert constants == {field: i for i, field in enumerate(fields)}, prefix
+
+
 # --- time_to_cover ---------------------------------------------------------------------------
 
 
@@ -121,7 +137,7 @@ def reference_neighbourhood(
         return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]]
 
     per_slot = {
-        "index": np.full((a, k), -1),
+        "rows": np.full((a, k), -1),
         "present": np.zeros((a, k), bool),
         "distance": np.zeros((a, k)),
         "forward": np.zeros((a, k)),
@@ -162,7 +178,7 @@ def reference_neighbourhood(
             ahead = same_lane and relative[0] > 0
             closing = -relative @ relative_velocity / d[j]  # how fast the distance shrinks
             row = per_slot
-            row["index"][i, slot], row["present"][i, slot], row["distance"][i, slot] = j, True, d[j]
+            row["rows"][i, slot], row["present"][i, slot], row["distance"][i, slot] = j, True, d[j]
             row["forward"][i, slot], row["left"][i, slot] = relative
             row["rel_forward_speed"][i, slot], row["rel_left_speed"][i, slot] = relative_velocity
             row["heading_cos"][i, slot], row["heading_sin"][i, slot] = frame @ heading[j]
@@ -215,7 +231,7 @@ def test_neighbourhood_matches_the_numpy_reference(seed: int) -> None:
     agents = rng.permutation(n)[: int(rng.integers(1, n + 1))].astype(np.int64)
     near = neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max)
     expected = reference_neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max)
-    assert set(expected) == set(near.__dataclass_fields__)
+    assert set(expected) == set(near._fields)
     for name, want in expected.items():
         got = getattr(near, name)
         assert got.shape == want.shape, name
@@ -247,7 +263,7 @@ def test_neighbourhood_of_a_simple_scene() -> None:
     )
     none = np.zeros((1, 1), bool)
     near = neighbourhood(state, view, np.array([0]), 3, 50.0, none, none, 2.6)
-    np.testing.assert_array_equal(near.index[0], [2, 1, -1])
+    np.testing.assert_array_equal(near.rows[0], [2, 1, -1])
     np.testing.assert_allclose(near.forward[0, :2], [0.0, 20.0], atol=1e-12)
     np.testing.assert_allclose(near.left[0, :2], [10.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(near.rel_forward_speed[0, :2], [-10.0, -6.0], atol=1e-12)

@@ -96,6 +96,40 @@ def test_rollout_batch_from_real_episode_is_valid():
         env.close()
 
 
+# A fixed-seed CoPO rollout (sums and absolute sums of its arrays), recorded before the env's state,
+# its named layouts and the CLI were refactored (issue 15): the same seed must still give them.
+RECORDED_ROLLOUT = {
+    "obs": ((147, 107), 3121.781186758597, 4102.246333205314),
+    "context": ((147, 1), -14.622412025928497, 17.39623385667801),
+    "actions": ((147, 2), -3.236906394304242, 77.7921488993452),
+    "logp": ((147,), -24.96172696352005, 78.44847500324249),
+    "features": ((147, 6), -1.170073631851551, 9.393409194591072),
+    "persona_w": ((147, 6), 1913.1000010371208, 1913.1000010371208),
+    "free_flow": ((147, 6), 14.068299978971481, 14.068299978971481),
+    "done": ((147,), 4.0, 4.0),
+    "traj_id": ((147,), 184.0, 184.0),
+    "step_id": ((147,), 3164.0, 3164.0),
+    "neighbours": ((147, 1), 3513.0, 3695.0),
+    "group": ((147, 4), 18633.0, 19303.0),
+}
+
+
+def test_a_fixed_seed_rollout_gives_the_recorded_arrays(one_torch_thread):
+    env = make_env("crossing", av_count=4, horizon=45.0, av_depart_window=(0.0, 10.0))
+    try:
+        algorithm = make_algorithm("copo", env.obs_size, len(FEATURES), N_OBJECTIVE, seed=0)
+        algorithm.generator.manual_seed(5)
+        episode = play_episode(env, algorithm, seed=11, rng=np.random.default_rng(5))
+    finally:
+        env.close()
+    assert set(episode.arrays) == set(RECORDED_ROLLOUT) and episode.env_steps == 44
+    for name, (shape, total, magnitude) in RECORDED_ROLLOUT.items():
+        values = episode.arrays[name].astype(np.float64)
+        assert values.shape == shape, name
+        np.testing.assert_allclose([values.sum(), np.abs(values).sum()], [total, magnitude], rtol=1e-6, err_msg=name)
+    assert (episode.metrics["n_av"], episode.metrics["n_hv"], episode.metrics["collisions"]) == (4, 8, 0)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
 def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):

@@ -56,9 +56,10 @@ from sfdpo_sumo.algos.ppo import (
     minibatch_indices,
     normalize,
 )
+from sfdpo_sumo.feature_names import FEATURES
 
-# Feature order of the environment (DESIGN.md section 4): 4 objective, then 2 subjective.
-DEFAULT_FEATURE_NAMES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
+# Feature order of the environment (sfdpo_sumo/feature_names.py): 4 objective, then 2 subjective.
+DEFAULT_FEATURE_NAMES = FEATURES
 # A crash puts -COLLISION_PENALTY = -5 in the safety feature of the trip's last row
 # (sfdpo_sumo/env/features.py, terminal_features); a row that drives on carries at most the small
 # TTC cost (-TTC_RATE * dt). Half the penalty tells them apart without the learners importing the env.

@@ -599,7 +599,7 @@ class SumoDrivingEnv(ParallelEnv):
                 progress.append(view.progress[rows[agent]])
             elif outcome[agent] == "arrived":  # it drove the rest of its route
                 length = traffic.plans.length[traffic.plan[slot]]
-                progress.append(max(length - np.nan_to_num(traffic.route_pos[slot]), 0.0))
+                progress.append(max(length - np.nan_to_num(traffic.memory.route_pos[slot]), 0.0))
             else:  # crashed on insertion and already removed
                 progress.append(0.0)
         arrived = np.array([outcome[a] == "arrived" for a in ended])
@@ -611,7 +611,7 @@ class SumoDrivingEnv(ParallelEnv):
         self, agents: list[str], r: np.ndarray, now: StepState, near: Neighbourhood
     ) -> dict[str, np.ndarray]:
         state, view = now.vehicles, now.view
-        safe = np.maximum(near.index, 0)
+        safe = np.maximum(near.rows, 0)
         s = self.settings
         b = driving_features(
             view.progress[r],

@@ -11,7 +11,7 @@ microsecond or two per call for each of some fifty calls, more than the arithmet
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -23,11 +23,11 @@ VEHICLE_LENGTH = 5.0  # m, subtracted from centre distances for gaps (SUMO's def
 CLOSING_MIN = 0.1  # m/s; slower closing is not a threat (TTC stays inf)
 
 
-@dataclass
-class Neighbourhood:
-    """Per agent and neighbour slot; slots past the agent's neighbours are absent (index -1, zeros)."""
+class Neighbourhood(NamedTuple):
+    """Per agent and neighbour slot; slots past the agent's neighbours are absent (row -1, zeros).
+    The compiled pass returns it as it is."""
 
-    index: np.ndarray  # [A, K] rows into the VehicleState, -1 padded
+    rows: np.ndarray  # [A, K] the neighbours' rows in the VehicleState, -1 padded
     present: np.ndarray  # [A, K] bool
     distance: np.ndarray  # [A, K]
     forward: np.ndarray  # [A, K] m ahead of ego (ego frame)
@@ -64,10 +64,10 @@ class Neighbourhood:
 
     def take(self, selection: np.ndarray) -> Neighbourhood:
         """The same neighbourhood for a subset of its agents."""
-        fields = {name: getattr(self, name)[selection] for name in self.__dataclass_fields__}
-        fields["agent_distance"] = self.agent_distance[np.ix_(selection, selection)]
-        fields["agent_conflict"] = self.agent_conflict[np.ix_(selection, selection)]
-        return Neighbourhood(**fields)
+        return Neighbourhood(*(field[selection] for field in self))._replace(
+            agent_distance=self.agent_distance[np.ix_(selection, selection)],
+            agent_conflict=self.agent_conflict[np.ix_(selection, selection)],
+        )
 
 
 def neighbourhood(
@@ -82,7 +82,7 @@ def neighbourhood(
 ) -> Neighbourhood:
     """conflicts, must_yield: [M + 1, M + 1] movement foes, and who gives way to whom (RoadNetwork);
     accel_max: the agents' (AV type's) acceleration, for the "go now" PETs."""
-    fields = _neighbourhood(
+    return _neighbourhood(
         state.x,
         state.y,
         state.speed,
@@ -103,7 +103,6 @@ def neighbourhood(
         must_yield,
         float(accel_max),
     )
-    return Neighbourhood(*fields)
 
 
 @njit(cache=True)
@@ -261,34 +260,34 @@ def _neighbourhood(
             closing = -(relative * relative_velocity.conjugate()).real / max(best_distance, 1e-6)
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
-    return (
-        index,
-        present,
-        dist,
-        forward,
-        left,
-        rel_forward,
-        rel_left,
-        heading_cos,
-        heading_sin,
-        conflict,
-        has_right_of_way,
-        pet,
-        ahead_in_lane,
-        relevant,
-        yields,
-        ttc,
-        agent_distance,
-        agent_conflict,
-        conflict_time,
-        conflict_inside,
-        conflict_pet,
-        yield_time,
-        yield_inside,
-        yield_pet,
-        conflict_go_pet,
-        yield_go_pet,
-        ego_leader_gap,
-        ego_leader_closing,
-        ego_leader_ttc,
+    return Neighbourhood(
+        rows=index,
+        present=present,
+        distance=dist,
+        forward=forward,
+        left=left,
+        rel_forward_speed=rel_forward,
+        rel_left_speed=rel_left,
+        heading_cos=heading_cos,
+        heading_sin=heading_sin,
+        conflict=conflict,
+        has_right_of_way=has_right_of_way,
+        pet=pet,
+        ahead_in_lane=ahead_in_lane,
+        relevant=relevant,
+        yields_to_ego=yields,
+        ttc=ttc,
+        agent_distance=agent_distance,
+        agent_conflict=agent_conflict,
+        conflict_time=conflict_time,
+        conflict_inside=conflict_inside,
+        conflict_pet=conflict_pet,
+        yield_time=yield_time,
+        yield_inside=yield_inside,
+        yield_pet=yield_pet,
+        conflict_go_pet=conflict_go_pet,
+        yield_go_pet=yield_go_pet,
+        leader_gap=ego_leader_gap,
+        leader_closing=ego_leader_closing,
+        leader_ttc=ego_leader_ttc,
     )

@@ -73,7 +73,54 @@ NEIGHBOUR_FIELDS = (
     "present",
 )
 EGO = {name: i for i, name in enumerate(EGO_FIELDS)}
+NEIGHBOUR = {name: i for i, name in enumerate(NEIGHBOUR_FIELDS)}  # within a neighbour's block
 NEIGHBOURS_START = len(EGO_FIELDS)
+
+# Where the compiled writer puts each field: looked up in the tables by name, as module-level ints
+# (numba compiles them in as constants). tests/test_kernels.py checks that they name every field once.
+EGO_SPEED = EGO["speed"]
+EGO_ACCEL = EGO["accel"]
+EGO_LANE = EGO["lane"]
+EGO_DIST_TO_ENTRY = EGO["dist_to_entry"]
+EGO_DIST_TO_EXIT = EGO["dist_to_exit"]
+EGO_IN_JUNCTION = EGO["in_junction"]
+EGO_DIST_TO_GOAL = EGO["dist_to_goal"]
+EGO_TURN_LEFT = EGO["turn_left"]
+EGO_TURN_STRAIGHT = EGO["turn_straight"]
+EGO_TURN_RIGHT = EGO["turn_right"]
+EGO_CAN_CHANGE_LEFT = EGO["can_change_left"]
+EGO_CAN_CHANGE_RIGHT = EGO["can_change_right"]
+EGO_TIME_IN_NETWORK = EGO["time_in_network"]
+EGO_LEADER_GAP = EGO["leader_gap"]
+EGO_LEADER_CLOSING_SPEED = EGO["leader_closing_speed"]
+EGO_MIN_TTC = EGO["min_ttc"]
+EGO_SIGNAL_DISTANCE = EGO["signal_distance"]
+EGO_SIGNAL_YELLOW = EGO["signal_yellow"]
+EGO_SIGNAL_RED = EGO["signal_red"]
+EGO_TIME_TO_ENTRY = EGO["time_to_entry"]
+EGO_CONFLICT_TIME_TO_ENTRY = EGO["conflict_time_to_entry"]
+EGO_CONFLICT_IN_JUNCTION = EGO["conflict_in_junction"]
+EGO_YIELD_TIME_TO_ENTRY = EGO["yield_time_to_entry"]
+EGO_YIELD_IN_JUNCTION = EGO["yield_in_junction"]
+EGO_CONFLICT_PET = EGO["conflict_pet"]
+EGO_YIELD_PET = EGO["yield_pet"]
+EGO_CONFLICT_GO_PET = EGO["conflict_go_pet"]
+EGO_YIELD_GO_PET = EGO["yield_go_pet"]
+EGO_STOP_MARGIN = EGO["stop_margin"]
+NB_FORWARD = NEIGHBOUR["forward"]
+NB_LEFT = NEIGHBOUR["left"]
+NB_REL_FORWARD_SPEED = NEIGHBOUR["rel_forward_speed"]
+NB_REL_LEFT_SPEED = NEIGHBOUR["rel_left_speed"]
+NB_HEADING_COS = NEIGHBOUR["heading_cos"]
+NB_HEADING_SIN = NEIGHBOUR["heading_sin"]
+NB_IS_AV = NEIGHBOUR["is_av"]
+NB_DIST_TO_ENTRY = NEIGHBOUR["dist_to_entry"]
+NB_CONFLICT = NEIGHBOUR["conflict"]
+NB_HAS_RIGHT_OF_WAY = NEIGHBOUR["has_right_of_way"]
+NB_PET = NEIGHBOUR["pet"]
+NB_PRESENT = NEIGHBOUR["present"]
+# The turn at the next junction is one-hot over three consecutive fields, indexed by direction.
+assert (EGO_TURN_LEFT + 1, EGO_TURN_LEFT + 2) == (EGO_TURN_STRAIGHT, EGO_TURN_RIGHT)
 
 
 def observation_size(k: int, n_features: int) -> int:
@@ -105,38 +152,8 @@ def build_observations(
         state.speed,
         state.accel,
         state.lane_index,
-        view.lane_mask,
-        view.direction,
-        view.dist_to_entry,
-        view.dist_to_exit,
-        view.in_junction,
-        view.dist_to_goal,
-        view.signal_state,
-        view.signal_distance,
-        view.is_av,
-        near.index,
-        near.present,
-        near.forward,
-        near.left,
-        near.rel_forward_speed,
-        near.rel_left_speed,
-        near.heading_cos,
-        near.heading_sin,
-        near.conflict,
-        near.has_right_of_way,
-        near.pet,
-        near.ttc,
-        near.conflict_time,
-        near.conflict_inside,
-        near.conflict_pet,
-        near.yield_time,
-        near.yield_inside,
-        near.yield_pet,
-        near.conflict_go_pet,
-        near.yield_go_pet,
-        near.leader_gap,
-        near.leader_closing,
-        near.leader_ttc,
+        tuple(view),  # plain tuples: numba types them in C (env/traffic.py says why)
+        tuple(near),
         np.ascontiguousarray(weights, dtype=np.float64),
         float(max(max_lanes - 1, 1)),
         float(radius),
@@ -165,38 +182,8 @@ def _observations(
     speed,
     accel,
     lane_index,
-    lane_mask,
-    direction,
-    dist_to_entry,
-    dist_to_exit,
-    in_junction,
-    dist_to_goal,
-    signal_state,
-    signal_distance,
-    is_av,
-    index,
-    present,
-    forward,
-    left,
-    rel_forward_speed,
-    rel_left_speed,
-    heading_cos,
-    heading_sin,
-    conflict,
-    has_right_of_way,
-    pet,
-    ttc,
-    conflict_time,
-    conflict_inside,
-    conflict_pet,
-    yield_time,
-    yield_inside,
-    yield_pet,
-    conflict_go_pet,
-    yield_go_pet,
-    leader_gap,
-    leader_closing,
-    leader_ttc,
+    traffic_view,
+    neighbourhood,
     weights,
     top_lane,
     radius,
@@ -206,71 +193,76 @@ def _observations(
     decel,
     tanh_gap,
 ):
-    a, k = index.shape
+    view, near = TrafficView(*traffic_view), Neighbourhood(*neighbourhood)
+    a, k = near.rows.shape
     n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
     width = n_ego + k * n_neighbour + weights.shape[1]
     obs = np.zeros((a, width), np.float32)
     row = np.empty(width)
     for i in range(a):
         r = rows[i]
-        lane, mask = lane_index[r], lane_mask[r]
+        lane, mask = lane_index[r], view.lane_mask[r]
         row[:] = 0.0
-        row[0] = speed[r] / SPEED_SCALE  # EGO_FIELDS order from here
-        row[1] = accel[r] / ACCEL_SCALE
-        row[2] = lane / top_lane
-        row[3] = dist_to_entry[r] / JUNCTION_DISTANCE_SCALE
-        row[4] = dist_to_exit[r] / JUNCTION_DISTANCE_SCALE
-        row[5] = in_junction[r]
-        row[6] = dist_to_goal[r] / max(route_length[i], 1.0)
-        if 0 <= direction[r] <= 2:  # left, straight, right
-            row[7 + direction[r]] = 1.0
-        row[10] = (mask >> (lane + 1)) & 1
-        row[11] = lane > 0 and ((mask >> max(lane - 1, 0)) & 1) == 1
-        row[12] = time_in_network[i] / max_time
+        row[EGO_SPEED] = speed[r] / SPEED_SCALE
+        row[EGO_ACCEL] = accel[r] / ACCEL_SCALE
+        row[EGO_LANE] = lane / top_lane
+        row[EGO_DIST_TO_ENTRY] = view.dist_to_entry[r] / JUNCTION_DISTANCE_SCALE
+        row[EGO_DIST_TO_EXIT] = view.dist_to_exit[r] / JUNCTION_DISTANCE_SCALE
+        row[EGO_IN_JUNCTION] = view.in_junction[r]
+        row[EGO_DIST_TO_GOAL] = view.dist_to_goal[r] / max(route_length[i], 1.0)
+        if 0 <= view.direction[r] <= 2:  # left, straight, right
+            row[EGO_TURN_LEFT + view.direction[r]] = 1.0
+        row[EGO_CAN_CHANGE_LEFT] = (mask >> (lane + 1)) & 1
+        row[EGO_CAN_CHANGE_RIGHT] = lane > 0 and ((mask >> max(lane - 1, 0)) & 1) == 1
+        row[EGO_TIME_IN_NETWORK] = time_in_network[i] / max_time
         # The car ahead on ego's route (SUMO's leader) and the most urgent conflict, spelled out: with
         # safe-speed checks off, following and yielding are the policy's job, and these make them learnable.
-        min_ttc = min(TTC_OBSERVED, leader_ttc[i])
+        min_ttc = min(TTC_OBSERVED, near.leader_ttc[i])
         for slot in range(k):
-            min_ttc = min(min_ttc, ttc[i, slot])
+            min_ttc = min(min_ttc, near.ttc[i, slot])
         # Linear in either encoding: a tanh at 10 m hid standing queues 30 m ahead, which an AV at
         # 14 m/s needs to see (rear-ends rose from 2 to 26 in 100 episodes; experiments/README.md).
-        row[13] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
-        row[14] = leader_closing[i] / SPEED_SCALE
-        row[15] = min_ttc / TTC_OBSERVED
-        row[16] = signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
-        row[17] = signal_state[r] == YELLOW
-        row[18] = signal_state[r] == RED
+        row[EGO_LEADER_GAP] = near.leader_gap[i] / radius if near.leader_gap[i] < np.inf else 1.0
+        row[EGO_LEADER_CLOSING_SPEED] = near.leader_closing[i] / SPEED_SCALE
+        row[EGO_MIN_TTC] = min_ttc / TTC_OBSERVED
+        row[EGO_SIGNAL_DISTANCE] = view.signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
+        row[EGO_SIGNAL_YELLOW] = view.signal_state[r] == YELLOW
+        row[EGO_SIGNAL_RED] = view.signal_state[r] == RED
         # Gap acceptance: when ego reaches its junction, and when the soonest conflicting vehicle does.
-        row[19] = (0.0 if in_junction[r] else dist_to_entry[r] / max(speed[r], 1.0)) / TIME_SCALE
-        row[20] = conflict_time[i] / TIME_SCALE
-        row[21] = conflict_inside[i]
+        row[EGO_TIME_TO_ENTRY] = (
+            0.0 if view.in_junction[r] else view.dist_to_entry[r] / max(speed[r], 1.0)
+        ) / TIME_SCALE
+        row[EGO_CONFLICT_TIME_TO_ENTRY] = near.conflict_time[i] / TIME_SCALE
+        row[EGO_CONFLICT_IN_JUNCTION] = near.conflict_inside[i]
         # ... and of those ego must give way to: HVs there do not stop for it.
-        row[22] = yield_time[i] / TIME_SCALE
-        row[23] = yield_inside[i]
+        row[EGO_YIELD_TIME_TO_ENTRY] = near.yield_time[i] / TIME_SCALE
+        row[EGO_YIELD_IN_JUNCTION] = near.yield_inside[i]
         # Predicted post-encroachment times (negative: ego and the other would meet in the junction).
-        row[24] = _pet(conflict_pet[i], tanh_gap)
-        row[25] = _pet(yield_pet[i], tanh_gap)
-        row[26] = _pet(conflict_go_pet[i], tanh_gap)
-        row[27] = _pet(yield_go_pet[i], tanh_gap)
+        row[EGO_CONFLICT_PET] = _pet(near.conflict_pet[i], tanh_gap)
+        row[EGO_YIELD_PET] = _pet(near.yield_pet[i], tanh_gap)
+        row[EGO_CONFLICT_GO_PET] = _pet(near.conflict_go_pet[i], tanh_gap)
+        row[EGO_YIELD_GO_PET] = _pet(near.yield_go_pet[i], tanh_gap)
         # How far before the junction ego could stop at its comfortable decel (negative: it cannot).
         stopping = speed[r] * speed[r] / (2.0 * decel)
-        margin = 0.0 if in_junction[r] else dist_to_entry[r] - stopping
-        row[28] = math.tanh(margin / MARGIN_TANH_SCALE) if tanh_gap else margin / JUNCTION_DISTANCE_SCALE
-        for slot in range(k):  # NEIGHBOUR_FIELDS order; absent neighbours stay all zeros
-            if present[i, slot]:
-                j, base = index[i, slot], n_ego + slot * n_neighbour
-                row[base + 0] = forward[i, slot] / radius
-                row[base + 1] = left[i, slot] / radius
-                row[base + 2] = rel_forward_speed[i, slot] / SPEED_SCALE
-                row[base + 3] = rel_left_speed[i, slot] / SPEED_SCALE
-                row[base + 4] = heading_cos[i, slot]
-                row[base + 5] = heading_sin[i, slot]
-                row[base + 6] = is_av[j]
-                row[base + 7] = min(dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
-                row[base + 8] = conflict[i, slot]
-                row[base + 9] = has_right_of_way[i, slot]
-                row[base + 10] = _pet(pet[i, slot], tanh_gap)  # inf (no conflict) reads 1
-                row[base + 11] = 1.0
+        margin = 0.0 if view.in_junction[r] else view.dist_to_entry[r] - stopping
+        row[EGO_STOP_MARGIN] = math.tanh(margin / MARGIN_TANH_SCALE) if tanh_gap else margin / JUNCTION_DISTANCE_SCALE
+        for slot in range(k):  # absent neighbours stay all zeros
+            if near.present[i, slot]:
+                j, base = near.rows[i, slot], n_ego + slot * n_neighbour
+                row[base + NB_FORWARD] = near.forward[i, slot] / radius
+                row[base + NB_LEFT] = near.left[i, slot] / radius
+                row[base + NB_REL_FORWARD_SPEED] = near.rel_forward_speed[i, slot] / SPEED_SCALE
+                row[base + NB_REL_LEFT_SPEED] = near.rel_left_speed[i, slot] / SPEED_SCALE
+                row[base + NB_HEADING_COS] = near.heading_cos[i, slot]
+                row[base + NB_HEADING_SIN] = near.heading_sin[i, slot]
+                row[base + NB_IS_AV] = view.is_av[j]
+                row[base + NB_DIST_TO_ENTRY] = min(
+                    view.dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0
+                )  # inf: none ahead
+                row[base + NB_CONFLICT] = near.conflict[i, slot]
+                row[base + NB_HAS_RIGHT_OF_WAY] = near.has_right_of_way[i, slot]
+                row[base + NB_PET] = _pet(near.pet[i, slot], tanh_gap)  # inf (no conflict) reads 1
+                row[base + NB_PRESENT] = 1.0
         for f in range(weights.shape[1]):
             row[n_ego + k * n_neighbour + f] = weights[i, f] / MAX_WEIGHT
         # Distances beyond 100 m (and inf, "no junction ahead") saturate at 1 with the rest of the box.

@@ -3,11 +3,16 @@
 Vehicles get a slot on departure; persistent facts (kind, route plan, departure, outcome, standing
 since) live in slot-indexed arrays, and one compiled pass over the vehicles (`_derive`) turns a
 step's bulk read into route geometry, standing times and signal states.
+
+The compiled pass takes its inputs in small named structures (NamedTuples) and returns a
+TrafficView. numba types a NamedTuple argument in Python, some microseconds a call, and a plain
+tuple in C: so the structures go in as plain tuples and are named again inside the compiled code,
+where that costs nothing.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -17,8 +22,7 @@ from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.sim.kernel import RED, STANDING_SPEED, VehicleState
 
 
-@dataclass
-class TrafficView:
+class TrafficView(NamedTuple):
     """Derived per-vehicle quantities for the rows of one VehicleState."""
 
     slot: np.ndarray
@@ -41,6 +45,55 @@ class TrafficView:
     signal_distance: np.ndarray  # m to the next traffic light (inf: none ahead)
     signal_state: np.ndarray  # GREEN / YELLOW / RED of the next signal on the route, -1 none
     ran_red: np.ndarray  # rows that entered a junction against red since the previous read
+
+
+class SlotMemory(NamedTuple):
+    """What `_derive` keeps of each vehicle (by slot) from earlier reads, updated in place."""
+
+    offset: np.ndarray  # route position at departure (lane pos - odometer); NaN before the first read
+    crossings_done: np.ndarray  # junctions of its plan crossed
+    standing_since: np.ndarray  # s; NaN while moving
+    route_pos: np.ndarray  # m along the route at the previous read
+    accel: np.ndarray  # m/s^2 at the previous read
+    odometer: np.ndarray
+    waiting_time: np.ndarray
+    time_loss: np.ndarray
+    red_light_violations: np.ndarray
+    last_signal: np.ndarray  # signal state ahead at the previous read
+    last_movement: np.ndarray  # movement approached at the previous read
+
+
+# What each of SlotMemory's arrays holds for a slot not used yet, and its dtype.
+_MEMORY_INIT: dict[str, tuple[float, type]] = {
+    "offset": (np.nan, np.float64),
+    "crossings_done": (0, np.int64),
+    "standing_since": (np.nan, np.float64),
+    "route_pos": (np.nan, np.float64),
+    "accel": (0.0, np.float64),
+    "odometer": (0.0, np.float64),
+    "waiting_time": (0.0, np.float64),
+    "time_loss": (0.0, np.float64),
+    "red_light_violations": (0, np.int64),
+    "last_signal": (-1, np.int64),
+    "last_movement": (-1, np.int64),
+}
+
+
+class RoadTable(NamedTuple):
+    """Facts of every road (edge or internal lane) seen so far, by road code."""
+
+    internal: np.ndarray  # a junction's internal lane
+    lanes: np.ndarray  # bitmask of its lanes
+    speed: np.ndarray  # m/s, its speed limit (the network's highest for internal lanes)
+
+
+class PlanTable(NamedTuple):
+    """The route plans' arrays the compiled pass reads (env/routes.py)."""
+
+    length: np.ndarray
+    exit: np.ndarray
+    crossing_where: np.ndarray
+    crossing_what: np.ndarray
 
 
 class Traffic:
@@ -66,46 +119,20 @@ class Traffic:
         self.plan = np.zeros(capacity, dtype=np.int64)
         self.depart = np.zeros(capacity)
         self.arrival = np.full(capacity, np.nan)
-        self.offset = np.full(capacity, np.nan)  # route position at departure (lane pos - odometer)
-        self.crossings_done = np.zeros(capacity, dtype=np.int64)
-        self.standing_since = np.full(capacity, np.nan)
-        self.odometer = np.zeros(capacity)
-        self.waiting_time = np.zeros(capacity)
-        self.time_loss = np.zeros(capacity)
-        self.route_pos = np.full(capacity, np.nan)
-        self.accel = np.zeros(capacity)
-        self.red_light_violations = np.zeros(capacity, dtype=np.int64)
-        self.last_signal = np.full(capacity, -1, dtype=np.int64)  # signal state ahead at the previous read
-        self.last_movement = np.full(capacity, -1, dtype=np.int64)
+        self.memory = SlotMemory(
+            **{name: np.full(capacity, fill, dtype) for name, (fill, dtype) in _MEMORY_INIT.items()}
+        )
 
     def _grow(self) -> None:
-        for name in (
-            "is_av",
-            "plan",
-            "depart",
-            "arrival",
-            "offset",
-            "crossings_done",
-            "standing_since",
-            "odometer",
-            "waiting_time",
-            "time_loss",
-            "route_pos",
-            "accel",
-            "red_light_violations",
-            "last_signal",
-            "last_movement",
-        ):
+        for name, filler in (("is_av", 0), ("plan", 0), ("depart", 0), ("arrival", np.nan)):
             array = getattr(self, name)
-            filler = {
-                "arrival": np.nan,
-                "offset": np.nan,
-                "standing_since": np.nan,
-                "route_pos": np.nan,
-                "last_signal": -1,
-                "last_movement": -1,
-            }.get(name, 0)
             setattr(self, name, np.concatenate([array, np.full_like(array, filler)]))
+        self.memory = SlotMemory(
+            **{
+                name: np.concatenate([array, np.full_like(array, _MEMORY_INIT[name][0])])
+                for name, array in self.memory._asdict().items()
+            }
+        )
 
     def _new_road(self, road: str) -> int:
         code = len(self._road_code)
@@ -145,7 +172,7 @@ class Traffic:
         )
         signals = self._no_signals if movement_signal is None else movement_signal
         plans = self.plans
-        derived = _derive(
+        return _derive(
             state.time,
             slot,
             road_code,
@@ -155,73 +182,19 @@ class Traffic:
             state.odometer,
             state.waiting_time,
             state.time_loss,
-            self._road_internal,
-            self._road_lanes,
-            self._road_speed,
+            self.is_av,
             self.plan,
-            plans.length,
-            plans.exit,
-            plans.crossing_where,
-            plans.crossing_what,
+            (self._road_internal, self._road_lanes, self._road_speed),  # a RoadTable
+            (plans.length, plans.exit, plans.crossing_where, plans.crossing_what),  # a PlanTable
             signals,
             movement_signal is not None,
-            self.offset,
-            self.crossings_done,
-            self.standing_since,
-            self.route_pos,
-            self.accel,
-            self.odometer,
-            self.waiting_time,
-            self.time_loss,
-            self.red_light_violations,
-            self.last_signal,
-            self.last_movement,
-        )
-        (
-            route_pos,
-            dist_to_entry,
-            dist_to_exit,
-            dist_to_goal,
-            next_junction,
-            movement,
-            direction,
-            in_junction,
-            lane_mask,
-            speed_limit,
-            standing_for,
-            progress,
-            previous_accel,
-            crossed,
-            signal_state,
-            signal_distance,
-            ran_red,
-        ) = derived
-        return TrafficView(
-            slot=slot,
-            is_av=self.is_av[slot],
-            route_pos=route_pos,
-            dist_to_entry=dist_to_entry,
-            dist_to_exit=dist_to_exit,
-            dist_to_goal=dist_to_goal,
-            next_junction=next_junction,
-            next_movement=movement,
-            direction=direction,
-            in_junction=in_junction,
-            lane_mask=lane_mask,
-            road_code=road_code,
-            speed_limit=speed_limit,
-            standing_for=standing_for,
-            progress=progress,
-            previous_accel=previous_accel,
-            crossed_junctions=crossed,
-            signal_distance=signal_distance,
-            signal_state=signal_state,
-            ran_red=ran_red,
+            tuple(self.memory),
         )
 
     def records(self, now: float) -> list[dict]:
         """One record per vehicle seen this episode (AVs and HVs)."""
         records = []
+        memory = self.memory
         for slot, vehicle_id in enumerate(self.ids):
             end = self.arrival[slot] if not np.isnan(self.arrival[slot]) else now
             travel_time = end - self.depart[slot]
@@ -234,11 +207,11 @@ class Traffic:
                     "arrival": float(self.arrival[slot]),
                     "travel_time": float(travel_time),
                     "route_length": float(self.plans.length[self.plan[slot]]),
-                    "distance": float(self.odometer[slot]),
-                    "mean_speed": float(self.odometer[slot] / travel_time) if travel_time > 0 else 0.0,
-                    "time_loss": float(self.time_loss[slot]),
-                    "waiting_time": float(self.waiting_time[slot]),
-                    "red_light_violations": int(self.red_light_violations[slot]),
+                    "distance": float(memory.odometer[slot]),
+                    "mean_speed": float(memory.odometer[slot] / travel_time) if travel_time > 0 else 0.0,
+                    "time_loss": float(memory.time_loss[slot]),
+                    "waiting_time": float(memory.waiting_time[slot]),
+                    "red_light_violations": int(memory.red_light_violations[slot]),
                     "outcome": self.outcome[slot],
                 }
             )
@@ -256,30 +229,17 @@ def _derive(
     odometer,
     waiting_time,
     time_loss,
-    road_internal,
-    road_lanes,
-    road_speed,
+    is_av_of_slot,
     plan_of_slot,
-    plan_length,
-    plan_exit,
-    crossing_where,
-    crossing_what,
+    road_table,
+    plan_table,
     movement_signal,
     signalised,
-    offset,
-    crossings_done,
-    standing_since,
-    last_route_pos,
-    last_accel,
-    last_odometer,
-    last_waiting_time,
-    last_time_loss,
-    red_light_violations,
-    last_signal,
-    last_movement,
+    slot_memory,
 ):
     """One pass over the vehicles: route geometry, standing times and signals, from the bulk read and
     the slot-indexed memory of earlier reads (updated in place)."""
+    roads, plans, memory = RoadTable(*road_table), PlanTable(*plan_table), SlotMemory(*slot_memory)
     n = slot.size
     route_pos, dist_to_entry, dist_to_exit, dist_to_goal = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     next_junction, movement = np.empty(n, np.int64), np.empty(n, np.int64)
@@ -288,48 +248,48 @@ def _derive(
     speed_limit, standing_for, progress, previous_accel = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     signal_state = np.full(n, -1, np.int64)
     signal_distance = np.full(n, np.inf)
-    crossed = np.empty(n * plan_exit.shape[1], np.int64)  # a vehicle may leave several junctions at once
+    crossed = np.empty(n * plans.exit.shape[1], np.int64)  # a vehicle may leave several junctions at once
     ran_red = np.empty(n, np.int64)
     n_crossed = n_red = 0
     for i in range(n):
         s, code, plan = slot[i], road_code[i], plan_of_slot[slot[i]]
-        inside = road_internal[code]
+        inside = roads.internal[code]
         in_junction[i] = inside
-        speed_limit[i] = road_speed[code]
-        if np.isnan(offset[s]):  # the first read after departure: where on its first edge it started
-            offset[s] = lane_pos[i] - odometer[i]
-        position = odometer[i] + offset[s]
+        speed_limit[i] = roads.speed[code]
+        if np.isnan(memory.offset[s]):  # the first read after departure: where on its first edge it started
+            memory.offset[s] = lane_pos[i] - odometer[i]
+        position = odometer[i] + memory.offset[s]
         route_pos[i] = position
         done = 0  # junctions already crossed
-        for c in range(plan_exit.shape[1]):
-            done += plan_exit[plan, c] <= position
-        m = crossing_what[plan, done, MOVEMENT]  # the next crossing, or the sentinel row
+        for c in range(plans.exit.shape[1]):
+            done += plans.exit[plan, c] <= position
+        m = plans.crossing_what[plan, done, MOVEMENT]  # the next crossing, or the sentinel row
         movement[i], next_junction[i], direction[i] = (
             m,
-            crossing_what[plan, done, JUNCTION],
-            crossing_what[plan, done, DIRECTION],
+            plans.crossing_what[plan, done, JUNCTION],
+            plans.crossing_what[plan, done, DIRECTION],
         )
-        dist_to_entry[i] = max(crossing_where[plan, done, ENTRY] - position, 0.0)  # inf when none is ahead
-        dist_to_exit[i] = max(crossing_where[plan, done, EXIT] - position, 0.0)
-        dist_to_goal[i] = max(plan_length[plan] - position, 0.0)
+        dist_to_entry[i] = max(plans.crossing_where[plan, done, ENTRY] - position, 0.0)  # inf when none is ahead
+        dist_to_exit[i] = max(plans.crossing_where[plan, done, EXIT] - position, 0.0)
+        dist_to_goal[i] = max(plans.length[plan] - position, 0.0)
         # Lanes of the current edge that lead on along the route; on the last edge, all of them.
-        lane_mask[i] = crossing_what[plan, done, LANES] if (m >= 0 and not inside) else road_lanes[code]
-        for d in range(crossings_done[s], done):  # rare: only when the vehicle left a junction
-            crossed[n_crossed] = crossing_what[plan, d, JUNCTION]
+        lane_mask[i] = plans.crossing_what[plan, done, LANES] if (m >= 0 and not inside) else roads.lanes[code]
+        for d in range(memory.crossings_done[s], done):  # rare: only when the vehicle left a junction
+            crossed[n_crossed] = plans.crossing_what[plan, d, JUNCTION]
             n_crossed += 1
-        crossings_done[s] = done
+        memory.crossings_done[s] = done
 
         if speed[i] < STANDING_SPEED:
-            if np.isnan(standing_since[s]):
-                standing_since[s] = time
-            standing_for[i] = time - standing_since[s]
+            if np.isnan(memory.standing_since[s]):
+                memory.standing_since[s] = time
+            standing_for[i] = time - memory.standing_since[s]
         else:
-            standing_since[s] = np.nan
+            memory.standing_since[s] = np.nan
             standing_for[i] = 0.0
-        progress[i] = 0.0 if np.isnan(last_route_pos[s]) else position - last_route_pos[s]
-        previous_accel[i] = last_accel[s]
-        last_route_pos[s], last_accel[s], last_odometer[s] = position, accel[i], odometer[i]
-        last_waiting_time[s], last_time_loss[s] = waiting_time[i], time_loss[i]
+        progress[i] = 0.0 if np.isnan(memory.route_pos[s]) else position - memory.route_pos[s]
+        previous_accel[i] = memory.accel[s]
+        memory.route_pos[s], memory.accel[s], memory.odometer[s] = position, accel[i], odometer[i]
+        memory.waiting_time[s], memory.time_loss[s] = waiting_time[i], time_loss[i]
         if signalised:
             state = movement_signal[m] if m >= 0 else -1
             signal_state[i] = state
@@ -337,29 +297,32 @@ def _derive(
                 signal_distance[i] = dist_to_entry[i]
             # Entered the junction it was approaching (it is inside, or already past it), with the
             # light red at the previous read and still red now.
-            was = last_movement[s]
-            if was >= 0 and (inside or m != was) and last_signal[s] == RED and movement_signal[was] == RED:
+            was = memory.last_movement[s]
+            if was >= 0 and (inside or m != was) and memory.last_signal[s] == RED and movement_signal[was] == RED:
                 ran_red[n_red] = i
                 n_red += 1
-                red_light_violations[s] += 1
-            last_signal[s] = -1 if inside else state
-            last_movement[s] = -1 if inside else m
-    return (
-        route_pos,
-        dist_to_entry,
-        dist_to_exit,
-        dist_to_goal,
-        next_junction,
-        movement,
-        direction,
-        in_junction,
-        lane_mask,
-        speed_limit,
-        standing_for,
-        progress,
-        previous_accel,
-        crossed[:n_crossed].copy(),
-        signal_state,
-        signal_distance,
-        ran_red[:n_red].copy(),
+                memory.red_light_violations[s] += 1
+            memory.last_signal[s] = -1 if inside else state
+            memory.last_movement[s] = -1 if inside else m
+    return TrafficView(
+        slot=slot,
+        is_av=is_av_of_slot[slot],
+        route_pos=route_pos,
+        dist_to_entry=dist_to_entry,
+        dist_to_exit=dist_to_exit,
+        dist_to_goal=dist_to_goal,
+        next_junction=next_junction,
+        next_movement=movement,
+        direction=direction,
+        in_junction=in_junction,
+        lane_mask=lane_mask,
+        road_code=road_code,
+        speed_limit=speed_limit,
+        standing_for=standing_for,
+        progress=progress,
+        previous_accel=previous_accel,
+        crossed_junctions=crossed[:n_crossed].copy(),
+        signal_distance=signal_distance,
+        signal_state=signal_state,
+        ran_red=ran_red[:n_red].copy(),
     )

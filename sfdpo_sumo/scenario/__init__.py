@@ -1,10 +1,9 @@
 """Scenarios: a SUMO network plus demand plus task settings, loaded and validated."""
 
+from sfdpo_sumo.feature_names import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.scenario.scenario import (
-    FEATURES,
     MAX_WEIGHT,
-    N_OBJECTIVE,
     Persona,
     Scenario,
     Settings,

@@ -16,10 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from sfdpo_sumo.errors import ScenarioError, UserError
+from sfdpo_sumo.feature_names import FEATURES
 from sfdpo_sumo.scenario.network import RoadNetwork
 
-FEATURES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
-N_OBJECTIVE = 4  # progress, comfort, safety, goal; the rest are subjective (social) features
 MAX_WEIGHT = 10.0  # persona weights live in [0, MAX_WEIGHT]; the observation scales them to [0, 1]
 
 REPO_NETWORKS = Path(__file__).resolve().parents[2] / "networks"

@@ -9,7 +9,7 @@ reported with the observation it acted on).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import torch
@@ -18,6 +18,23 @@ from sfdpo_sumo.algos import Algorithm, RolloutBatch
 
 if TYPE_CHECKING:
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
+
+
+class Row(NamedTuple):
+    """One agent at one decision, as played."""
+
+    agent: str
+    t: int  # the decision's index in the episode
+    obs: np.ndarray  # what it saw
+    context: np.ndarray  # Algorithm.sample_context's draw for it (CoPO's LCF; empty otherwise)
+    action: np.ndarray  # what it did (the unclipped sample)
+    logp: float  # the action's log-prob under the acting policy
+    features: np.ndarray  # reward features of the step (info["feature_vector"])
+    weights: np.ndarray  # its persona weights
+    free_flow: np.ndarray  # the features of the step driven alone at the speed limit
+    done: bool  # its last step: terminated or truncated
+    neighbours: list[str]  # other agents within neighbour_radius when it acted
+    group: list[str]  # its interaction group when it acted, itself included
 
 
 @dataclass
@@ -39,9 +56,7 @@ def play_episode(
     observations, infos = env.reset(seed=seed)
     contexts: dict[str, np.ndarray] = {}
     last_info = dict(infos)
-    rows: list[
-        tuple
-    ] = []  # (agent, t, obs, context, action, logp, features, weights, free_flow, done, neighbours, group)
+    rows: list[Row] = []
     t = 0
     while env.agents:
         agents = list(env.agents)
@@ -57,19 +72,19 @@ def play_episode(
         for i, agent in enumerate(agents):
             info = infos[agent]
             rows.append(
-                (
-                    agent,
-                    t,
-                    obs[i],
-                    context[i],
-                    actions[i],
-                    logp[i],
-                    info["feature_vector"],
-                    info["weights"],
-                    info["free_flow"],
-                    terminations[agent] or truncations[agent],
-                    last_info[agent]["neighbours"],
-                    last_info[agent]["group"],
+                Row(
+                    agent=agent,
+                    t=t,
+                    obs=obs[i],
+                    context=context[i],
+                    action=actions[i],
+                    logp=logp[i],
+                    features=info["feature_vector"],
+                    weights=info["weights"],
+                    free_flow=info["free_flow"],
+                    done=terminations[agent] or truncations[agent],
+                    neighbours=last_info[agent]["neighbours"],
+                    group=last_info[agent]["group"],
                 )
             )
         last_info.update(infos)
@@ -77,13 +92,17 @@ def play_episode(
     return EpisodeRollout(_layout(rows), env.episode_metrics(), env_steps=t)
 
 
-def _layout(rows: list[tuple]) -> dict[str, np.ndarray]:
-    agent_order = {agent: i for i, agent in enumerate(dict.fromkeys(r[0] for r in rows))}
-    rows.sort(key=lambda r: (agent_order[r[0]], r[1]))  # trajectories contiguous, time-ordered
-    row_of = {(r[0], r[1]): i for i, r in enumerate(rows)}
+def _layout(rows: list[Row]) -> dict[str, np.ndarray]:
+    """The rows as RolloutBatch's arrays: trajectories contiguous and time-ordered, the agents each
+    interacted with as row indices (-1 padded)."""
+    agent_order = {agent: i for i, agent in enumerate(dict.fromkeys(r.agent for r in rows))}
+    rows.sort(key=lambda r: (agent_order[r.agent], r.t))
+    row_of = {(r.agent, r.t): i for i, r in enumerate(rows)}
 
-    def indices(column: int) -> np.ndarray:
-        lists = [[row_of[(other, r[1])] for other in r[column] if (other, r[1]) in row_of] for r in rows]
+    def indices(others_of: list[list[str]]) -> np.ndarray:
+        lists = [
+            [row_of[(other, r.t)] for other in others if (other, r.t) in row_of] for r, others in zip(rows, others_of)
+        ]
         width = max((len(x) for x in lists), default=0) or 1
         table = np.full((len(rows), width), -1, dtype=np.int64)
         for i, x in enumerate(lists):
@@ -91,18 +110,18 @@ def _layout(rows: list[tuple]) -> dict[str, np.ndarray]:
         return table
 
     return {
-        "obs": np.stack([r[2] for r in rows]).astype(np.float32),
-        "context": np.stack([r[3] for r in rows]).astype(np.float32),
-        "actions": np.stack([r[4] for r in rows]).astype(np.float32),
-        "logp": np.array([r[5] for r in rows], dtype=np.float32),
-        "features": np.stack([r[6] for r in rows]).astype(np.float32),
-        "persona_w": np.stack([r[7] for r in rows]).astype(np.float32),
-        "free_flow": np.stack([r[8] for r in rows]).astype(np.float32),
-        "done": np.array([float(r[9]) for r in rows], dtype=np.float32),
-        "traj_id": np.array([agent_order[r[0]] for r in rows], dtype=np.int64),
-        "step_id": np.array([r[1] for r in rows], dtype=np.int64),
-        "neighbours": indices(10),
-        "group": indices(11),
+        "obs": np.stack([r.obs for r in rows]).astype(np.float32),
+        "context": np.stack([r.context for r in rows]).astype(np.float32),
+        "actions": np.stack([r.action for r in rows]).astype(np.float32),
+        "logp": np.array([r.logp for r in rows], dtype=np.float32),
+        "features": np.stack([r.features for r in rows]).astype(np.float32),
+        "persona_w": np.stack([r.weights for r in rows]).astype(np.float32),
+        "free_flow": np.stack([r.free_flow for r in rows]).astype(np.float32),
+        "done": np.array([float(r.done) for r in rows], dtype=np.float32),
+        "traj_id": np.array([agent_order[r.agent] for r in rows], dtype=np.int64),
+        "step_id": np.array([r.t for r in rows], dtype=np.int64),
+        "neighbours": indices([r.neighbours for r in rows]),
+        "group": indices([r.group for r in rows]),
     }
 
 
