@@ -10,7 +10,8 @@ EVAL_SEED ?= 1000
 POLICY ?= sumo
 OUT ?= runs
 ALGO ?= sfdpo
-STEPS ?= 150000
+# Empty: the trainer's own default (TrainConfig.steps, 150,000 env steps), the one place it is set.
+STEPS ?=
 WORKERS ?= 2
 EVAL_EPISODES ?= 50
 RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
@@ -54,7 +55,7 @@ test-fast: $(STAMP)
 # Trains ALGO on SCENARIO, then evaluates the best checkpoint on held-out traffic seeds (EVAL_SEED..).
 # A run folder that exists is resumed, so `make train` again continues it.
 train: $(STAMP)
-	$(PY) -m sfdpo_sumo train --scenario $(SCENARIO) --algo $(ALGO) --steps $(STEPS) --seed $(SEED) \
+	$(PY) -m sfdpo_sumo train --scenario $(SCENARIO) --algo $(ALGO) $(if $(STEPS),--steps $(STEPS)) --seed $(SEED) \
 		--workers $(WORKERS) --out $(RUN) $$(test -f $(RUN)/checkpoints/latest.pt && echo --resume)
 	$(PY) -m sfdpo_sumo evaluate --checkpoint $(CHECKPOINT) --scenario $(SCENARIO) --episodes $(EVAL_EPISODES) \
 		--seed $(EVAL_SEED) --out $(RUN)/eval-heldout

@@ -1,6 +1,9 @@
-"""Command line: `python -m sfdpo_sumo evaluate|bench|networks ...` (the Makefile wraps these).
+"""Command line: `python -m sfdpo_sumo train|evaluate|report|compare|replay|bench|networks ...`
+(the Makefile wraps these).
 
-Bad input ends with one line on stderr that says what is wrong and what to do, and exit code 2.
+Every command's options are generated from a dataclass (sfdpo_sumo/options.py): TrainConfig for
+`train`, the ones below for the others, so each default and help text is written once. Bad input
+ends with one line on stderr that says what is wrong and what to do, and exit code 2.
 """
 
 from __future__ import annotations
@@ -8,12 +11,73 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
 
 from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.options import add_options, check_typed, describe, from_args, option
 from sfdpo_sumo.train.trainer import TrainConfig
+
+
+@dataclass
+class EvaluateOptions:
+    policy: str = option("sumo", "a reference policy", choices=("sumo", "random"))
+    checkpoint: Path | None = option(None, "evaluate a trained policy (its mean action) instead")
+    scenario: str = option("crossing", "a name under networks/ or a scenario folder")
+    episodes: int = option(3, "episodes, on traffic seeds seed, seed + 1, ...", minimum=1)
+    seed: int = option(1000, "traffic seed of the first episode", minimum=0)
+    out: Path = option(Path("runs/eval"), "folder for the CSVs")
+    settings: dict[str, Any] = option({}, "override scenario settings", flag="--set")
+    sumo_outputs: bool = option(
+        False,
+        "also keep SUMO's tripinfo, SSM, fcd, statistic and collision files under OUT/sumo/ and write conflicts.csv",
+    )
+
+
+@dataclass
+class BenchOptions:
+    scenario: str = option("crossing", "a name under networks/ or a scenario folder")
+    episodes: int = option(5, "timed episodes", minimum=1)
+    seed: int = option(0, "traffic seed of the first episode", minimum=0)
+    out: Path = option(Path("runs/bench.json"), "file for the results")
+    settings: dict[str, Any] = option({}, "override scenario settings", flag="--set")
+
+
+@dataclass
+class NetworksOptions:
+    folders: list[Path] = option([], "scenario folders (default: every networks/*/)", positional="*")
+
+
+@dataclass
+class ReportOptions:
+    folder: Path = option(Path("."), "an evaluation or run folder", positional=True)
+
+
+@dataclass
+class CompareOptions:
+    folders: list[Path] = option([], "evaluation folders", positional="+")
+    out: Path = option(Path("runs/compare"), "folder for comparison.csv and comparison.png")
+
+
+@dataclass
+class ReplayOptions:
+    checkpoint: Path | None = option(None, "the trained policy", required=True)
+    scenario: str = option("crossing", "a name under networks/ or a scenario folder")
+    seed: int = option(1000, "traffic seed of the episode", minimum=0)
+    gui: bool = option(False, "show the episode in sumo-gui (needs a display)")
+
+
+COMMANDS: dict[str, tuple[type, str]] = {
+    "evaluate": (EvaluateOptions, "run a policy and write its CSVs (episodes, vehicles, ...)"),
+    "bench": (BenchOptions, "environment overhead against a bare libsumo loop"),
+    "networks": (NetworksOptions, "rebuild .net.xml files from plain-XML sources with netconvert"),
+    "report": (ReportOptions, "figures and report.md for an evaluation or run folder"),
+    "compare": (CompareOptions, "evaluations side by side on their common traffic seeds"),
+    "replay": (ReplayOptions, "drive a trained policy through SUMO over TraCI, in sumo-gui with --gui"),
+    "train": (TrainConfig, "train IPPO, CoPO or SFDPO with parallel SUMO workers"),
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -21,126 +85,43 @@ class _Parser(argparse.ArgumentParser):
         raise UserError(f"{message} (see `python -m sfdpo_sumo {self.prog.split()[-1]} --help`)")
 
 
-def _option_value(text: str) -> Any:
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
+def _algo_configs() -> str:
+    from sfdpo_sumo.algos import ALGORITHMS
 
-
-def _settings(pairs: Sequence[str]) -> dict[str, Any]:
-    options = {}
-    for pair in pairs:
-        if "=" not in pair:
-            raise UserError(f"--set expects KEY=VALUE, got {pair!r}")
-        key, value = pair.split("=", 1)
-        options[key.strip()] = _option_value(value)
-    return options
-
-
-def _int_at_least(minimum: int) -> Callable[[str], int]:
-    """argparse type: a whole number >= minimum, with a message that says so."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}")
-        return value
-
-    return parse
-
-
-_non_negative_int = _int_at_least(0)
-_positive_int = _int_at_least(1)
+    return "--algo-set keys and defaults per method:\n" + "\n".join(
+        f"  {name}: {describe(cls.config_class)}" for name, cls in sorted(ALGORITHMS.items())
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sfdpo_sumo", description="Socially friendly driving on SUMO: train, evaluate, measure.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    evaluate = commands.add_parser("evaluate", help="run a policy and write its CSVs (episodes, vehicles, ...)")
-    evaluate.add_argument("--policy", choices=["sumo", "random"], default="sumo")
-    evaluate.add_argument("--checkpoint", type=Path, help="evaluate a trained policy (its mean action) instead")
-    evaluate.add_argument("--scenario", default="crossing", help="a name under networks/ or a scenario folder")
-    evaluate.add_argument("--episodes", type=_positive_int, default=3)
-    evaluate.add_argument("--seed", type=_non_negative_int, default=1000, help="traffic seed of the first episode")
-    evaluate.add_argument("--out", type=Path, default=Path("runs/eval"))
-    evaluate.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
-    evaluate.add_argument(
-        "--sumo-outputs",
-        action="store_true",
-        help="also keep SUMO's tripinfo, SSM, fcd, statistic and collision files under OUT/sumo/ "
-        "and write conflicts.csv",
-    )
-
-    bench = commands.add_parser("bench", help="environment overhead against a bare libsumo loop")
-    bench.add_argument("--scenario", default="crossing")
-    bench.add_argument("--episodes", type=_positive_int, default=5)
-    bench.add_argument("--seed", type=_non_negative_int, default=0)
-    bench.add_argument("--out", type=Path, default=Path("runs/bench.json"))
-    bench.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
-
-    networks = commands.add_parser("networks", help="rebuild .net.xml files from plain-XML sources with netconvert")
-    networks.add_argument("folders", nargs="*", type=Path, help="scenario folders (default: every networks/*/)")
-
-    report = commands.add_parser("report", help="figures and report.md for an evaluation or run folder")
-    report.add_argument("folder", type=Path)
-
-    compare = commands.add_parser("compare", help="evaluations side by side on their common traffic seeds")
-    compare.add_argument("folders", nargs="+", type=Path)
-    compare.add_argument("--out", type=Path, default=Path("runs/compare"))
-
-    replay = commands.add_parser(
-        "replay", help="drive a trained policy through SUMO over TraCI, in sumo-gui with --gui"
-    )
-    replay.add_argument("--checkpoint", type=Path, required=True)
-    replay.add_argument("--scenario", default="crossing")
-    replay.add_argument("--seed", type=_non_negative_int, default=1000)
-    replay.add_argument("--gui", action="store_true", help="show the episode in sumo-gui (needs a display)")
-
-    train = commands.add_parser("train", help="train IPPO, CoPO or SFDPO with parallel SUMO workers")
-    train.add_argument("--scenario", default="crossing")
-    train.add_argument("--algo", choices=["ippo", "copo", "sfdpo"], default="sfdpo")
-    train.add_argument("--seed", type=_non_negative_int, default=0)
-    train.add_argument("--steps", type=_positive_int, default=TrainConfig.steps, help="env steps in all")
-    train.add_argument("--workers", type=_positive_int, default=2)
-    train.add_argument("--steps-per-iteration", type=_positive_int, default=TrainConfig.steps_per_iteration)
-    train.add_argument("--out", type=Path, default=None, help="run folder (default runs/<algo>-<scenario>-s<seed>)")
-    train.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    train.add_argument(
-        "--backend",
-        choices=["local", "ray"],
-        default="local",
-        help="rollout workers as local processes or as Ray actors",
-    )
-    train.add_argument("--ray-address", default=None, help="join this Ray cluster (default: start a local Ray)")
-    train.add_argument(
-        "--validation-episodes",
-        type=_non_negative_int,
-        default=TrainConfig.validation_episodes,
-        help="episodes (mean actions, fixed validation seeds) that pick best.pt; 0: best training success",
-    )
-    train.add_argument(
-        "--validate-every",
-        type=_positive_int,
-        default=TrainConfig.validate_every,
-        help="iterations between validations",
-    )
-    train.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override scenario settings")
-    train.add_argument("--algo-set", nargs="*", default=[], metavar="KEY=VALUE", help="override the method's config")
+    for name, (options, help_text) in COMMANDS.items():
+        if name == "train":
+            command = commands.add_parser(
+                name, help=help_text, epilog=_algo_configs(), formatter_class=argparse.RawDescriptionHelpFormatter
+            )
+        else:
+            command = commands.add_parser(name, help=help_text)
+        add_options(command, options)
+        if name == "train":
+            command.add_argument(
+                "--resume", action="store_true", help="continue the run in --out from its last checkpoint"
+            )
     return parser
 
 
 def run(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    if args.command == "evaluate":
+    parsed = build_parser().parse_args(argv)
+    options_class = COMMANDS[parsed.command][0]
+    if parsed.command == "train":
+        return _train(from_args(TrainConfig, parsed), parsed.resume)
+    args = from_args(options_class, parsed)
+    if isinstance(args, EvaluateOptions):
         from sfdpo_sumo.evaluate import CSV_FILES, evaluate, summary_table
         from sfdpo_sumo.policies import REFERENCE_POLICIES
 
-        options = _settings(args.set)
+        options = args.settings
         if args.checkpoint:
             from sfdpo_sumo.train.policy import CheckpointPolicy
 
@@ -159,57 +140,25 @@ def run(argv: Sequence[str] | None = None) -> int:
             f"wrote {written} in {args.out}"
             + (f" and SUMO's files in {args.out / 'sumo'}" if args.sumo_outputs else "")
         )
-    elif args.command == "bench":
+    elif isinstance(args, BenchOptions):
         from sfdpo_sumo.bench import run_bench
 
-        result = run_bench(args.scenario, episodes=args.episodes, seed=args.seed, **_settings(args.set))
+        result = run_bench(args.scenario, episodes=args.episodes, seed=args.seed, **args.settings)
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(result, indent=2) + "\n")
         print(json.dumps(result, indent=2))
-    elif args.command == "train":
-        from sfdpo_sumo.train.trainer import train
-
-        out = args.out or Path("runs") / f"{args.algo}-{Path(args.scenario).name}-s{args.seed}"
-        config = TrainConfig(
-            scenario=args.scenario,
-            algo=args.algo,
-            seed=args.seed,
-            steps=args.steps,
-            workers=args.workers,
-            out=str(out),
-            steps_per_iteration=args.steps_per_iteration,
-            env_options=_settings(args.set),
-            algo_config=_settings(args.algo_set),
-            backend=args.backend,
-            ray_address=args.ray_address,
-            validation_episodes=args.validation_episodes,
-            validate_every=args.validate_every,
-        )
-        try:
-            run_dir = train(config, resume=args.resume)
-        except KeyboardInterrupt:
-            print(
-                f"interrupted; checkpoint saved. Continue with: python -m sfdpo_sumo train --algo {args.algo} "
-                f"--scenario {args.scenario} --out {out} --resume",
-                file=sys.stderr,
-            )
-            return 130
-        print(
-            f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
-            f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}"
-        )
-    elif args.command == "report":
+    elif isinstance(args, ReportOptions):
         from sfdpo_sumo.metrics.report import build_report
 
         print(f"wrote {build_report(args.folder)}")
-    elif args.command == "compare":
+    elif isinstance(args, CompareOptions):
         from sfdpo_sumo.metrics.compare import compare
 
         for path in compare(args.folders, args.out):
             print(f"wrote {path}")
-    elif args.command == "replay":
+    elif isinstance(args, ReplayOptions):
         _replay(args)
-    elif args.command == "networks":
+    elif isinstance(args, NetworksOptions):
         from sfdpo_sumo.networks import build_all, build_network
 
         built: list[Path | None] = (
@@ -222,7 +171,30 @@ def run(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def _replay(args: argparse.Namespace) -> None:
+def _train(config: TrainConfig, resume: bool) -> int:
+    from sfdpo_sumo.algos import ALGORITHMS
+    from sfdpo_sumo.train.trainer import train
+
+    config.validate()
+    check_typed(ALGORITHMS[config.algo].config_class, config.algo_config, "--algo-set")
+    out = config.run_folder()
+    try:
+        run_dir = train(config, resume=resume)
+    except KeyboardInterrupt:
+        print(
+            f"interrupted; checkpoint saved. Continue with: python -m sfdpo_sumo train --algo {config.algo} "
+            f"--scenario {config.scenario} --out {out} --resume",
+            file=sys.stderr,
+        )
+        return 130
+    print(
+        f"run folder: {run_dir}\n  progress: {run_dir / 'progress.csv'}\n  checkpoints: "
+        f"{run_dir / 'checkpoints'}\n  plots: {run_dir / 'plots'}"
+    )
+    return 0
+
+
+def _replay(args: ReplayOptions) -> None:
     import os
 
     from sfdpo_sumo import make_env
@@ -233,6 +205,7 @@ def _replay(args: argparse.Namespace) -> None:
             "no display for sumo-gui (DISPLAY is not set); run it where there is one (or under xvfb-run), "
             "or replay without --gui: the same seed gives the same episode"
         )
+    assert args.checkpoint is not None  # a required option
     policy = CheckpointPolicy(args.checkpoint, seed=args.seed)
     env = make_env(args.scenario, backend="traci", gui=args.gui, **policy.env_options)
     try:

@@ -97,3 +97,26 @@ def test_route_over_a_missing_edge(tmp_path):
     demand = folder / "crossing.rou.xml"
     demand.write_text(demand.read_text().replace('edges="W_in E_out"', 'edges="W_in Nowhere_out"'))
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "Nowhere_out")
+
+
+def test_the_train_options_are_train_config_fields():
+    """One source for each setting: the CLI's defaults are TrainConfig's, its options its fields."""
+    from sfdpo_sumo.cli import build_parser
+    from sfdpo_sumo.options import from_args
+    from sfdpo_sumo.train.trainer import TrainConfig
+
+    parser = build_parser()
+    assert from_args(TrainConfig, parser.parse_args(["train"])) == TrainConfig()
+    argv = ["train", "--steps", "10", "--steps-per-iteration", "500", "--set", "horizon=30", "gap_encoding=linear"]
+    argv += ["--algo-set", "epochs=2", "hidden_sizes=[64,64]", "--backend", "ray", "--out", "runs/x"]
+    config = from_args(TrainConfig, parser.parse_args(argv))
+    assert (config.steps, config.steps_per_iteration, config.backend, config.out) == (10, 500, "ray", "runs/x")
+    assert config.env_options == {"horizon": 30, "gap_encoding": "linear"}
+    assert config.algo_config == {"epochs": 2, "hidden_sizes": [64, 64]}
+    assert TrainConfig().run_folder().as_posix() == "runs/sfdpo-crossing-s0"
+
+
+def test_method_settings_are_checked_against_their_config():
+    _one_line_error(cli("train", "--algo", "ippo", "--algo-set", "lr=abc"), "IPPOConfig.lr", "number")
+    _one_line_error(cli("train", "--algo", "copo", "--algo-set", "omega_lr=0.1"), "unknown key 'omega_lr'")
+    _one_line_error(cli("train", "--workers", "0"), "--workers", ">= 1")

@@ -21,7 +21,7 @@ import os
 import platform
 import signal
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -35,6 +35,7 @@ from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
+from sfdpo_sumo.options import check, option
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, load_scenario
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
@@ -61,34 +62,41 @@ EPISODE_COLUMNS = (
     "mean_travel_time_hv",
 )
 VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio")
+BACKENDS = ("local", "ray")
 
 
 @dataclass
 class TrainConfig:
-    scenario: str = "crossing"
-    algo: str = "sfdpo"
-    seed: int = 0
-    steps: int = 60_000  # env steps (decisions of the whole multi-agent system), all workers together
-    workers: int = 2
-    out: str = "runs/train"
-    steps_per_iteration: int = 2000  # env steps per update, split over the workers
-    env_options: dict[str, Any] = field(default_factory=dict)
-    algo_config: dict[str, Any] = field(default_factory=dict)
-    backend: str = "local"  # "local": worker processes; "ray": Ray actors (pip install -e '.[ray]')
-    ray_address: str | None = None  # join this Ray cluster; None: start a local Ray for the run
-    validation_episodes: int = 20  # per validation, split over the workers; 0: best = best training success
-    validate_every: int = 5  # iterations
+    """A training run's settings; `python -m sfdpo_sumo train` has one option per field (sfdpo_sumo/options.py)."""
+
+    scenario: str = option("crossing", "a name under networks/, a scenario folder, a .sumocfg or a .net.xml")
+    algo: str = option("sfdpo", "the method", choices=tuple(sorted(ALGORITHMS)))
+    seed: int = option(0, "seeds the learner, action sampling and the training traffic", minimum=0)
+    steps: int = option(
+        150_000, "env steps in all (decisions of the whole multi-agent system), all workers together", minimum=1
+    )
+    workers: int = option(2, "rollout worker processes, one SUMO each", minimum=1)
+    out: str = option("", "run folder (default runs/<algo>-<scenario>-s<seed>)")
+    steps_per_iteration: int = option(2000, "env steps per update, split over the workers", minimum=1)
+    env_options: dict[str, Any] = option({}, "override scenario settings", flag="--set")
+    algo_config: dict[str, Any] = option({}, "override the method's config (below)", flag="--algo-set")
+    backend: str = option(
+        "local", "rollout workers as local processes or as Ray actors (pip install -e '.[ray]')", choices=BACKENDS
+    )
+    ray_address: str | None = option(None, "join this Ray cluster (default: start a local Ray for the run)")
+    validation_episodes: int = option(
+        20,
+        "episodes (mean actions, fixed validation seeds, split over the workers) that pick best.pt; "
+        "0: best training success",
+        minimum=0,
+    )
+    validate_every: int = option(5, "iterations between validations", minimum=1)
 
     def validate(self) -> None:
-        if self.backend not in ("local", "ray"):
-            raise UserError(f"--backend must be 'local' or 'ray', got {self.backend!r}")
-        if self.algo not in ALGORITHMS:
-            raise UserError(f"unknown algorithm {self.algo!r}; choose one of {', '.join(sorted(ALGORITHMS))}")
-        for name in ("steps", "workers", "steps_per_iteration", "validate_every"):
-            if getattr(self, name) < 1:
-                raise UserError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(self, name)}")
-        if self.validation_episodes < 0:
-            raise UserError(f"--validation-episodes must be >= 0, got {self.validation_episodes}")
+        check(self)
+
+    def run_folder(self) -> Path:
+        return Path(self.out) if self.out else Path("runs") / f"{self.algo}-{Path(self.scenario).name}-s{self.seed}"
 
 
 def _versions() -> dict[str, str]:
@@ -157,7 +165,8 @@ def _validate(pool: RolloutPool, algorithm: Algorithm, config: TrainConfig) -> d
 
 def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
     config.validate()
-    out = Path(config.out)
+    out = config.run_folder()
+    config = dataclasses.replace(config, out=str(out))
     latest, best = out / "checkpoints" / "latest.pt", out / "checkpoints" / "best.pt"
     if resume:
         if not latest.exists():
