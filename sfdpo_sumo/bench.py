@@ -2,8 +2,9 @@
 
 - raw_s_per_sim_s: wall seconds per simulated second of a bare libsumo loop that steps the same
   simulation and reads the same per-vehicle variables at each decision. "The same simulation"
-  literally: the env episode records every command it sent SUMO (AV modes, accelerations, lane
-  changes, removals) and the bare loop replays them, so SUMO does identical work in both runs.
+  literally: a RecordingKernel around the env's kernel records every command the episode sent SUMO
+  (AV modes, accelerations, lane changes, removals) and the bare loop replays them, so SUMO does
+  identical work in both runs. The recorder lives here, not in the kernel's hot path.
 - env_s_per_sim_s: the same for the environment stepping with random actions.
 - ratio: env / raw, over the same seeds, runs interleaved so machine noise hits both alike.
 - growth: environment cost per decision with about 10, 50 and 200 vehicles in the network.

@@ -11,7 +11,7 @@ from torch.func import functional_call
 
 from sfdpo_sumo.algos import RolloutBatch, make_algorithm
 from sfdpo_sumo.algos.copo import CoPO
-from sfdpo_sumo.algos.networks import log_prob
+from sfdpo_sumo.algos.models import log_prob
 from sfdpo_sumo.algos.ppo import clipped_surrogate
 
 # Small nets; lcf_lr 4x the default so that a few updates move the LCF by degrees, not tenths.

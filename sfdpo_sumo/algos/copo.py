@@ -18,7 +18,7 @@ from torch import Tensor, nn
 from torch.func import functional_call, jvp
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, step_mean
-from sfdpo_sumo.algos.networks import Critic, log_prob
+from sfdpo_sumo.algos.models import Critic, log_prob
 from sfdpo_sumo.algos.ppo import (
     Algorithm,
     CriticTarget,

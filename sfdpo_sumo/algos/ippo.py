@@ -8,7 +8,7 @@ import torch
 from torch import nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.networks import Critic
+from sfdpo_sumo.algos.models import Critic
 from sfdpo_sumo.algos.ppo import Algorithm, CriticTarget, PPOConfig, gae
 
 

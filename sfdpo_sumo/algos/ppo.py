@@ -16,7 +16,7 @@ import torch
 from torch import Tensor, nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.networks import GaussianPolicy, entropy, log_prob
+from sfdpo_sumo.algos.models import GaussianPolicy, entropy, log_prob
 
 ACTION_DIM = 2  # the env's Box(-1, 1, (2,)): longitudinal acceleration, lane intent
 
@@ -175,7 +175,7 @@ class CriticTarget:
 class Algorithm:
     """A parameter-shared policy for all agents, trained by PPO; subclasses add rewards and critics.
 
-    Subclasses implement `build` (networks; run under a seeded RNG), `learner_modules`, `update`,
+    Subclasses implement `build` (the neural networks; run under a seeded RNG), `learner_modules`, `update`,
     and, where they condition the policy on more than the observation, `context_dim`,
     `policy_input_dim`, `policy_input` and `sample_context`.
     """

@@ -46,7 +46,7 @@ from torch.distributions import Normal
 from torch.func import functional_call
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, members_with_self
-from sfdpo_sumo.algos.networks import Critic, log_prob, mlp
+from sfdpo_sumo.algos.models import Critic, log_prob, mlp
 from sfdpo_sumo.algos.ppo import (
     Algorithm,
     CriticTarget,
@@ -311,7 +311,7 @@ class SFDPO(Algorithm):
             context = np.zeros_like(np.asarray(context, dtype=np.float32))
         return super().act(obs, context, deterministic)
 
-    # --- networks -------------------------------------------------------------------------------
+    # --- neural networks ------------------------------------------------------------------------
     def build(self) -> None:
         cfg = self.config
         names = cfg.feature_names

@@ -2,7 +2,8 @@
 
 Layout (names in EGO_FIELDS / NEIGHBOUR_FIELDS): ego state, then K neighbour blocks (nearest
 first, zero-padded, with a `present` mask entry), then the agent's persona weights / MAX_WEIGHT.
-One compiled pass per step writes every agent's row (see neighbourhood.py for why compiled).
+One compiled pass per step writes every agent's row (see neighbourhood.py for why compiled), each
+field at its index constant (EGO_<NAME>, NB_<NAME>), derived from the tables by name.
 """
 
 from __future__ import annotations

@@ -1,13 +1,14 @@
 """Route plans: where along its route each vehicle meets its junctions.
 
-A plan is computed once per distinct route (vehicles share them) and stored as padded numpy
-arrays, so "which junction is next, how far to its entry and exit" is a vectorised lookup per step.
+A plan is computed once per distinct route (vehicles share them) and stored as padded arrays, so
+"which junction is next, how far to its entry and exit" is a few array lookups per vehicle in the
+compiled pass of env/traffic.py (`_derive`).
 Positions are metres along the route from the start of its first edge.
 
 `crossing_where[plan, k]` (entry, exit: metres) and `crossing_what[plan, k]` (movement, junction,
 direction, lanes that lead into the movement) describe the k-th junction of a plan; the row after
-the last crossing is a sentinel (inf, inf | -1, -1, -1, 0), so "the next crossing" is two gathers
-with no masking.
+the last crossing is a sentinel (inf, inf | -1, -1, -1, 0), so "the next crossing" is two lookups
+with no test for the end.
 """
 
 from __future__ import annotations

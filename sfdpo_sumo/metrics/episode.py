@@ -1,4 +1,5 @@
-"""Episode metrics from vehicle records (DESIGN.md section 4; the paper's three, made precise).
+"""Episode metrics from vehicle records: the paper's three, made precise (README, The environment;
+every column in docs/outputs.md).
 
 - success_rate: AVs that reached the end of their route without collision / AVs that entered.
 - disparity_ratio: highest over lowest AV mean speed (distance driven / time in network). An AV that

@@ -1,4 +1,4 @@
-"""Networks shared by the three methods: MLPs, the Gaussian policy and critics."""
+"""Neural networks shared by the three methods: MLPs, the Gaussian policy and critics (torch modules)."""
 
 from __future__ import annotations
 
