@@ -116,7 +116,16 @@ def test_the_train_options_are_train_config_fields():
     assert TrainConfig().run_folder().as_posix() == "runs/sfdpo-crossing-s0"
 
 
-def test_method_settings_are_checked_against_their_config():
-    _one_line_error(cli("train", "--algo", "ippo", "--algo-set", "lr=abc"), "IPPOConfig.lr", "number")
-    _one_line_error(cli("train", "--algo", "copo", "--algo-set", "omega_lr=0.1"), "unknown key 'omega_lr'")
-    _one_line_error(cli("train", "--workers", "0"), "--workers", ">= 1")
+def test_method_settings_are_checked_against_their_config(capsys):
+    from sfdpo_sumo.cli import main
+
+    for argv, fragments in (
+        (["--algo", "ippo", "--algo-set", "lr=abc"], ("IPPOConfig.lr", "number")),
+        (["--algo", "copo", "--algo-set", "omega_lr=0.1"], ("unknown key 'omega_lr'",)),
+        (["--algo", "sfdpo", "--algo-set", "hidden_sizes=[64,true]"], ("SFDPOConfig.hidden_sizes", "list")),
+        (["--workers", "0"], ("--workers", ">= 1")),
+    ):
+        assert main(["train", *argv]) == 2  # refused before any run starts
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: "), lines
+        assert all(fragment in lines[0] for fragment in fragments), lines[0]
