@@ -148,13 +148,45 @@ def build_observations(
     if gap_encoding not in GAP_ENCODINGS:
         raise ValueError(f"gap_encoding must be one of {GAP_ENCODINGS}, got {gap_encoding!r}")
     rows = np.ascontiguousarray(rows, dtype=np.int64)
+    # Flat arrays, not the view and neighbourhood whole: numba unboxes a tuple argument's arrays
+    # slower, and the 49 arrays of both cost 2.5 us a call more than the 41 used (measured).
     return _observations(
         rows,
         state.speed,
         state.accel,
         state.lane_index,
-        tuple(view),  # plain tuples: numba types them in C (env/traffic.py says why)
-        tuple(near),
+        view.lane_mask,
+        view.direction,
+        view.dist_to_entry,
+        view.dist_to_exit,
+        view.in_junction,
+        view.dist_to_goal,
+        view.signal_state,
+        view.signal_distance,
+        view.is_av,
+        near.rows,
+        near.present,
+        near.forward,
+        near.left,
+        near.rel_forward_speed,
+        near.rel_left_speed,
+        near.heading_cos,
+        near.heading_sin,
+        near.conflict,
+        near.has_right_of_way,
+        near.pet,
+        near.ttc,
+        near.conflict_time,
+        near.conflict_inside,
+        near.conflict_pet,
+        near.yield_time,
+        near.yield_inside,
+        near.yield_pet,
+        near.conflict_go_pet,
+        near.yield_go_pet,
+        near.leader_gap,
+        near.leader_closing,
+        near.leader_ttc,
         np.ascontiguousarray(weights, dtype=np.float64),
         float(max(max_lanes - 1, 1)),
         float(radius),
@@ -183,8 +215,38 @@ def _observations(
     speed,
     accel,
     lane_index,
-    traffic_view,
-    neighbourhood,
+    lane_mask,
+    direction,
+    dist_to_entry,
+    dist_to_exit,
+    in_junction,
+    dist_to_goal,
+    signal_state,
+    signal_distance,
+    is_av,
+    neighbour_rows,
+    present,
+    forward,
+    left,
+    rel_forward_speed,
+    rel_left_speed,
+    heading_cos,
+    heading_sin,
+    conflict,
+    has_right_of_way,
+    pet,
+    ttc,
+    conflict_time,
+    conflict_inside,
+    conflict_pet,
+    yield_time,
+    yield_inside,
+    yield_pet,
+    conflict_go_pet,
+    yield_go_pet,
+    leader_gap,
+    leader_closing,
+    leader_ttc,
     weights,
     top_lane,
     radius,
@@ -194,75 +256,70 @@ def _observations(
     decel,
     tanh_gap,
 ):
-    view, near = TrafficView(*traffic_view), Neighbourhood(*neighbourhood)
-    a, k = near.rows.shape
+    a, k = neighbour_rows.shape
     n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
     width = n_ego + k * n_neighbour + weights.shape[1]
     obs = np.zeros((a, width), np.float32)
     row = np.empty(width)
     for i in range(a):
         r = rows[i]
-        lane, mask = lane_index[r], view.lane_mask[r]
+        lane, mask = lane_index[r], lane_mask[r]
         row[:] = 0.0
         row[EGO_SPEED] = speed[r] / SPEED_SCALE
         row[EGO_ACCEL] = accel[r] / ACCEL_SCALE
         row[EGO_LANE] = lane / top_lane
-        row[EGO_DIST_TO_ENTRY] = view.dist_to_entry[r] / JUNCTION_DISTANCE_SCALE
-        row[EGO_DIST_TO_EXIT] = view.dist_to_exit[r] / JUNCTION_DISTANCE_SCALE
-        row[EGO_IN_JUNCTION] = view.in_junction[r]
-        row[EGO_DIST_TO_GOAL] = view.dist_to_goal[r] / max(route_length[i], 1.0)
-        if 0 <= view.direction[r] <= 2:  # left, straight, right
-            row[EGO_TURN_LEFT + view.direction[r]] = 1.0
+        row[EGO_DIST_TO_ENTRY] = dist_to_entry[r] / JUNCTION_DISTANCE_SCALE
+        row[EGO_DIST_TO_EXIT] = dist_to_exit[r] / JUNCTION_DISTANCE_SCALE
+        row[EGO_IN_JUNCTION] = in_junction[r]
+        row[EGO_DIST_TO_GOAL] = dist_to_goal[r] / max(route_length[i], 1.0)
+        if 0 <= direction[r] <= 2:  # left, straight, right
+            row[EGO_TURN_LEFT + direction[r]] = 1.0
         row[EGO_CAN_CHANGE_LEFT] = (mask >> (lane + 1)) & 1
         row[EGO_CAN_CHANGE_RIGHT] = lane > 0 and ((mask >> max(lane - 1, 0)) & 1) == 1
         row[EGO_TIME_IN_NETWORK] = time_in_network[i] / max_time
         # The car ahead on ego's route (SUMO's leader) and the most urgent conflict, spelled out: with
         # safe-speed checks off, following and yielding are the policy's job, and these make them learnable.
-        min_ttc = min(TTC_OBSERVED, near.leader_ttc[i])
+        min_ttc = min(TTC_OBSERVED, leader_ttc[i])
         for slot in range(k):
-            min_ttc = min(min_ttc, near.ttc[i, slot])
+            min_ttc = min(min_ttc, ttc[i, slot])
         # Linear in either encoding: a tanh at 10 m hid standing queues 30 m ahead, which an AV at
         # 14 m/s needs to see (rear-ends rose from 2 to 26 in 100 episodes; experiments/README.md).
-        row[EGO_LEADER_GAP] = near.leader_gap[i] / radius if near.leader_gap[i] < np.inf else 1.0
-        row[EGO_LEADER_CLOSING_SPEED] = near.leader_closing[i] / SPEED_SCALE
+        row[EGO_LEADER_GAP] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
+        row[EGO_LEADER_CLOSING_SPEED] = leader_closing[i] / SPEED_SCALE
         row[EGO_MIN_TTC] = min_ttc / TTC_OBSERVED
-        row[EGO_SIGNAL_DISTANCE] = view.signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
-        row[EGO_SIGNAL_YELLOW] = view.signal_state[r] == YELLOW
-        row[EGO_SIGNAL_RED] = view.signal_state[r] == RED
+        row[EGO_SIGNAL_DISTANCE] = signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
+        row[EGO_SIGNAL_YELLOW] = signal_state[r] == YELLOW
+        row[EGO_SIGNAL_RED] = signal_state[r] == RED
         # Gap acceptance: when ego reaches its junction, and when the soonest conflicting vehicle does.
-        row[EGO_TIME_TO_ENTRY] = (
-            0.0 if view.in_junction[r] else view.dist_to_entry[r] / max(speed[r], 1.0)
-        ) / TIME_SCALE
-        row[EGO_CONFLICT_TIME_TO_ENTRY] = near.conflict_time[i] / TIME_SCALE
-        row[EGO_CONFLICT_IN_JUNCTION] = near.conflict_inside[i]
+        row[EGO_TIME_TO_ENTRY] = (0.0 if in_junction[r] else dist_to_entry[r] / max(speed[r], 1.0)) / TIME_SCALE
+        row[EGO_CONFLICT_TIME_TO_ENTRY] = conflict_time[i] / TIME_SCALE
+        row[EGO_CONFLICT_IN_JUNCTION] = conflict_inside[i]
         # ... and of those ego must give way to: HVs there do not stop for it.
-        row[EGO_YIELD_TIME_TO_ENTRY] = near.yield_time[i] / TIME_SCALE
-        row[EGO_YIELD_IN_JUNCTION] = near.yield_inside[i]
+        row[EGO_YIELD_TIME_TO_ENTRY] = yield_time[i] / TIME_SCALE
+        row[EGO_YIELD_IN_JUNCTION] = yield_inside[i]
         # Predicted post-encroachment times (negative: ego and the other would meet in the junction).
-        row[EGO_CONFLICT_PET] = _pet(near.conflict_pet[i], tanh_gap)
-        row[EGO_YIELD_PET] = _pet(near.yield_pet[i], tanh_gap)
-        row[EGO_CONFLICT_GO_PET] = _pet(near.conflict_go_pet[i], tanh_gap)
-        row[EGO_YIELD_GO_PET] = _pet(near.yield_go_pet[i], tanh_gap)
+        row[EGO_CONFLICT_PET] = _pet(conflict_pet[i], tanh_gap)
+        row[EGO_YIELD_PET] = _pet(yield_pet[i], tanh_gap)
+        row[EGO_CONFLICT_GO_PET] = _pet(conflict_go_pet[i], tanh_gap)
+        row[EGO_YIELD_GO_PET] = _pet(yield_go_pet[i], tanh_gap)
         # How far before the junction ego could stop at its comfortable decel (negative: it cannot).
         stopping = speed[r] * speed[r] / (2.0 * decel)
-        margin = 0.0 if view.in_junction[r] else view.dist_to_entry[r] - stopping
+        margin = 0.0 if in_junction[r] else dist_to_entry[r] - stopping
         row[EGO_STOP_MARGIN] = math.tanh(margin / MARGIN_TANH_SCALE) if tanh_gap else margin / JUNCTION_DISTANCE_SCALE
         for slot in range(k):  # absent neighbours stay all zeros
-            if near.present[i, slot]:
-                j, base = near.rows[i, slot], n_ego + slot * n_neighbour
-                row[base + NB_FORWARD] = near.forward[i, slot] / radius
-                row[base + NB_LEFT] = near.left[i, slot] / radius
-                row[base + NB_REL_FORWARD_SPEED] = near.rel_forward_speed[i, slot] / SPEED_SCALE
-                row[base + NB_REL_LEFT_SPEED] = near.rel_left_speed[i, slot] / SPEED_SCALE
-                row[base + NB_HEADING_COS] = near.heading_cos[i, slot]
-                row[base + NB_HEADING_SIN] = near.heading_sin[i, slot]
-                row[base + NB_IS_AV] = view.is_av[j]
-                row[base + NB_DIST_TO_ENTRY] = min(
-                    view.dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0
-                )  # inf: none ahead
-                row[base + NB_CONFLICT] = near.conflict[i, slot]
-                row[base + NB_HAS_RIGHT_OF_WAY] = near.has_right_of_way[i, slot]
-                row[base + NB_PET] = _pet(near.pet[i, slot], tanh_gap)  # inf (no conflict) reads 1
+            if present[i, slot]:
+                j, base = neighbour_rows[i, slot], n_ego + slot * n_neighbour
+                row[base + NB_FORWARD] = forward[i, slot] / radius
+                row[base + NB_LEFT] = left[i, slot] / radius
+                row[base + NB_REL_FORWARD_SPEED] = rel_forward_speed[i, slot] / SPEED_SCALE
+                row[base + NB_REL_LEFT_SPEED] = rel_left_speed[i, slot] / SPEED_SCALE
+                row[base + NB_HEADING_COS] = heading_cos[i, slot]
+                row[base + NB_HEADING_SIN] = heading_sin[i, slot]
+                row[base + NB_IS_AV] = is_av[j]
+                row[base + NB_DIST_TO_ENTRY] = min(dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
+                row[base + NB_CONFLICT] = conflict[i, slot]
+                row[base + NB_HAS_RIGHT_OF_WAY] = has_right_of_way[i, slot]
+                row[base + NB_PET] = _pet(pet[i, slot], tanh_gap)  # inf (no conflict) reads 1
                 row[base + NB_PRESENT] = 1.0
         for f in range(weights.shape[1]):
             row[n_ego + k * n_neighbour + f] = weights[i, f] / MAX_WEIGHT
