@@ -46,7 +46,7 @@ from torch.distributions import Normal
 from torch.func import functional_call
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, members_with_self
-from sfdpo_sumo.algos.networks import Critic, log_prob, mlp
+from sfdpo_sumo.algos.models import Critic, log_prob, mlp
 from sfdpo_sumo.algos.ppo import (
     Algorithm,
     CriticTarget,
@@ -56,9 +56,10 @@ from sfdpo_sumo.algos.ppo import (
     minibatch_indices,
     normalize,
 )
+from sfdpo_sumo.feature_names import FEATURES
 
-# Feature order of the environment (DESIGN.md section 4): 4 objective, then 2 subjective.
-DEFAULT_FEATURE_NAMES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
+# Feature order of the environment (sfdpo_sumo/feature_names.py): 4 objective, then 2 subjective.
+DEFAULT_FEATURE_NAMES = FEATURES
 # A crash puts -COLLISION_PENALTY = -5 in the safety feature of the trip's last row
 # (sfdpo_sumo/env/features.py, terminal_features); a row that drives on carries at most the small
 # TTC cost (-TTC_RATE * dt). Half the penalty tells them apart without the learners importing the env.
@@ -310,7 +311,7 @@ class SFDPO(Algorithm):
             context = np.zeros_like(np.asarray(context, dtype=np.float32))
         return super().act(obs, context, deterministic)
 
-    # --- networks -------------------------------------------------------------------------------
+    # --- neural networks ------------------------------------------------------------------------
     def build(self) -> None:
         cfg = self.config
         names = cfg.feature_names

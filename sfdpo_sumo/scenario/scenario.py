@@ -16,11 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from sfdpo_sumo.errors import ScenarioError, UserError
+from sfdpo_sumo.feature_names import FEATURES
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.scenario.signals import SignalPlan, signal_plan
 
-FEATURES = ("progress", "comfort", "safety", "goal", "courtesy", "harmony")
-N_OBJECTIVE = 4  # progress, comfort, safety, goal; the rest are subjective (social) features
 MAX_WEIGHT = 10.0  # persona weights live in [0, MAX_WEIGHT]; the observation scales them to [0, 1]
 
 # The shipped scenarios: networks/ beside the package in a checkout; in an installed package (a
