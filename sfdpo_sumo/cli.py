@@ -55,8 +55,8 @@ class NetworksOptions:
         "(default: every network SUMO ships)",
         positional="*",
     )
-    osm: Path | None = option(None, "build a scenario folder (--out) from it")
-    out: Path | None = option(None, "the new scenario folder of --osm")
+    osm: Path | None = option(None, "build a scenario folder (--out) from it", metavar="FILE.osm")
+    out: Path | None = option(None, "the new scenario folder of --osm", metavar="FOLDER")
     check: bool = option(False, "evaluate SUMO's own driver on each network, one line each (make networks-check)")
     episodes: int = option(1, "episodes per network with --check", minimum=1)
     seed: int = option(1000, "first traffic seed with --check", minimum=0)

@@ -29,10 +29,11 @@ def option(
     flag: str | None = None,
     positional: bool | str = False,
     required: bool = False,
+    metavar: str | None = None,
 ) -> Any:
     """A dataclass field that is also a command-line option. A dict default means KEY=VALUE pairs
     (values read as JSON where they parse, else as text). positional: an argument, not an option
-    (True: one; "*" or "+": a list field's nargs)."""
+    (True: one; "*" or "+": a list field's nargs). metavar: the value's name in --help."""
     metadata = {
         "help": help,
         "minimum": minimum,
@@ -40,6 +41,7 @@ def option(
         "flag": flag,
         "positional": positional,
         "required": required,
+        "metavar": metavar,
     }
     if isinstance(default, dict | list):
         return dataclasses.field(default_factory=lambda: type(default)(default), metadata=metadata)
@@ -112,6 +114,7 @@ def add_options(parser: argparse.ArgumentParser, cls: type) -> None:
             default=default,
             choices=meta["choices"],
             required=meta["required"],
+            metavar=meta["metavar"],
             help=help_text,
         )
 

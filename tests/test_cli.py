@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pandas as pd
+import pytest
 from conftest import cli, crossing_copy
 
 
@@ -130,3 +133,31 @@ def test_method_settings_are_checked_against_their_config(capsys):
         lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("error: "), lines
         assert all(fragment in lines[0] for fragment in fragments), lines[0]
+
+
+def test_the_networks_options_are_networks_options_fields(capsys):
+    """issue 14's networks options (--osm, --out, --check, --episodes, --seed) on issue 15's generated CLI."""
+    from sfdpo_sumo.cli import NetworksOptions, build_parser, main
+    from sfdpo_sumo.options import from_args
+
+    parser = build_parser()
+    assert from_args(NetworksOptions, parser.parse_args(["networks"])) == NetworksOptions()
+    assert (NetworksOptions().episodes, NetworksOptions().seed, NetworksOptions().check) == (1, 1000, False)
+    argv = ["networks", "--check", "--episodes", "2", "--seed", "7", "a.net.xml", "b.net.xml"]
+    options = from_args(NetworksOptions, parser.parse_args(argv))
+    assert (options.check, options.episodes, options.seed) == (True, 2, 7)
+    assert options.folders == [Path("a.net.xml"), Path("b.net.xml")]
+    options = from_args(NetworksOptions, parser.parse_args(["networks", "--osm", "town.osm", "--out", "town"]))
+    assert (options.osm, options.out, options.folders) == (Path("town.osm"), Path("town"), [])
+    with pytest.raises(SystemExit):
+        parser.parse_args(["networks", "--help"])
+    usage = capsys.readouterr().out
+    assert "--osm FILE.osm" in usage and "--out FOLDER" in usage and "--check" in usage
+    for argv, fragment in (
+        (["--osm", "town.osm"], "go together"),
+        (["--out", "town"], "go together"),
+        (["--episodes", "0"], ">= 1"),
+    ):
+        assert main(["networks", *argv]) == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and fragment in lines[0], lines
