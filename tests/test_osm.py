@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 from conftest import cli
 
 # A small town centre: a primary road west-east with a signalised crossing of a residential street
@@ -45,6 +46,7 @@ def write_osm(path):
     return path
 
 
+@pytest.mark.slow  # netconvert, then an evaluation: the refusal test below keeps osm.py in the fast tier
 def test_osm_extract_becomes_a_scenario_that_evaluates(tmp_path):
     import sumolib
 

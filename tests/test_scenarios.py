@@ -236,6 +236,7 @@ def test_unreadable_demand(tmp_path):
     _one_line_error(cli("evaluate", "--scenario", str(folder)), "cannot read demand")
 
 
+@pytest.mark.slow  # netconvert and an evaluation, the README's walk-through
 def test_add_an_intersection_as_the_readme_says(tmp_path):
     """README "Add an intersection": copy a scenario, add a fifth arm to the crossing's plain XML,
     rebuild with `networks FOLDER`, drop the old demand so it is generated, evaluate, read the CSV."""

@@ -23,7 +23,13 @@ def test_the_sumo_package_ships_the_28_networks():
     assert set(REPRESENTATIVE.values()) <= set(names)
 
 
-@pytest.mark.parametrize("kind", sorted(REPRESENTATIVE))
+# The grid runs in the fast tier (it has the unregulated junctions); the other kinds take 4-5 s each.
+FAST_KIND = "signalised city grid (and unregulated junctions)"
+
+
+@pytest.mark.parametrize(
+    "kind", [k if k == FAST_KIND else pytest.param(k, marks=pytest.mark.slow) for k in sorted(REPRESENTATIVE)]
+)
 def test_a_network_of_each_kind_evaluates_with_few_timeouts(kind):
     result = check_network(sumo_home() / REPRESENTATIVE[kind], episodes=1)
     assert result.status == "ok", result.line()
