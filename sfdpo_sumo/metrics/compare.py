@@ -12,16 +12,9 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 
-METRICS = (
-    "success_rate",
-    "disparity_ratio",
-    "deadlocks",
-    "collisions",
-    "timeouts",
-    "mean_travel_time_av",
-    "mean_travel_time_hv",
-)
+METRICS = HEADLINE_METRICS
 
 
 def _episodes(folder: Path) -> pd.DataFrame:

@@ -13,6 +13,16 @@ from __future__ import annotations
 import numpy as np
 
 MIN_MEAN_SPEED = 0.1  # m/s
+# The per-episode figures every summary shows (training progress, compare, report), in this order.
+HEADLINE_METRICS = (
+    "success_rate",
+    "disparity_ratio",
+    "deadlocks",
+    "collisions",
+    "timeouts",
+    "mean_travel_time_av",
+    "mean_travel_time_hv",
+)
 
 
 def _mean(values: list[float]) -> float:

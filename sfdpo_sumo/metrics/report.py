@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 
 CRASH_KINDS = ("junction", "rear-end", "lane change")  # the table's first columns; others follow if present
@@ -275,17 +276,7 @@ def build_report(folder: Path) -> Path:
             figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
         if "timeouts" not in episodes:  # evaluations from before timeouts were recorded
             episodes = episodes.assign(timeouts=float("nan"))
-        summary = episodes.groupby("policy")[
-            [
-                "success_rate",
-                "disparity_ratio",
-                "deadlocks",
-                "collisions",
-                "timeouts",
-                "mean_travel_time_av",
-                "mean_travel_time_hv",
-            ]
-        ].mean()
+        summary = episodes.groupby("policy")[list(HEADLINE_METRICS)].mean()
         lines += [
             "| policy | success rate | disparity ratio | deadlocks | collisions / episode | timeouts / episode "
             "| AV travel time (s) | HV travel time (s) |",

@@ -33,6 +33,7 @@ from tqdm import tqdm
 from sfdpo_sumo.algos import ALGORITHMS, Algorithm, make_algorithm
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.csv_export import CsvAppender
+from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
@@ -52,15 +53,7 @@ log = logging.getLogger("sfdpo_sumo.train")
 TRAIN_SEED_BASE = 1_000_000
 VALIDATION_SEED_BASE = 500_000
 SEEDS_PER_TASK = 1000
-EPISODE_COLUMNS = (
-    "success_rate",
-    "disparity_ratio",
-    "deadlocks",
-    "collisions",
-    "timeouts",
-    "mean_travel_time_av",
-    "mean_travel_time_hv",
-)
+EPISODE_COLUMNS = HEADLINE_METRICS
 VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio", "timeouts")
 BACKENDS = ("local", "ray")
 
