@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 
+import numpy as np
 import pandas as pd
 import pytest
 from conftest import cli, constant, crossing_copy, run_episode
@@ -278,3 +279,26 @@ def test_right_of_way_follows_the_priority_road():
     assert not network.must_yield[move["W_in", "S_out"], :].any(), "a major-road right turn yields to nobody"
     assert (network.must_yield <= network.conflicts).all()
     assert "has_right_of_way" in NEIGHBOUR_FIELDS and "yield_time_to_entry" in EGO
+
+
+def test_a_left_turn_is_one_movement_through_both_of_its_internal_pieces():
+    """SUMO splits a major-road left turn at an internal waiting point (:C_15_0, then :C_17_0). The
+    vehicle on the second piece is still crossing, and every AV must still see it there as a foe:
+    its movement holds and its exit lies ahead until it leaves the junction."""
+    env = make_env("crossing", seed=3, av_routes=("W_N",), av_count=2, av_control="sumo")
+    move = {(m.from_edge, m.to_edge): m for m in env.network.movements}
+    left = move["W_in", "N_out"]
+    assert left.internal_length == pytest.approx(5.01 + 14.34)  # the two lanes' lengths in crossing.net.xml
+    roads_seen: set[str] = set()
+    env.reset(seed=3)
+    while env.agents:
+        now = env.step_state
+        for agent in env.agents:
+            r = now.rows[agent]
+            if now.vehicles.road[r].startswith(":"):
+                roads_seen.add(now.vehicles.road[r])
+                assert now.view.next_movement[r] == left.index, now.vehicles.road[r]
+                assert 0.0 < now.view.dist_to_exit[r] <= left.internal_length
+        env.step({a: np.zeros(2, np.float32) for a in env.agents})
+    env.close()
+    assert {":C_15", ":C_17"} <= roads_seen

@@ -259,13 +259,17 @@ def _paths_cross(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> 
 
 
 def _via_chain(net, connection) -> list[str]:
-    """The internal lanes a connection drives through, in order (left turns have two pieces)."""
+    """The internal lanes a connection drives through, in order (left turns have two pieces).
+
+    A piece that ends at an internal junction (a left turn's waiting point) leads on by a connection
+    to the outgoing edge whose *via* is the next piece; its to-lane is already the outgoing lane.
+    """
     lane_id = connection.getViaLaneID()
     chain: list[str] = []
     while lane_id and lane_id.startswith(":") and lane_id not in chain:
         chain.append(lane_id)
         outgoing = net.getLane(lane_id).getOutgoing()
-        lane_id = outgoing[0].getToLane().getID() if outgoing else ""
+        lane_id = (outgoing[0].getViaLaneID() or outgoing[0].getToLane().getID()) if outgoing else ""
     return chain
 
 
