@@ -370,3 +370,41 @@ def test_tanh_gap_encoding_sharpens_the_safety_margins_around_their_thresholds()
     np.testing.assert_array_equal(linear[:, others], sharp[:, others])
     with pytest.raises(Exception, match="gap_encoding"):
         make_env("crossing", gap_encoding="log")
+
+
+def test_the_shield_brakes_for_the_line_only_when_a_decision_would_commit_to_an_unsafe_gap():
+    from sfdpo_sumo.env.actions import shield
+
+    decel, dt = 4.5, 1.0
+    # speed, distance to the entry, go-now PET with priority traffic, requested acceleration
+    cases = np.array(
+        [
+            [10.0, 30.0, -1.0, 4.0],  # can stop now, could not after a second of this: braked
+            [10.0, 30.0, 3.0, 4.0],  # the same with a safe gap: kept
+            [10.0, 60.0, -1.0, 4.0],  # still far enough to stop after this decision: kept
+            [14.0, 10.0, -1.0, 4.0],  # committed already (needs 21.8 m to stop): kept
+            [0.0, 0.05, -1.0, 1.0],  # standing at the line: held still
+        ]
+    )
+    speed, dist, go_pet, acceleration = (cases[:, i].copy() for i in range(4))
+    rows = np.arange(len(cases))
+    vetoed = shield(acceleration, rows, speed, dist, np.zeros(len(cases), np.bool_), go_pet, 1.0, decel, dt)
+    assert vetoed == 2
+    assert acceleration[0] == pytest.approx(-(10.0**2) / (2 * 30.0))  # stops exactly at the line
+    assert acceleration[1:4].tolist() == [4.0, 4.0, 4.0] and acceleration[4] == 0.0
+
+
+def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
+    """Full throttle from the minor road runs into the priority traffic; with the shield the AVs
+    brake for the line while the gap is unsafe, and SUMO's safe speed keeps them off their leaders."""
+    results = {}
+    for shielded in (False, True):
+        env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=shielded)
+        try:
+            results[shielded] = [run_episode(env, constant((1.0, 0.0)), seed) for seed in range(6)]
+        finally:
+            env.close()
+    crashes = {k: sum(m["av_collisions"] for m in v) for k, v in results.items()}
+    assert crashes[False] >= 6 and crashes[True] <= crashes[False] // 2, crashes  # 8 and 2 when written
+    assert all(m["shield_interventions"] > 0 for m in results[True])
+    assert all(m["shield_interventions"] == 0 for m in results[False])

@@ -8,10 +8,13 @@ towards lanes from which the route goes on and never inside a junction.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 LANE_INTENT = 0.5  # |a[1]| above this requests a lane change (left positive)
+STOP_LINE_MIN = 0.1  # m: closer to the line than this, braking for it means holding still
 
 
 @njit(cache=True)
@@ -33,3 +36,35 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
         if wish != 0 and target >= 0 and ((lane_mask[r] >> target) & 1) == 1 and not in_junction[r]:
             target_lane[i] = target
     return acceleration, target_lane
+
+
+@njit(cache=True)
+def shield(acceleration, rows, speed, dist_to_entry, in_junction, yield_go_pet, min_pet, decel, dt):
+    """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns how many.
+
+    An AV is committed once it can no longer stop before the junction at its comfortable decel. A
+    decision that would leave it committed at the next decision, while even full acceleration
+    would meet a vehicle it must give way to less than `min_pet` s apart, becomes the constant
+    braking that stops it at the line. AVs already committed, or inside, keep their action: braking
+    there could leave them standing in the junction.
+    """
+    vetoed = 0
+    for i in range(rows.size):
+        r = rows[i]
+        v, d, a = speed[r], dist_to_entry[r], acceleration[i]
+        if in_junction[r] or not yield_go_pet[i] < min_pet or not math.isfinite(d):
+            continue
+        if d - v * v / (2.0 * decel) < 0.0:
+            continue  # committed already
+        # Where this decision leaves it: speed and distance after dt at `a` (stopping on the way).
+        if a < 0.0 and v + a * dt <= 0.0:
+            v_next, travelled = 0.0, v * v / (-2.0 * a)
+        else:
+            v_next = v + a * dt
+            travelled = 0.5 * (v + v_next) * dt
+        if d - travelled - v_next * v_next / (2.0 * decel) >= 0.0:
+            continue  # it could still stop at the next decision
+        stop = -v * v / (2.0 * d) if d > STOP_LINE_MIN else -v / dt
+        acceleration[i] = max(min(a, stop), -decel)
+        vetoed += 1
+    return vetoed

@@ -19,7 +19,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from sfdpo_sumo.env.actions import commands
+from sfdpo_sumo.env.actions import commands, shield
 from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, priority_conflict_severity, terminal_features
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
@@ -27,7 +27,17 @@ from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector, count_near_junctions
-from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, STANDING_SPEED, YELLOW, Collision, SumoKernel, VehicleState
+from sfdpo_sumo.sim.kernel import (
+    AV_SPEED_MODE,
+    RED,
+    SAFE_SPEED_BIT,
+    SIGNAL_STATES,
+    STANDING_SPEED,
+    YELLOW,
+    Collision,
+    SumoKernel,
+    VehicleState,
+)
 
 GOAL = FEATURES.index("goal")
 PROGRESS = FEATURES.index("progress")
@@ -91,6 +101,7 @@ class SumoDrivingEnv(ParallelEnv):
             ssm_ttc=s.ttc_threshold,
             signal_ids=self.network.signal_ids,
             leader_range=s.observation_radius,
+            av_speed_mode=AV_SPEED_MODE | (SAFE_SPEED_BIT if s.safety_shield else 0),
         )
         self.traffic = Traffic(self.network)
         self._signal_links = [(m.signal, m.signal_link) for m in self.network.movements]
@@ -156,6 +167,8 @@ class SumoDrivingEnv(ParallelEnv):
         self._collisions = []
         self._pending = set(self.possible_agents)
         self._last_obs = {}
+        self._yield_go_pet: dict[str, float] = {}  # per agent, at its latest observation (the shield's input)
+        self.shield_interventions = 0  # decisions the safety shield changed in this episode
         self._done = False
         newcomers, latest = self._advance_until_agents()
         assert latest is not None  # an AV is always due within the horizon (Settings.validate)
@@ -320,7 +333,11 @@ class SumoDrivingEnv(ParallelEnv):
     def episode_metrics(self) -> dict[str, float]:
         self._require_episode("episode_metrics()")
         return episode_metrics(
-            self.vehicle_records(), self.deadlocks.count, len(self._collisions_pairs()), self.kernel.time
+            self.vehicle_records(),
+            self.deadlocks.count,
+            len(self._collisions_pairs()),
+            self.kernel.time,
+            self.shield_interventions,
         )
 
     def _require_episode(self, what: str) -> None:
@@ -545,6 +562,19 @@ class SumoDrivingEnv(ParallelEnv):
             self._decel,
             float(self.settings.decision_interval),
         )
+        if self.settings.safety_shield:
+            go_pet = np.array([self._yield_go_pet.get(a, np.inf) for a in live])
+            self.shield_interventions += shield(
+                acceleration,
+                r,
+                state.speed,
+                view.dist_to_entry,
+                view.in_junction,
+                go_pet,
+                float(self.settings.shield_pet),
+                self._decel,
+                float(self.settings.decision_interval),
+            )
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:
@@ -573,6 +603,8 @@ class SumoDrivingEnv(ParallelEnv):
         slots = view.slot[rows]
         # Time in the network as a fraction of the AV's own limit (its route's, Scenario.time_limits).
         time_in = (state.time - self.traffic.depart[slots]) / np.array([self._time_limit[a] for a in ids])
+        if s.safety_shield:
+            self._yield_go_pet.update(zip(ids, near.yield_go_pet.tolist()))
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
         return build_observations(
             state,

@@ -29,7 +29,9 @@ def _mean(values: list[float]) -> float:
     return float(np.mean(values)) if values else float("nan")
 
 
-def episode_metrics(records: list[dict], deadlocks: int, collisions: int, sim_time: float) -> dict[str, float]:
+def episode_metrics(
+    records: list[dict], deadlocks: int, collisions: int, sim_time: float, shield_interventions: int = 0
+) -> dict[str, float]:
     avs = [r for r in records if r["kind"] == "av"]
     hvs = [r for r in records if r["kind"] == "hv"]
     arrived_avs = [r for r in avs if r["outcome"] == "arrived"]
@@ -54,4 +56,5 @@ def episode_metrics(records: list[dict], deadlocks: int, collisions: int, sim_ti
         "red_light_violations": sum(r.get("red_light_violations", 0) for r in avs),
         "throughput_veh_h": len(arrived) / sim_time * 3600.0 if sim_time > 0 else 0.0,
         "sim_time": float(sim_time),
+        "shield_interventions": int(shield_interventions),
     }

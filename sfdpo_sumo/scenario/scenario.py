@@ -91,6 +91,13 @@ class Settings:
     # success from 94.6 to 96.6 % (IPPO) and cut SFDPO's collisions from 0.17 to 0.06 per episode
     # (experiments/README.md). sfdpo_sumo/env/observations.py.
     gap_encoding: str = "tanh"
+    # A safety shield between the policy and the vehicle (sfdpo_sumo/env/actions.py `shield`): an AV
+    # that can still stop before the junction may not take a decision after which it could not,
+    # while even full acceleration would meet a vehicle it must give way to less than `shield_pet` s
+    # apart (the go-now PET of the observation); it brakes for the line instead. The learner keeps
+    # every other choice: when to go through a gap, how fast, lanes, and all it does once committed.
+    safety_shield: bool = False
+    shield_pet: float = 1.0  # s
     neighbours: int = 6  # K nearest vehicles in the observation
     observation_radius: float = 60.0  # m, vehicles farther away are not observed
     neighbour_radius: float = 40.0  # m, CoPO's neighbourhood and SFDPO's interaction groups
@@ -123,7 +130,14 @@ class Settings:
                 raise UserError(f"option {name}={value!r} must be a positive number")
         if not isinstance(self.time_limit_factor, (int, float)) or not 1 <= self.time_limit_factor < math.inf:
             raise UserError(f"option time_limit_factor={self.time_limit_factor!r} must be a number >= 1")
-        for name in ("demand_scale", "timeout_penalty", "time_cost", "conflict_cost", "time_limit_margin"):
+        for name in (
+            "demand_scale",
+            "timeout_penalty",
+            "time_cost",
+            "conflict_cost",
+            "time_limit_margin",
+            "shield_pet",
+        ):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")

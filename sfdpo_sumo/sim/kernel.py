@@ -29,6 +29,9 @@ from sfdpo_sumo.sim.backend import load_backend, sumo_binary
 # way outside the junction, 4 brake for red lights, 5 *disregard* right of way inside the junction.
 # AVs keep only the physical accel/decel bounds; the learner, not SUMO, negotiates the crossing.
 AV_SPEED_MODE = 0b100110  # = 38
+# Bit 0 on top, with the env's safety shield: SUMO keeps the AV to a safe speed behind its leader
+# (the same lane or the junction lane it follows), the junction's foes still the learner's.
+SAFE_SPEED_BIT = 0b1
 # laneChangeMode 256: no lane changes of SUMO's own; requests from the learner are carried out,
 # avoiding only immediate collisions (bits 8-9 = 1).
 AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
@@ -96,6 +99,7 @@ class SumoKernel:
         signal_ids: Sequence[str] = (),
         ssm_ttc: float = 3.0,
         leader_range: float = 100.0,
+        av_speed_mode: int = AV_SPEED_MODE,
     ) -> None:
         self.net_file = Path(net_file)
         self.route_files = [Path(p) for p in route_files]
@@ -106,6 +110,7 @@ class SumoKernel:
         # SUMO's collision output alone (cheap, unlike fcd) may go elsewhere; an output_dir gets it too.
         self.collision_dir = Path(collision_dir) if collision_dir else self.output_dir
         self.ssm_ttc = ssm_ttc
+        self.av_speed_mode = av_speed_mode
         self._prefix = f"pid{os.getpid()}_"
         self.extra_args = list(extra_args)
         self._backend = load_backend(backend)  # the module: start, constants, exceptions
@@ -386,7 +391,7 @@ class SumoKernel:
         """Hand these vehicles to the learner: no right-of-way or safe-speed checks, no own lane changes."""
         vehicle, invalid = self._sumo.vehicle, self._backend.constants.INVALID_DOUBLE_VALUE
         for vehicle_id in vehicle_ids:
-            vehicle.setSpeedMode(vehicle_id, AV_SPEED_MODE)
+            vehicle.setSpeedMode(vehicle_id, self.av_speed_mode)
             vehicle.setLaneChangeMode(vehicle_id, AV_LANE_CHANGE_MODE)
             vehicle.subscribe(vehicle_id, self._av_variables, invalid, invalid, self._leader_parameters)
             self._min_gap[vehicle_id] = vehicle.getMinGap(vehicle_id)
