@@ -14,7 +14,7 @@ from sfdpo_sumo.algos.copo import CoPO
 from sfdpo_sumo.algos.models import log_prob
 from sfdpo_sumo.algos.ppo import clipped_surrogate
 
-# Small nets; lcf_lr 4x the default so that a few updates move the LCF by degrees, not tenths.
+# Small nets; lcf_lr 2x the default so that a few updates move the LCF by degrees, not tenths.
 BANDIT = dict(hidden_sizes=(32, 32), epochs=2, minibatch_size=512, lcf_lr=2e-3)
 N_STEPS = 512  # env steps per batch, 4 agents each: 2048 rows, 4 LCF minibatches x 5 passes per update
 

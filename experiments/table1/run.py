@@ -4,6 +4,7 @@ held-out traffic, add the sumo policy as reference, and write experiments/result
     python experiments/table1/run.py            # train what is missing, evaluate, tabulate (make table1)
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
+    python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
 
 Runs whose results are committed under experiments/results/crossing/<method>/<seed>/ are skipped, so
 the study can be spread over several sittings; each finished run is written there at once.
@@ -270,12 +271,18 @@ def main() -> None:
     parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
     parser.add_argument("--eval-seed", type=int, default=None, help="first held-out traffic seed (default: config)")
     parser.add_argument("--commit", action="store_true", help="git-commit each run's results as it finishes")
+    parser.add_argument("--methods", nargs="*", help="train only these methods (default: all of config.toml's)")
     args = parser.parse_args()
     config = tomllib.loads((HERE / "config.toml").read_text())
+    unknown = set(args.methods or ()) - set(config["methods"])
+    if unknown:
+        raise SystemExit(f"--methods {' '.join(sorted(unknown))}: not in config.toml ({', '.join(config['methods'])})")
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
     if not args.eval:
         for name, method in config["methods"].items():
+            if args.methods and name not in args.methods:
+                continue
             for seed in config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
     evaluate_all(config, eval_seed, out_name, skip_evaluated=not args.eval)

@@ -34,10 +34,11 @@ HALF_PI = math.pi / 2
 
 @dataclass
 class CoPOConfig(PPOConfig):
-    # 5x CoPO's 1e-4: Adam moves the LCF by about lr per step whatever the gradient, so at 1e-4 our
+    # 10x CoPO's 1e-4: Adam moves the LCF by about lr per step whatever the gradient, so at 1e-4 our
     # 75-iteration runs could move it a few degrees at most (3.1 degrees measured with a consistent
-    # sign, Table 1 copo seed 0); CoPO trains for millions of steps.
-    lcf_lr: float = 5e-4
+    # sign, Table 1 v2 copo seed 0); CoPO trains for millions of steps. At 5e-4 (Table 1 v4) it moved
+    # +8.2, +5.0 and +4.9 degrees over the three seeds (experiments/README.md).
+    lcf_lr: float = 1e-3
     lcf_iters: int = 5  # passes over the batch for the LCF meta update (their lcf_num_iters)
     initial_lcf_std: float = 0.1  # in units of pi/2, i.e. 9 degrees (their initial_lcf_std)
     # Their global advantage uses gamma = 1 (compute_global_advantage); kept for fidelity.
