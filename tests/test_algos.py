@@ -10,6 +10,7 @@ import torch
 
 from sfdpo_sumo.algos import ALGORITHMS, RolloutBatch, make_algorithm
 from sfdpo_sumo.algos.batch import gather_mean, step_mean
+from sfdpo_sumo.algos.models import log_prob
 from sfdpo_sumo.algos.ppo import Algorithm, gae
 from sfdpo_sumo.algos.sfdpo import group_min, personalised_advantage, preference_advantage, socialised_reward
 
@@ -217,6 +218,39 @@ def test_act_shapes(name):
     assert not np.allclose(actions, mean1)
     with pytest.raises(ValueError):
         algo.act(obs[:, 1:], context)
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_act_gives_what_the_policy_distribution_gives_bit_for_bit(name):
+    """act() skips torch.distributions for speed; actions and log-probs must be exactly those of
+    the Normal the training losses use, drawn from the same generator state (what sampling
+    computed before the fast path)."""
+    algo = make_algorithm(name, OBS_DIM, F, M, seed=0, **SMALL)
+    rng = np.random.default_rng(1)
+    obs = rng.normal(size=(7, OBS_DIM)).astype(np.float32)
+    context = algo.sample_context(7, rng)
+    x = algo.policy_input(torch.as_tensor(obs), torch.as_tensor(context).reshape(7, algo.context_dim))
+    with torch.no_grad():
+        dist = algo.policy(x)
+        algo.generator.manual_seed(3)
+        expected = dist.mean + dist.stddev * torch.randn(dist.mean.shape, generator=algo.generator)
+        expected_logp = log_prob(dist, expected)
+    algo.generator.manual_seed(3)
+    actions, logp = algo.act(obs, context)
+    assert torch.equal(torch.from_numpy(actions), expected)
+    assert torch.equal(torch.from_numpy(logp), expected_logp)
+    mean, mean_logp = algo.act(obs, context, deterministic=name != "sfdpo")  # SFDPO's mean zeroes the context
+    if name != "sfdpo":
+        assert torch.equal(torch.from_numpy(mean), dist.mean)
+        assert torch.equal(torch.from_numpy(mean_logp), log_prob(dist, dist.mean))
+
+
+def test_squash_shortcut_is_the_concatenation():
+    """Omega's squash without learned objective weights takes a shortcut; it must equal the general form."""
+    algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL)
+    z = torch.randn(9, algo.context_dim, generator=torch.Generator().manual_seed(0))
+    assert algo.omega.n_learned_objective == 0
+    assert torch.equal(algo.omega.squash(z), torch.cat([torch.tanh(z[:, :0]), torch.sigmoid(z)], dim=-1))
 
 
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))

@@ -41,13 +41,29 @@ class GaussianPolicy(nn.Module):
         self.log_std = nn.Parameter(initial)
 
     def forward(self, x: Tensor) -> Normal:
+        return Normal(*self.mean_and_std(x))
+
+    def mean_and_std(self, x: Tensor) -> tuple[Tensor, Tensor]:
+        """The distribution's parameters without building it: what acting needs, per decision."""
         mean = self.mean(x)
-        return Normal(mean, self.log_std.exp().expand_as(mean))
+        return mean, self.log_std.exp().expand_as(mean)
 
 
 def log_prob(dist: Normal, actions: Tensor) -> Tensor:
     """Joint log-prob of the action vector (independent dimensions): [N, A] -> [N]."""
     return dist.log_prob(actions).sum(dim=-1)
+
+
+# log(sqrt(2 pi)), the Gaussian density's constant, computed as torch.distributions.Normal computes it.
+LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
+
+
+def gaussian_log_prob(mean: Tensor, std: Tensor, actions: Tensor) -> Tensor:
+    """`log_prob(Normal(mean, std), actions)` without the distribution object, the same operations
+    in the same order, so bit for bit the same value (tests/test_algos.py checks it); acting calls
+    it once per decision, where building a Normal (argument checks included) cost more than the
+    policy's MLP."""
+    return (-((actions - mean) ** 2) / (2 * std**2) - std.log() - LOG_SQRT_2PI).sum(dim=-1)
 
 
 def entropy(dist: Normal) -> Tensor:

@@ -16,7 +16,7 @@ import torch
 from torch import Tensor, nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.models import GaussianPolicy, entropy, log_prob
+from sfdpo_sumo.algos.models import GaussianPolicy, entropy, gaussian_log_prob, log_prob
 
 ACTION_DIM = 2  # the env's Box(-1, 1, (2,)): longitudinal acceleration, lane intent
 
@@ -283,21 +283,26 @@ class Algorithm:
     def optimizer(self) -> torch.optim.Optimizer:
         return self.optimizers["ppo"]
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, obs: np.ndarray, context: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """Actions [A, 2] (unclipped Gaussian samples, or the mean) and their log-probs [A]."""
+        """Actions [A, 2] (unclipped Gaussian samples, or the mean) and their log-probs [A].
+
+        Called once per decision with a handful of agents, so torch's per-call costs dominate: no
+        autograd bookkeeping (inference mode) and no distribution object (`gaussian_log_prob` gives
+        the value `log_prob(self.policy(x), actions)` gives, bit for bit).
+        """
         obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
         if obs_t.dim() != 2 or obs_t.shape[1] != self.obs_dim:
             raise ValueError(f"act: obs must be [A, {self.obs_dim}], got {tuple(obs_t.shape)}")
         ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
         ctx_t = ctx_t.reshape(obs_t.shape[0], self.context_dim)
-        dist = self.policy(self.policy_input(obs_t, ctx_t))
+        mean, std = self.policy.mean_and_std(self.policy_input(obs_t, ctx_t))
         if deterministic:
-            actions = dist.mean
+            actions = mean
         else:
-            noise = torch.randn(dist.mean.shape, generator=self.generator, device=self.device)
-            actions = dist.mean + dist.stddev * noise
-        return actions.cpu().numpy(), log_prob(dist, actions).cpu().numpy()
+            noise = torch.randn(mean.shape, generator=self.generator, device=self.device)
+            actions = mean + std * noise
+        return actions.cpu().numpy(), gaussian_log_prob(mean, std, actions).cpu().numpy()
 
     # --- the PPO update shared by all methods ------------------------------------------------
     def ppo_epochs(

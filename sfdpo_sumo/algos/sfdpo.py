@@ -187,6 +187,8 @@ class PreferenceModel(nn.Module):
 
     def squash(self, z: Tensor) -> Tensor:
         k = self.n_learned_objective
+        if not k:  # the default: subjective weights only (the same values as the concatenation below)
+            return torch.sigmoid(z)
         return torch.cat([torch.tanh(z[:, :k]), torch.sigmoid(z[:, k:])], dim=-1)
 
     def weights(self, z: Tensor, persona_w: Tensor) -> Tensor:

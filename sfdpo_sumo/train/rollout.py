@@ -66,9 +66,8 @@ def play_episode(
         obs = np.stack([observations[a] for a in agents])
         context = np.stack([contexts[a] for a in agents]).reshape(len(agents), -1).astype(np.float32)
         actions, logp = algorithm.act(obs, context, deterministic=deterministic)
-        observations, _, terminations, truncations, infos = env.step(
-            {a: np.clip(actions[i], -1.0, 1.0) for i, a in enumerate(agents)}
-        )
+        clipped = np.clip(actions, -1.0, 1.0)  # one call for all agents, not one per agent
+        observations, _, terminations, truncations, infos = env.step(dict(zip(agents, clipped)))
         for i, agent in enumerate(agents):
             info = infos[agent]
             rows.append(
