@@ -8,8 +8,17 @@
 - env_s_per_sim_s: the same for the environment stepping with random actions.
 - ratio: env / raw, over the same seeds, runs interleaved so machine noise hits both alike.
 - growth: environment cost per decision with about 10, 50 and 200 vehicles in the network.
+- growth_agents: the same with about 10, 50 and 200 agents (AVs) in the network.
 - train_agent_steps_per_s_1w / _2w: sampling throughput of the training workers (IPPO policy,
   batched inference, one SUMO per process) with 1 and 2 worker processes.
+- sumo_bound_agent_steps_per_s: what the bare loop above delivers, in agent-decisions per second
+  (the agents the env episodes had at each decision, over the bare loop's wall time), times
+  TRAIN_WORKERS: the most a training run with that many workers could get out of SUMO.
+- train_e2e_agent_steps_per_s: a real SFDPO training run with TRAIN_WORKERS workers, every phase
+  included (sampling, updates, validation, checkpoints, progress rows), its agent-steps over its
+  wall time from the end of the first iteration (which also starts the workers) to the end;
+  train_time_split: where that time went (progress.csv's sample_s, update_s, validate_s, the rest).
+- train_efficiency: train_e2e_agent_steps_per_s / sumo_bound_agent_steps_per_s.
 """
 
 from __future__ import annotations
@@ -32,6 +41,17 @@ if TYPE_CHECKING:
 # which give about 10, 50 and 200 vehicles on average over the run.
 GROWTH_DEMAND_SCALES = (0.3, 1.6, 7.5)
 GROWTH_VEHICLES_PER_HOUR = 1500.0
+# Growth in agents, on the same grid with little HV demand: AVs per episode that give about 10, 50
+# and 200 agents in the network on average. SUMO drives them (av_control="sumo"): under random
+# actions they crash within seconds (a 1000-AV episode kept 110 at a time, 421 collisions), so
+# many agents at once cannot be had that way; the env still reads, observes and computes the
+# reward features of every agent at every decision, and leaves out only the actuation commands.
+GROWTH_AV_COUNTS = (25, 130, 460)
+GROWTH_AGENTS_DEMAND_SCALE = 0.1
+# The end-to-end training run: SFDPO, the workers of `make train`, long enough for a validation
+# (every 5 iterations by default) within the timed iterations.
+TRAIN_WORKERS = 2
+TRAIN_E2E_STEPS = 10_000
 
 
 Recording = list[list[tuple]]  # per advance, the commands sent to SUMO before it: (method name, *arguments)
@@ -158,6 +178,9 @@ def run_bench(
             raw_wall, raw_sim = raw_wall + wall, raw_sim + sim
     finally:
         env.close()
+    # What the bare loop delivers, counted in the decisions the env episodes' agents took.
+    raw_agent_decisions_per_s = sum(agents) / raw_wall
+    grid = str(_growth_network())
     result: dict[str, Any] = {
         "scenario": scenario,
         "episodes": episodes,
@@ -169,9 +192,11 @@ def run_bench(
         "agents_mean": float(np.mean(agents)),
         # The replay reproduces the episode's traffic: same vehicle count at every decision.
         "replay_vehicles_mean": float(np.mean(replayed)),
+        "raw_agent_decisions_per_s": raw_agent_decisions_per_s,
         "growth_scenario": "netgenerate 5x5 grid",
-        "growth": _growth(
-            str(_growth_network()), seed, growth_seconds, {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}
+        "growth": _growth(grid, seed, growth_seconds, {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}),
+        "growth_agents": _growth_agents(
+            grid, seed, growth_seconds, {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}
         ),
     }
     for workers in (1, 2):
@@ -183,6 +208,10 @@ def run_bench(
         result["train_agent_steps_per_s_2w_ray"] = _sampling_throughput(scenario, 2, options, backend="ray")
     except ImportError:
         result["train_agent_steps_per_s_2w_ray"] = None
+    # Last: the training run sets this process's torch threads and logging as a run does.
+    result["sumo_bound_agent_steps_per_s"] = raw_agent_decisions_per_s * TRAIN_WORKERS
+    result.update(_train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS))
+    result["train_efficiency"] = result["train_e2e_agent_steps_per_s"] / result["sumo_bound_agent_steps_per_s"]
     return result
 
 
@@ -227,6 +256,69 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
             }
         )
     return rows
+
+
+def _growth_agents(scenario: str, seed: int, seconds: float, options: dict) -> list[dict[str, float]]:
+    """Environment cost per decision with about 10, 50 and 200 agents (GROWTH_AV_COUNTS)."""
+    from sfdpo_sumo import make_env
+
+    fixed = ("demand_scale", "horizon", "av_depart_window", "max_time_in_network", "av_count", "av_control")
+    rows = []
+    for av_count in GROWTH_AV_COUNTS:
+        env = make_env(
+            scenario,
+            seed=seed,
+            demand_scale=GROWTH_AGENTS_DEMAND_SCALE,
+            av_count=av_count,
+            av_control="sumo",
+            horizon=seconds,
+            av_depart_window=(0.0, 0.8 * seconds),
+            max_time_in_network=seconds,
+            **{k: v for k, v in options.items() if k not in fixed},
+        )
+        try:
+            wall, _, vehicles, agents = _env_episode(env, seed, RandomPolicy(seed))
+        finally:
+            env.close()
+        rows.append(
+            {
+                "av_count": av_count,
+                "agents_mean": float(np.mean(agents)),
+                "vehicles_mean": float(np.mean(vehicles)),
+                "s_per_decision": wall / len(agents),
+                "us_per_agent_decision": wall / max(sum(agents), 1) * 1e6,
+            }
+        )
+    return rows
+
+
+def _train_end_to_end(scenario: str, options: dict, workers: int, steps: int) -> dict[str, Any]:
+    """A real SFDPO training run (the trainer's defaults, `steps` env steps): its throughput from the
+    end of the first iteration on, and where that time went by progress.csv's split."""
+    import csv
+    import tempfile
+
+    from sfdpo_sumo.train.trainer import TrainConfig, train
+
+    with tempfile.TemporaryDirectory(prefix="sfdpo-bench-") as folder:
+        config = TrainConfig(
+            scenario=scenario, algo="sfdpo", steps=steps, workers=workers, out=folder, env_options=dict(options)
+        )
+        train(config, progress=False)
+        with (Path(folder) / "progress.csv").open(newline="") as handle:
+            rows = list(csv.DictReader(handle))
+    if len(rows) < 2:
+        raise RuntimeError(f"the bench's training run took {len(rows)} iteration(s); it needs two or more")
+    timed = rows[1:]  # the first iteration also spawns the workers and starts SUMO
+    wall = float(rows[-1]["wall_s"]) - float(rows[0]["wall_s"])
+    split = {key: sum(float(r[key]) for r in timed) for key in ("sample_s", "update_s", "validate_s")}
+    split["other_s"] = wall - sum(split.values())
+    return {
+        "train_e2e_agent_steps_per_s": (int(rows[-1]["agent_steps"]) - int(rows[0]["agent_steps"])) / wall,
+        "train_e2e_iterations": len(timed),
+        "train_first_iteration_s": float(rows[0]["wall_s"]),
+        "train_time_split": {key: value / wall for key, value in split.items()},
+    }
 
 
 def _sampling_throughput(

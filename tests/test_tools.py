@@ -34,6 +34,30 @@ def test_bench_replay_reproduces_the_recorded_traffic() -> None:
     assert counts == vehicles  # the same SUMO commands give the same vehicles at every decision
 
 
+def test_bench_growth_in_agents_counts_agents_and_their_decisions(monkeypatch) -> None:
+    from sfdpo_sumo import bench
+
+    monkeypatch.setattr(bench, "GROWTH_AV_COUNTS", (4, 12))
+    rows = bench._growth_agents(str(bench._growth_network()), 0, 40.0, {"vehicles_per_hour": 600.0})
+    assert [r["av_count"] for r in rows] == [4, 12]
+    assert 0 < rows[0]["agents_mean"] < rows[1]["agents_mean"] <= 12
+    for row in rows:  # the cost per agent-decision is the cost per decision over the agents in it
+        assert row["vehicles_mean"] >= row["agents_mean"]
+        assert row["us_per_agent_decision"] * 1e-6 * row["agents_mean"] == pytest.approx(row["s_per_decision"])
+
+
+@pytest.mark.slow
+def test_bench_train_end_to_end_splits_the_run_time() -> None:
+    from sfdpo_sumo.bench import _train_end_to_end
+
+    result = _train_end_to_end("crossing", {}, workers=2, steps=4000)  # two iterations, validation in the last
+    assert result["train_e2e_iterations"] == 1 and result["train_e2e_agent_steps_per_s"] > 0
+    split = result["train_time_split"]
+    assert split["sample_s"] > 0 and split["update_s"] > 0 and split["validate_s"] > 0
+    assert split["other_s"] == pytest.approx(1.0 - split["sample_s"] - split["update_s"] - split["validate_s"])
+    assert split["other_s"] > -0.01  # the parts are within the iteration's wall time (rounded to ms)
+
+
 def _evaluation(folder, policy: str, seeds: list[int], success: list[float]) -> None:
     folder.mkdir()
     rows = {"seed": seeds, "policy": policy, "success_rate": success}

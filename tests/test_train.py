@@ -130,6 +130,15 @@ def test_a_fixed_seed_rollout_gives_the_recorded_arrays(one_torch_thread):
     assert (episode.metrics["n_av"], episode.metrics["n_hv"], episode.metrics["collisions"]) == (4, 8, 0)
 
 
+def test_learner_threads_share_the_usable_cores_with_the_workers():
+    from sfdpo_sumo.train.trainer import learner_threads, usable_cores
+
+    assert 1 <= usable_cores() <= (os.cpu_count() or 1)
+    assert learner_threads(2, cores=2) == 1  # never none
+    assert learner_threads(2, cores=16) == 5 and learner_threads(1, cores=8) == 4
+    assert learner_threads(3) == max(1, usable_cores() // 4)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
 def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):

@@ -92,6 +92,26 @@ class TrainConfig:
         return Path(self.out) if self.out else Path("runs") / f"{self.algo}-{Path(self.scenario).name}-s{self.seed}"
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity mask: taskset, a container's cpuset), which
+    os.cpu_count() overstates where the process is confined to some of the machine's cores."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # no affinity masks on this platform (macOS, Windows)
+        return os.cpu_count() or 1
+
+
+def learner_threads(workers: int, cores: int | None = None) -> int:
+    """torch threads for the learner: its share of the usable cores beside the rollout workers (one
+    thread each, workers.build_worker). The learner updates while the workers wait, but other work
+    may share the cores: more threads than cores left per process made an update some 70 times
+    slower on a busy 2-core machine (OpenMP threads spinning against each other), against ~30 %
+    faster when idle. The thread count can change an update's last bits, so a run's results at a
+    seed hold on machines that give it the same count."""
+    cores = usable_cores() if cores is None else cores
+    return max(1, cores // (workers + 1))
+
+
 def _versions() -> dict[str, str]:
     versions = {"python": platform.python_version()}
     for package in ("sfdpo-sumo", "torch", "numpy", "eclipse-sumo", "libsumo", "sumolib", "pettingzoo", "gymnasium"):
@@ -197,10 +217,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
     # that set it to "ignore" for background jobs.
     signal.signal(signal.SIGINT, signal.default_int_handler)
     torch.manual_seed(config.seed)
-    # The learner updates while the workers wait, but other work may share the cores: more threads
-    # than cores left per process made an update some 70 times slower on a busy 2-core machine
-    # (OpenMP threads spinning against each other), against ~30 % faster when idle.
-    torch.set_num_threads(max(1, (os.cpu_count() or 1) // (config.workers + 1)))
+    torch.set_num_threads(learner_threads(config.workers))
     # The obs size depends on the scenario's settings; one env (no SUMO start) tells it.
     from sfdpo_sumo import make_env
 
