@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.policies import RandomPolicy
 from sfdpo_sumo.sim.kernel import StepEvents, SumoKernel
 
@@ -137,6 +138,13 @@ def run_bench(
     from sfdpo_sumo import make_env
 
     env = make_env(scenario, seed=seed, **options)
+    if env.settings.av_penetration is not None:
+        env.close()
+        raise UserError(
+            "bench replays the env's commands between decisions, and av_penetration turns vehicles into AVs "
+            "within a decision's steps, which the replay does not repeat; bench the scenario with av_count "
+            "(--set av_count=N)"
+        )
     policy = RandomPolicy(seed)
     # One untimed episode first: numba compiles the per-step code on first use (once per machine
     # and source state, then cached), which is no part of a step's cost.

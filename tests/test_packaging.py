@@ -107,5 +107,17 @@ def test_the_wheel_installed_in_a_fresh_venv_evaluates_from_another_folder(tmp_p
     assert (elsewhere / "out" / "episodes.csv").is_file()
     net_file = json.loads((elsewhere / "out" / "evaluation.json").read_text())["net_file"]
     assert net_file.startswith(str(venv)) and net_file.endswith("sfdpo_sumo/scenarios/crossing/crossing.net.xml")
+    # crossing-allav ships its scenario.toml alone and names its sibling's files, found in the package.
+    done = subprocess.run(
+        [*evaluate[:-1], "crossing-allav", "--episodes", "1", "--out", "allav"],
+        capture_output=True,
+        text=True,
+        cwd=elsewhere,
+        env=env,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    net_file = json.loads((elsewhere / "allav" / "evaluation.json").read_text())["net_file"]
+    assert net_file.startswith(str(venv)) and net_file.endswith("sfdpo_sumo/scenarios/crossing/crossing.net.xml")
     script = subprocess.run([str(venv / "bin" / "sfdpo-sumo"), "--help"], capture_output=True, text=True, env=env)
     assert script.returncode == 0 and "evaluate" in script.stdout

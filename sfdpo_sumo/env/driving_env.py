@@ -5,11 +5,14 @@ SUMO `decision_interval` seconds, read every vehicle once (a `StepState`), then 
 observations, reward features, outcomes and metrics for all agents at once in a few numba-compiled
 passes (env/traffic.py, env/neighbourhood.py, env/observations.py, env/features.py). Agents appear
 when SUMO inserts their AV and leave when it arrives, collides or times out; HVs are never agents.
-`possible_agents` (av_0 .. av_<av_count - 1>) is fixed at construction.
+The AVs are av_count vehicles added per episode (`possible_agents` av_0 .. av_<av_count - 1>, fixed
+at construction), or, with av_penetration, that share of the demand's own vehicles, each drawn as
+SUMO inserts it (`possible_agents`: the episode's AVs so far).
 """
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -112,8 +115,14 @@ class SumoDrivingEnv(ParallelEnv):
         self._observation_space = spaces.Box(-1.0, 1.0, (self.obs_size,), np.float32)
         self._action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._next_seed = 0 if seed is None else int(seed)
-        # Every AV that any episode can have: av_count of them, whichever depart.
-        self.possible_agents: list[str] = [f"av_{i}" for i in range(s.av_count)]
+        # With av_count: every AV that any episode can have, av_count of them, whichever depart. With
+        # av_penetration the AVs are vehicles of the demand, which SUMO's flows draw while the
+        # episode runs: the episode's AVs so far (reset empties it, each conversion adds one).
+        self.possible_agents: list[str] = [] if s.av_penetration is not None else [f"av_{i}" for i in range(s.av_count)]
+        # av_penetration: the routes (edges) whose vehicles may become AVs; None, any route.
+        self._share_routes = (
+            {self.scenario.routes[r] for r in s.av_routes} if s.av_penetration is not None and s.av_routes else None
+        )
         # The episode's state, set anew by reset().
         self.episode_seed: int | None = None
         self.agents: list[str] = []
@@ -151,7 +160,11 @@ class SumoDrivingEnv(ParallelEnv):
         self._accel_max, self._decel = self.kernel.vtype_limits(self.settings.av_type)
         self.traffic.reset()
         self.deadlocks.reset(self.kernel.time)
-        self._schedule_avs(np.random.default_rng(self.episode_seed))
+        if self.settings.av_penetration is None:
+            self._schedule_avs(np.random.default_rng(self.episode_seed))
+        else:  # the AVs are drawn among the demand's vehicles as SUMO inserts them (_draw_av)
+            self.possible_agents = []
+            self._agent_weights, self._agent_persona, self._time_limit = {}, {}, {}
         self.agents = []
         self._collisions = []
         self._pending = set(self.possible_agents)
@@ -160,7 +173,10 @@ class SumoDrivingEnv(ParallelEnv):
         newcomers, latest = self._advance_until_agents()
         assert latest is not None  # an AV is always due within the horizon (Settings.validate)
         self._latest = latest
-        return self._observe_new(latest, newcomers)
+        observations, infos = self._observe_new(latest, newcomers)
+        if not newcomers and self.settings.av_penetration is not None:
+            self._finish_episode()  # no vehicle became an AV (av_penetration=0): SUMO alone ran to the horizon
+        return observations, infos
 
     def step(
         self, actions: dict[str, np.ndarray]
@@ -403,10 +419,38 @@ class SumoDrivingEnv(ParallelEnv):
             self._agent_weights[agent] = self._persona_weights[personas[i]]
             self._agent_persona[agent] = self.scenario.personas[personas[i]].name
 
+    def _draw_av(self, vehicle_id: str, time: float) -> None:
+        """av_penetration: a vehicle of the demand that SUMO has just inserted within av_depart_window
+        becomes an AV with probability av_penetration (AV vType, persona, its route's time limit;
+        registered and handed to the learner with the step's other newcomers, as av_count's AVs are).
+        The draw is the vehicle's own, from the episode's seed and its id: the same vehicles are AVs
+        on the same seed whichever policy drives and whatever else departs."""
+        s = self.settings
+        low, high = s.av_depart_window
+        assert s.av_penetration is not None and self.episode_seed is not None
+        if not low <= time <= high:
+            return
+        rng = vehicle_rng(self.episode_seed, vehicle_id)
+        if rng.random() >= s.av_penetration:
+            return
+        route = self.kernel.route_of(vehicle_id)
+        if self._share_routes is not None and route not in self._share_routes:
+            return
+        self.kernel.become_av(vehicle_id, s.av_type)
+        persona = int(rng.choice(len(self.scenario.personas), p=self._persona_probabilities))
+        self._agent_weights[vehicle_id] = self._persona_weights[persona]
+        self._agent_persona[vehicle_id] = self.scenario.personas[persona].name
+        self._time_limit[vehicle_id] = self.scenario.time_limit_of(route)
+        self.possible_agents.append(vehicle_id)
+        self._pending.add(vehicle_id)
+
     def _advance(self, n_steps: int) -> tuple[list[str], list[Collision]]:
         """Step SUMO; register departures, arrivals and collisions; return the new agents and the
         collisions of these steps."""
-        events = self.kernel.advance(n_steps)
+        if self.settings.av_penetration is None:
+            events = self.kernel.advance(n_steps)
+        else:
+            events = self.kernel.advance(n_steps, on_departure=self._draw_av)
         newcomers = []
         for vehicle_id, time in events.departed.items():
             is_av = vehicle_id in self._pending
@@ -433,7 +477,10 @@ class SumoDrivingEnv(ParallelEnv):
         came (and still drive) and the latest read (None if no step was due)."""
         newcomers: list[str] = []
         latest = None
-        while not newcomers and self._pending and self.kernel.time < self.scenario.horizon - 1e-9:
+        # av_penetration: AVs may come with any insertion, and an episode always runs to its horizon
+        # (AVs or not), so that the traffic of every share is measured over the same time.
+        drawing = self.settings.av_penetration is not None
+        while not newcomers and (self._pending or drawing) and self.kernel.time < self.scenario.horizon - 1e-9:
             newcomers, collisions = self._advance(self.settings.steps_per_decision)
             latest = self._read()
             if collisions:
@@ -662,6 +709,13 @@ class SumoDrivingEnv(ParallelEnv):
             self.traffic.finish(vehicle_id, "unfinished", now)
         self.agents = []
         self._done = True
+
+
+def vehicle_rng(seed: int, vehicle_id: str) -> np.random.Generator:
+    """A generator of this vehicle's own in the episode of `seed` (stable across runs and machines,
+    unlike Python's hash of a string)."""
+    digest = int.from_bytes(hashlib.blake2b(vehicle_id.encode(), digest_size=8).digest(), "little")
+    return np.random.default_rng([seed, digest])
 
 
 def _additional_args(files: list[Path]) -> list[str]:

@@ -54,8 +54,14 @@ class Settings:
     # s of simulated time per episode. None (the default): until the last AV could have departed and
     # used its whole time limit, av_depart_window's end + the longest AV route's limit (rounded up).
     horizon: float | None = None
-    av_count: int = 8  # AVs inserted per episode
-    av_depart_window: tuple[float, float] = (0.0, 40.0)  # s, AV departures drawn uniformly in it
+    av_count: int = 8  # AVs inserted per episode (not with av_penetration)
+    # Share (0-1) of the demand's vehicles that are AVs, instead of av_count's added AVs: each vehicle
+    # SUMO inserts within av_depart_window becomes an AV with this probability, drawn from the
+    # episode's seed and its id (env/driving_env.py). None (the default): av_count AVs are added.
+    av_penetration: float | None = None
+    # s; av_count's AV departures are drawn uniformly in it; with av_penetration, the vehicles that
+    # depart in it are the ones that may be AVs.
+    av_depart_window: tuple[float, float] = (0.0, 40.0)
     av_type: str = "av"  # vType id of the AVs in the demand file
     av_routes: tuple[str, ...] = ()  # route ids AVs may take; empty: every route in the demand
     # s; an AV still driving after this times out. None (the default): each AV's own limit from its
@@ -132,6 +138,11 @@ class Settings:
                 f"option collision_penalty={self.collision_penalty!r} must be a number above 2.5 "
                 "(SFDPO tells a crash by a safety feature of -2.5 or less)"
             )
+        share = self.av_penetration
+        if share is not None and (
+            not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 <= share <= 1
+        ):
+            raise UserError(f"option av_penetration={share!r} must be a number from 0 to 1")
         for name in ("av_count", "neighbours"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
@@ -177,6 +188,11 @@ class Scenario:
     def av_routes(self) -> list[str]:
         return list(self.settings.av_routes) or sorted(self.routes)
 
+    def time_limit_of(self, edges: tuple[str, ...]) -> float:
+        """s an AV on these edges may drive before it times out: the limit of time_limits, also for a
+        vehicle of the demand whose route has no id there (av_penetration turns those into AVs too)."""
+        return route_time_limit(self.settings, self.network, edges, self.signals)
+
     @property
     def horizon(self) -> float:
         """The episode's length in s: settings.horizon, which load_scenario fills in where unset."""
@@ -201,7 +217,15 @@ def scenario_roots() -> list[Path]:
 
 
 def _is_scenario(folder: Path) -> bool:
-    return folder.is_dir() and any(p.name.endswith((".net.xml", ".net.xml.gz")) for p in folder.iterdir())
+    """A folder that holds a network, or whose scenario.toml names one ([files] network)."""
+    if not folder.is_dir():
+        return False
+    if any(p.name.endswith((".net.xml", ".net.xml.gz")) for p in folder.iterdir()):
+        return True
+    try:
+        return "network" in _read_toml(folder / "scenario.toml")
+    except ScenarioError:
+        return False  # unreadable: not found by name; loading the folder itself says why
 
 
 def find_scenario(name: str) -> Path | None:
@@ -270,14 +294,8 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     folder, net_file, route_files = _resolve(name_or_path)
     name = folder.name if net_file is None else Path(net_file).name
     if net_file is None:
-        nets = sorted([*folder.glob("*.net.xml"), *folder.glob("*.net.xml.gz")])
-        if len(nets) != 1:
-            raise ScenarioError(
-                f"scenario folder {folder} must hold exactly one .net.xml (or .net.xml.gz), found {len(nets)}"
-            )
-        net_file = nets[0]
-        route_files = sorted(folder.glob("*.rou.xml"))
         raw = _read_toml(folder / "scenario.toml")
+        net_file, route_files = _folder_files(folder, raw.pop("network", None), raw.pop("demand", None))
     else:  # a .sumocfg or a bare .net.xml: the settings are the defaults and the options
         raw = {}
     personas = _personas(raw.pop("personas", None), folder)
@@ -315,24 +333,64 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     return scenario
 
 
+def _folder_files(folder: Path, network: Any, demand: Any) -> tuple[Path, list[Path]]:
+    """A folder's network and demand files: its own (one .net.xml, its .rou.xml files), or those its
+    scenario.toml names in [files] (network = "...", demand = ["...", ...]; paths relative to the
+    folder), so that a variant of a scenario reuses its files rather than copying them."""
+    nets = sorted([*folder.glob("*.net.xml"), *folder.glob("*.net.xml.gz")])
+    own_demand = sorted(folder.glob("*.rou.xml"))
+    toml = folder / "scenario.toml"
+    if network is None:
+        if len(nets) != 1:
+            raise ScenarioError(
+                f"scenario folder {folder} must hold exactly one .net.xml (or .net.xml.gz), found {len(nets)}"
+            )
+        net_file = nets[0]
+    else:
+        if nets:
+            raise ScenarioError(f"{toml} names a network and {folder} holds {nets[0].name} too; keep one of them")
+        (net_file,) = _named_files(toml, "network", [network])
+    if demand is None:
+        return net_file, own_demand
+    if own_demand:
+        raise ScenarioError(f"{toml} names demand files and {folder} holds {own_demand[0].name} too; keep one of them")
+    if not isinstance(demand, list):
+        raise ScenarioError(f"{toml}: demand must be a list of .rou.xml paths, got {demand!r}")
+    return net_file, _named_files(toml, "demand", demand)
+
+
+def _named_files(toml: Path, key: str, names: list[Any]) -> list[Path]:
+    files = []
+    for name in names:
+        if not isinstance(name, str) or not name:
+            raise ScenarioError(f"{toml}: {key} must name files by path (text), got {name!r}")
+        path = (toml.parent / name).resolve()
+        if not path.is_file():
+            raise ScenarioError(f"{toml}: {key} names {name}, which is not a file ({path})")
+        files.append(path)
+    return files
+
+
 def _time_limits(
     settings: Settings, network: RoadNetwork, routes: dict[str, tuple[str, ...]], signals: SignalPlan
 ) -> dict[str, float]:
     """Each route's time limit: the fixed max_time_in_network, or time_limit_factor x its free-flow
     travel time + time_limit_margin + the longest red of every traffic light on it (docs/networks.md)."""
+    return {route_id: route_time_limit(settings, network, edges, signals) for route_id, edges in routes.items()}
+
+
+def route_time_limit(settings: Settings, network: RoadNetwork, edges: tuple[str, ...], signals: SignalPlan) -> float:
+    """The time limit (s) of an AV on these edges (see _time_limits)."""
     if settings.max_time_in_network is not None:
-        return {route_id: float(settings.max_time_in_network) for route_id in routes}
-    limits = {}
-    for route_id, edges in routes.items():
-        red = 0.0
-        for a, b in zip(edges[:-1], edges[1:]):
-            movement = network.movement(a, b)
-            if movement is not None and movement.signal >= 0:
-                light = network.signal_ids[movement.signal]
-                red += max((signals.longest_red.get((light, k), 0.0) for k in movement.signal_links), default=0.0)
-        free_flow = network.free_flow_time(edges)
-        limits[route_id] = settings.time_limit_factor * free_flow + settings.time_limit_margin + red
-    return limits
+        return float(settings.max_time_in_network)
+    red = 0.0
+    for a, b in zip(edges[:-1], edges[1:]):
+        movement = network.movement(a, b)
+        if movement is not None and movement.signal >= 0:
+            light = network.signal_ids[movement.signal]
+            red += max((signals.longest_red.get((light, k), 0.0) for k in movement.signal_links), default=0.0)
+    free_flow = network.free_flow_time(edges)
+    return settings.time_limit_factor * free_flow + settings.time_limit_margin + red
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
@@ -351,10 +409,23 @@ def _read_toml(path: Path) -> dict[str, Any]:
     return flat
 
 
+AV_AMOUNT = ("av_count", "av_penetration")  # the two ways to say how many AVs an episode has
+
+
 def _settings(raw: dict[str, Any], options: dict[str, Any]) -> Settings:
     names = {f.name for f in dataclasses.fields(Settings)}
     values: dict[str, Any] = {}
     for source, mapping in (("scenario.toml", raw), ("options", options)):
+        # How many AVs: a count or a share, never both from one source. An option's choice replaces
+        # the scenario.toml's other one, so `--set av_penetration=0.5` works on the crossing (av_count = 8).
+        chosen = [key for key in AV_AMOUNT if mapping.get(key) is not None]
+        if len(chosen) == 2:
+            raise UserError(
+                f"av_count and av_penetration are both set in {source}; give one: av_count adds that many AVs, "
+                "av_penetration makes that share of the demand's vehicles AVs"
+            )
+        for key in chosen:
+            values.pop(next(other for other in AV_AMOUNT if other != key), None)
         for key, value in mapping.items():
             if key not in names:
                 raise UserError(f"unknown setting {key!r} in {source}; known: {', '.join(sorted(names))}")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import itertools
 import os
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -306,8 +306,17 @@ class SumoKernel:
         """(max acceleration, comfortable deceleration) of a vType, in m/s^2."""
         return float(self._sumo.vehicletype.getAccel(type_id)), float(self._sumo.vehicletype.getDecel(type_id))
 
+    def become_av(self, vehicle_id: str, type_id: str) -> None:
+        """A vehicle of the demand (inserted with an HV's vType) takes the AV vType, and the AV
+        type's speed factor: SUMO keeps the factor it drew for the HV's type otherwise."""
+        vehicle = self._sumo.vehicle
+        vehicle.setType(vehicle_id, type_id)
+        vehicle.setSpeedFactor(vehicle_id, self._sumo.vehicletype.getSpeedFactor(type_id))
+
     # -- stepping and reading ---------------------------------------------------------------
-    def advance(self, n_steps: int) -> StepEvents:
+    def advance(self, n_steps: int, on_departure: Callable[[str, float], None] | None = None) -> StepEvents:
+        """Step SUMO n_steps times. on_departure(vehicle id, time) is called for each vehicle right
+        after the step that inserted it, before the next one (av_penetration's draw)."""
         sumo = self._sumo
         events = StepEvents()
         subscribe, variables = sumo.vehicle.subscribe, self._variables
@@ -323,6 +332,8 @@ class SumoKernel:
             for vehicle_id in departed_ids():
                 subscribe(vehicle_id, variables)
                 events.departed[vehicle_id] = now
+                if on_departure is not None:
+                    on_departure(vehicle_id, now)
             for vehicle_id in arrived_ids():
                 events.arrived[vehicle_id] = now
                 self._min_gap.pop(vehicle_id, None)
