@@ -62,9 +62,7 @@ def test_about_the_share_of_vehicles_become_avs(share):
 
 
 def test_converted_avs_drive_as_avs_and_time_out_at_their_limit():
-    env = make_env(
-        "crossing", av_penetration=1.0, av_depart_window=(0.0, 5.0), max_time_in_network=8.0, horizon=40.0
-    )
+    env = make_env("crossing", av_penetration=1.0, av_depart_window=(0.0, 5.0), max_time_in_network=8.0, horizon=40.0)
     try:
         observations, _ = env.reset(seed=3)
         agents = list(env.agents)
