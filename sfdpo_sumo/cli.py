@@ -1,4 +1,4 @@
-"""Command line: `python -m sfdpo_sumo train|evaluate|report|compare|replay|bench|networks ...`
+"""Command line: `python -m sfdpo_sumo train|evaluate|sweep|report|compare|replay|bench|networks ...`
 (the Makefile wraps these). `networks` rebuilds the scenarios' .net.xml files, and also imports an
 OpenStreetMap extract as a new scenario (--osm FILE --out FOLDER) and checks the networks SUMO ships
 (--check).
@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
@@ -36,6 +36,26 @@ class EvaluateOptions:
         False,
         "also keep SUMO's tripinfo, SSM, fcd, statistic and collision files under OUT/sumo/ and write conflicts.csv",
     )
+
+
+@dataclass
+class SweepOptions:
+    scenario: str = option("crossing", "a name under networks/ or a scenario folder")
+    policy: str = option("sumo", "a reference policy", choices=("sumo", "random"))
+    checkpoint: Path | None = option(None, "sweep a trained policy (its mean action) instead")
+    grid: list[str] = option(
+        [],
+        "a setting and the values it takes, e.g. av_penetration=0,0.5,1; every combination of the axes is a "
+        "point, the first axis the plots' x axis",
+        required=True,
+        metavar="KEY=V1,V2,...",
+    )
+    episodes: int = option(
+        5, "episodes per point, on traffic seeds seed, seed + 1, ... (the same for every point)", minimum=1
+    )
+    seed: int = option(1000, "traffic seed of every point's first episode", minimum=0)
+    out: Path = option(Path("runs/sweep"), "folder for sweep.csv, sweep.png and each point's evaluation (points/)")
+    settings: dict[str, Any] = option({}, "override scenario settings at every point", flag="--set")
 
 
 @dataclass
@@ -83,6 +103,10 @@ class ReplayOptions:
 
 COMMANDS: dict[str, tuple[type, str]] = {
     "evaluate": (EvaluateOptions, "run a policy and write its CSVs (episodes, vehicles, ...)"),
+    "sweep": (
+        SweepOptions,
+        "evaluate a policy over a grid of settings (AV share, demand, ...): sweep.csv and sweep.png, resumable",
+    ),
     "bench": (BenchOptions, "environment overhead against a bare libsumo loop"),
     "networks": (
         NetworksOptions,
@@ -156,6 +180,8 @@ def run(argv: Sequence[str] | None = None) -> int:
             f"wrote {written} in {args.out}"
             + (f" and SUMO's files in {args.out / 'sumo'}" if args.sumo_outputs else "")
         )
+    elif isinstance(args, SweepOptions):
+        _sweep(args)
     elif isinstance(args, BenchOptions):
         from sfdpo_sumo.bench import run_bench
 
@@ -177,6 +203,36 @@ def run(argv: Sequence[str] | None = None) -> int:
     elif isinstance(args, NetworksOptions):
         return _networks(args)
     return 0
+
+
+def _sweep(args: SweepOptions) -> None:
+    from functools import partial
+
+    from sfdpo_sumo.evaluate import Policy
+    from sfdpo_sumo.policies import REFERENCE_POLICIES
+    from sfdpo_sumo.sweep import parse_grid, run_sweep
+
+    axes = parse_grid(args.grid, args.settings)
+    # A fresh policy per point: a resumed sweep then acts as an uninterrupted one would.
+    make_policy: Callable[[], Policy]
+    if args.checkpoint:
+        from sfdpo_sumo.train.policy import CheckpointPolicy
+
+        trained = CheckpointPolicy(args.checkpoint, seed=args.seed)
+        name, options = trained.name, {**trained.env_options, **args.settings}
+        make_policy = partial(CheckpointPolicy, args.checkpoint, seed=args.seed)
+        what = {"checkpoint": str(args.checkpoint.resolve())}
+    else:
+        name, options = args.policy, dict(args.settings)
+        reference = REFERENCE_POLICIES[name]
+        make_policy = partial(reference) if name == "sumo" else partial(reference, args.seed)
+        what = {"policy": name}
+    definition = {**what, "scenario": args.scenario, "episodes": args.episodes, "seed": args.seed}
+    definition["settings"] = args.settings
+    table, figure = run_sweep(
+        make_policy, name, args.scenario, axes, args.episodes, args.seed, args.out, options, definition
+    )
+    print(f"wrote {table} and {figure}; each point's evaluation in {args.out / 'points'}")
 
 
 def _networks(args: NetworksOptions) -> int:

@@ -35,6 +35,8 @@ SUMMARY_KEYS = (
 )
 
 
+# SUMO's outputs that evaluate reads into its CSVs (tripinfo: vehicles.csv, ssm: conflicts.csv).
+MEASURE_KINDS = ("tripinfo", "ssm")
 CSV_FILES = ("episodes.csv", "vehicles.csv", "junctions.csv", "collisions.csv", "conflicts.csv")
 
 
@@ -47,12 +49,16 @@ def evaluate(
     out: Path | None,
     progress: bool = True,
     sumo_outputs: bool = False,
+    sumo_measures: bool = False,
     **options: Any,
 ) -> list[dict]:
     """Write episodes.csv, vehicles.csv, junctions.csv and collisions.csv (from SUMO's collision
     output) into `out`; with sumo_outputs also SUMO's own files under out/sumo/ and conflicts.csv
-    from the SSM device."""
-    # Without sumo_outputs the collision files are only read, so they live in a scratch folder.
+    from the SSM device. sumo_measures: what sumo_outputs reads (tripinfo into vehicles.csv, the SSM
+    device into conflicts.csv) without keeping SUMO's files, nor writing fcd and statistic output."""
+    if (sumo_outputs or sumo_measures) and out is None:
+        raise ValueError("SUMO's outputs need an output folder")
+    # Without sumo_outputs SUMO's files are only read, so they live in a scratch folder.
     with tempfile.TemporaryDirectory(prefix="sfdpo-collisions-") as scratch:
         return _evaluate(
             policy,
@@ -63,6 +69,7 @@ def evaluate(
             out,
             progress,
             sumo_outputs,
+            sumo_measures and not sumo_outputs,
             Path(scratch) if out and not sumo_outputs else None,
             **options,
         )
@@ -77,21 +84,26 @@ def _evaluate(
     out: Path | None,
     progress: bool,
     sumo_outputs: bool,
+    measures_in_scratch: bool,
     scratch: Path | None,
     **options: Any,
 ) -> list[dict]:
     from sfdpo_sumo import make_env
     from sfdpo_sumo.metrics import collisions as crashes
     from sfdpo_sumo.metrics.sumo_outputs import read_conflicts
+    from sfdpo_sumo.sim.kernel import OUTPUT_KINDS
 
-    if sumo_outputs and out is None:
-        raise ValueError("sumo_outputs needs an output folder")
+    if sumo_outputs and out is not None:
+        sumo_folder: str | None = str(out / "sumo")
+    else:
+        sumo_folder = str(scratch) if measures_in_scratch and scratch else None
     env = make_env(
         scenario,
         seed=seed,
         av_control=policy.av_control,
-        sumo_outputs=str(out / "sumo") if sumo_outputs and out is not None else None,
+        sumo_outputs=sumo_folder,
         collision_outputs=str(scratch) if scratch else None,
+        sumo_output_kinds=OUTPUT_KINDS if sumo_outputs else MEASURE_KINDS,
         **options,
     )
     csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}

@@ -32,8 +32,9 @@ def option(
     metavar: str | None = None,
 ) -> Any:
     """A dataclass field that is also a command-line option. A dict default means KEY=VALUE pairs
-    (values read as JSON where they parse, else as text). positional: an argument, not an option
-    (True: one; "*" or "+": a list field's nargs). metavar: the value's name in --help."""
+    (values read as JSON where they parse, else as text); a list default, a flag that may be repeated
+    (each time one more element). positional: an argument, not an option (True: one; "*" or "+": a
+    list field's nargs). metavar: the value's name in --help."""
     metadata = {
         "help": help,
         "minimum": minimum,
@@ -97,6 +98,19 @@ def add_options(parser: argparse.ArgumentParser, cls: type) -> None:
             continue
         if kind is bool:
             parser.add_argument(flag_of(f), dest=f.name, action="store_true", help=help_text)
+            continue
+        if typing.get_origin(kind) is list and not meta["positional"]:  # a flag that may be repeated
+            (element,) = typing.get_args(kind)
+            parser.add_argument(
+                flag_of(f),
+                dest=f.name,
+                action="append",
+                type=element,
+                default=[],
+                required=meta["required"],
+                metavar=meta["metavar"],
+                help=help_text + " (may be repeated)",
+            )
             continue
         parse: Callable[[str], Any] = _int_at_least(meta["minimum"]) if kind is int else kind
         if meta["positional"]:

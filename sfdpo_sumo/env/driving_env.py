@@ -30,7 +30,16 @@ from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector, count_near_junctions
-from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES, STANDING_SPEED, YELLOW, Collision, SumoKernel, VehicleState
+from sfdpo_sumo.sim.kernel import (
+    OUTPUT_KINDS,
+    RED,
+    SIGNAL_STATES,
+    STANDING_SPEED,
+    YELLOW,
+    Collision,
+    SumoKernel,
+    VehicleState,
+)
 
 GOAL = FEATURES.index("goal")
 PROGRESS = FEATURES.index("progress")
@@ -70,13 +79,15 @@ class SumoDrivingEnv(ParallelEnv):
         gui: bool = False,
         sumo_outputs: str | None = None,
         collision_outputs: str | None = None,
+        sumo_output_kinds: Sequence[str] = OUTPUT_KINDS,
         **options: Any,
     ) -> None:
         """backend: "libsumo" (in-process, fast; one simulation per process, so a second libsumo env
         that starts while another holds it is refused) or "traci" (a SUMO process per env over its own
         labelled connection: slower, but several envs may run side by side). sumo_outputs: a folder for
         SUMO's own files per episode (tripinfo, SSM, fcd, statistic, collisions); collision_outputs: a
-        folder for the collision output alone (when sumo_outputs is not given). `finish_outputs()` after
+        folder for the collision output alone (when sumo_outputs is not given); sumo_output_kinds: which of
+        SUMO's files sumo_outputs gets (kernel.OUTPUT_KINDS, all by default). `finish_outputs()` after
         an episode flushes them; with tripinfo, vehicle records use it."""
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, **options)
         self.settings = self.scenario.settings
@@ -89,6 +100,7 @@ class SumoDrivingEnv(ParallelEnv):
             backend=backend,
             gui=gui,
             output_dir=sumo_outputs,
+            output_kinds=sumo_output_kinds,
             collision_dir=collision_outputs,
             extra_args=["--scale", f"{s.demand_scale}", *_additional_args(self.scenario.additional_files)],
             ssm_ttc=s.ttc_threshold,

@@ -96,6 +96,7 @@ class SumoKernel:
         signal_ids: Sequence[str] = (),
         ssm_ttc: float = 3.0,
         leader_range: float = 100.0,
+        output_kinds: Sequence[str] = OUTPUT_KINDS,
     ) -> None:
         self.net_file = Path(net_file)
         self.route_files = [Path(p) for p in route_files]
@@ -105,6 +106,9 @@ class SumoKernel:
         self.output_dir = Path(output_dir) if output_dir else None
         # SUMO's collision output alone (cheap, unlike fcd) may go elsewhere; an output_dir gets it too.
         self.collision_dir = Path(collision_dir) if collision_dir else self.output_dir
+        unknown = set(output_kinds) - set(OUTPUT_KINDS)
+        assert not unknown, f"no SUMO output of kind {unknown}; OUTPUT_KINDS has {OUTPUT_KINDS}"
+        self.output_kinds = tuple(kind for kind in OUTPUT_KINDS if kind in output_kinds)  # those an output_dir gets
         self.ssm_ttc = ssm_ttc
         self._prefix = f"pid{os.getpid()}_"
         self.extra_args = list(extra_args)
@@ -154,30 +158,33 @@ class SumoKernel:
         folder = self.output_dir
         assert folder is not None, "SUMO's outputs need an output_dir"
         folder.mkdir(parents=True, exist_ok=True)
-        return [
-            "--tripinfo-output",
-            str(folder / f"{tag}.tripinfo.xml"),
-            "--tripinfo-output.write-unfinished",
-            "true",
-            "--device.ssm.probability",
-            "1",
-            "--device.ssm.measures",
-            "TTC DRAC PET",
-            "--device.ssm.thresholds",
-            f"{self.ssm_ttc:g} 3.0 2.0",
-            "--device.ssm.file",
-            str(folder / f"{tag}.ssm.xml"),
-            "--fcd-output",
-            str(folder / f"{tag}.fcd.xml"),
-            "--statistic-output",
-            str(folder / f"{tag}.statistic.xml"),
-        ]
+        arguments = {
+            "tripinfo": [
+                "--tripinfo-output",
+                str(folder / f"{tag}.tripinfo.xml"),
+                "--tripinfo-output.write-unfinished",
+                "true",
+            ],
+            "ssm": [
+                "--device.ssm.probability",
+                "1",
+                "--device.ssm.measures",
+                "TTC DRAC PET",
+                "--device.ssm.thresholds",
+                f"{self.ssm_ttc:g} 3.0 2.0",
+                "--device.ssm.file",
+                str(folder / f"{tag}.ssm.xml"),
+            ],
+            "fcd": ["--fcd-output", str(folder / f"{tag}.fcd.xml")],
+            "statistic": ["--statistic-output", str(folder / f"{tag}.statistic.xml")],
+        }
+        return [argument for kind in self.output_kinds for argument in arguments[kind]]
 
     def output_files(self, tag: str) -> dict[str, Path]:
-        """The episode's files by kind: OUTPUT_KINDS with an output_dir, and "collisions"."""
+        """The episode's files by kind: output_kinds with an output_dir, and "collisions"."""
         files: dict[str, Path] = {}
         if self.output_dir is not None:
-            files = {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in OUTPUT_KINDS}
+            files = {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in self.output_kinds}
         if self.collision_dir is not None:
             files["collisions"] = self.collision_dir / f"{self._prefix}{tag}.collisions.xml"
         return files
