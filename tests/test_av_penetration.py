@@ -174,3 +174,22 @@ def test_scenario_toml_files_must_exist_and_not_double_the_folders_own(tmp_path)
     toml.write_text('[files]\nnetwork = "crossing.net.xml"\n' + toml.read_text())
     with pytest.raises(UserError, match="names a network and .* holds crossing.net.xml too"):
         load_scenario(crossing)
+
+
+@pytest.mark.parametrize("scenario", ["tjunction", "corridor"])
+def test_generated_demand_and_route_time_limits(scenario):
+    """Scenarios without a .rou.xml: the generated HV flows' vehicles become AVs, each with its
+    route's limit (the T-junction's follow the routes, the corridor's are fixed)."""
+    env = make_env(scenario, av_penetration=0.5, av_control="sumo")
+    try:
+        run_episode(env, constant((0.0, 0.0)), seed=2)
+        kinds = set(_kinds(env).values())
+        limits = dict(env._time_limit)
+    finally:
+        env.close()
+    assert kinds == {"av", "hv"} and limits
+    for vehicle_id, limit in limits.items():  # generated flows: vehicle hv_r3.0 on route r3
+        route_id = vehicle_id.split(".")[0].removeprefix("hv_")
+        assert limit == env.scenario.time_limits[route_id]
+    if scenario == "tjunction":
+        assert len(set(env.scenario.time_limits.values())) > 1

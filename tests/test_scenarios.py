@@ -239,7 +239,8 @@ def test_unreadable_demand(tmp_path):
 @pytest.mark.slow  # netconvert and an evaluation, the README's walk-through
 def test_add_an_intersection_as_the_readme_says(tmp_path):
     """README "Add an intersection": copy a scenario, add a fifth arm to the crossing's plain XML,
-    rebuild with `networks FOLDER`, drop the old demand so it is generated, evaluate, read the CSV."""
+    rebuild with `networks FOLDER`, drop the old demand so it is generated, evaluate, read the CSV,
+    sweep the AV share."""
     folder = crossing_copy(tmp_path, "fivearm")
     nodes = folder / "crossing.nod.xml"
     nodes.write_text(
@@ -262,6 +263,14 @@ def test_add_an_intersection_as_the_readme_says(tmp_path):
     vehicles = pd.read_csv(tmp_path / "eval" / "vehicles.csv")
     assert vehicles["vehicle_id"].str.startswith("hv_").any()
     assert "NE_in" in (folder / "crossing.net.xml").read_text()
+    # Step 5: the AV share swept, on the generated demand.
+    out = tmp_path / "sweep"
+    grid = ("--grid", "av_penetration=0,1", "--grid", "demand_scale=0.5,1")
+    done = cli("sweep", "--scenario", str(folder), *grid, "--episodes", "1", "--out", str(out))
+    assert done.returncode == 0, done.stderr[-1500:]
+    table = pd.read_csv(out / "sweep.csv")
+    assert len(table) == 4 and (out / "sweep.png").is_file()
+    assert list(table["n_av"] > 0) == [False, False, True, True]
 
 
 def test_right_of_way_follows_the_priority_road():
