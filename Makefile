@@ -72,12 +72,14 @@ bench: $(STAMP)
 	$(PY) -m sfdpo_sumo bench --scenario $(SCENARIO) --out $(OUT)/bench-$(SCENARIO).json
 
 # The paper's Table 1 on the crossing (experiments/table1/): trains what is not committed yet.
+# TABLE1_CONFIG=experiments/table1/config-allav.toml: the same study on crossing-allav.
+TABLE1_CONFIG ?= experiments/table1/config.toml
 table1: $(STAMP)
-	$(PY) experiments/table1/run.py
+	$(PY) experiments/table1/run.py --config $(TABLE1_CONFIG)
 
 # Re-evaluates the committed policies and regenerates experiments/results/table1.csv in minutes.
 table1-eval: $(STAMP)
-	$(PY) experiments/table1/run.py --eval
+	$(PY) experiments/table1/run.py --eval --config $(TABLE1_CONFIG)
 
 # The tuning study (experiments/tuning/): the same trials and budget per method; resumes after a kill.
 # Its best settings go to experiments/table1/configs/, which `make table1` then trains with.

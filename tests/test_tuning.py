@@ -123,3 +123,16 @@ def test_export_is_what_table1_reads(settings, tmp_path: Path) -> None:
         "social": False,
     }
     assert study.best_trial.number == 1  # the 0.9 trial
+
+
+def test_table1_runs_a_second_scenario_with_the_crossings_protocol() -> None:
+    """config-allav.toml is config.toml's study on crossing-allav, tabulated under its own name."""
+    from sfdpo_sumo.scenario import load_scenario
+
+    folder = REPO / "experiments" / "table1"
+    crossing = table1.tomllib.loads((folder / "config.toml").read_text())
+    allav = table1.tomllib.loads((folder / "config-allav.toml").read_text())
+    assert table1.table_name(crossing) == "table1" and table1.table_name(allav) == "table1-crossing-allav"
+    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "seeds", "methods")
+    assert {k: allav[k] for k in protocol} == {k: crossing[k] for k in protocol}
+    assert load_scenario(allav["scenario"]).settings.av_penetration == 1.0

@@ -4,9 +4,11 @@ held-out traffic, add the sumo policy as reference, and write experiments/result
     python experiments/table1/run.py            # train what is missing, evaluate, tabulate (make table1)
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
+    python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
 
-Runs whose results are committed under experiments/results/crossing/<method>/<seed>/ are skipped, so
-the study can be spread over several sittings; each finished run is written there at once.
+Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
+the study can be spread over several sittings; each finished run is written there at once. The
+config's scenario names the table: table1.* for the crossing, table1-<scenario>.* for another.
 
 A method trains with its defaults unless experiments/table1/configs/<algo>.toml exists (the tuning
 study's best settings, experiments/tuning/run.py): its [algo_config] is merged under config.toml's
@@ -165,15 +167,21 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
             values = episodes_all[metric].dropna()
             row[f"{metric}_se"] = values.std(ddof=1) / max(len(values), 1) ** 0.5
         row["disparity_ratio_median"] = episodes_all["disparity_ratio"].median()
-        paper = config["paper"].get(name, {})
+        paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
             row[f"paper_{metric}"] = paper.get(metric, float("nan"))
         rows.append(row)
     table = pd.DataFrame(rows)
-    table.to_csv(RESULTS / f"table1{suffix}.csv", index=False)
-    _markdown(table, config, RESULTS / f"table1{suffix}.md", out_name)
-    _figure(table, RESULTS / f"table1{suffix}.png")
+    stem = table_name(config)
+    table.to_csv(RESULTS / f"{stem}{suffix}.csv", index=False)
+    _markdown(table, config, RESULTS / f"{stem}{suffix}.md", out_name)
+    _figure(table, RESULTS / f"{stem}{suffix}.png")
     return table
+
+
+def table_name(config: dict) -> str:
+    """table1 for the crossing (the paper's Table 1), table1-<scenario> for another scenario."""
+    return "table1" if config["scenario"] == "crossing" else f"table1-{config['scenario']}"
 
 
 def holdout_check(main: pd.DataFrame, other: pd.DataFrame, out_name: str, path: Path) -> None:
@@ -270,8 +278,11 @@ def main() -> None:
     parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
     parser.add_argument("--eval-seed", type=int, default=None, help="first held-out traffic seed (default: config)")
     parser.add_argument("--commit", action="store_true", help="git-commit each run's results as it finishes")
+    parser.add_argument(
+        "--config", type=Path, default=HERE / "config.toml", help="the study (default: the crossing's config.toml)"
+    )
     args = parser.parse_args()
-    config = tomllib.loads((HERE / "config.toml").read_text())
+    config = tomllib.loads(args.config.read_text())
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
     if not args.eval:
@@ -280,8 +291,9 @@ def main() -> None:
                 train_run(config, name, method, seed, commit=args.commit)
     evaluate_all(config, eval_seed, out_name, skip_evaluated=not args.eval)
     table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
-    if out_name != "eval" and (RESULTS / "table1.csv").exists():
-        holdout_check(pd.read_csv(RESULTS / "table1.csv"), table, out_name, RESULTS / f"table1-{out_name}-check.md")
+    stem = table_name(config)
+    if out_name != "eval" and (RESULTS / f"{stem}.csv").exists():
+        holdout_check(pd.read_csv(RESULTS / f"{stem}.csv"), table, out_name, RESULTS / f"{stem}-{out_name}-check.md")
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
     )
