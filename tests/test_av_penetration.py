@@ -193,3 +193,26 @@ def test_generated_demand_and_route_time_limits(scenario):
         assert limit == env.scenario.time_limits[route_id]
     if scenario == "tjunction":
         assert len(set(env.scenario.time_limits.values())) > 1
+
+
+def test_crossing_allav_travels_to_a_ray_actor_with_its_settings():
+    """The Ray backend sends the scenario's files as bytes; crossing-allav's scenario.toml names the
+    crossing's files by relative path, so they travel at those paths (no Ray needed to check it)."""
+    from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+    from sfdpo_sumo.train.ray_workers import _RolloutActor, scenario_files
+    from sfdpo_sumo.train.workers import WorkerSpec
+
+    files = scenario_files("crossing-allav", {})
+    assert set(files) == {"scenario.toml", "../crossing/crossing.net.xml", "../crossing/crossing.rou.xml"}
+    obs_dim = make_env("crossing-allav").obs_size
+    spec = WorkerSpec("crossing-allav", {}, "ippo", {}, obs_dim, len(FEATURES), N_OBJECTIVE)
+    actor = _RolloutActor(0, spec, files)
+    try:
+        scenario = actor.env.scenario
+        assert scenario.name == "crossing-allav" and scenario.settings.av_penetration == 1.0
+        assert (
+            scenario.settings.horizon == 210.0
+            and scenario.net_file.read_bytes() == files["../crossing/crossing.net.xml"]
+        )
+    finally:
+        actor.env.close()

@@ -178,6 +178,8 @@ class Scenario:
     # Route id -> s an AV on it may drive before it times out (settings.max_time_in_network where set).
     time_limits: dict[str, float] = field(default_factory=dict)
     signals: SignalPlan = field(default_factory=SignalPlan)
+    # The scenario.toml names the network or demand ([files]) rather than the folder holding them.
+    names_its_files: bool = False
 
     @property
     def additional_files(self) -> list[Path]:
@@ -295,9 +297,10 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     name = folder.name if net_file is None else Path(net_file).name
     if net_file is None:
         raw = _read_toml(folder / "scenario.toml")
-        net_file, route_files = _folder_files(folder, raw.pop("network", None), raw.pop("demand", None))
+        named = raw.pop("network", None), raw.pop("demand", None)
+        net_file, route_files = _folder_files(folder, *named)
     else:  # a .sumocfg or a bare .net.xml: the settings are the defaults and the options
-        raw = {}
+        raw, named = {}, (None, None)
     personas = _personas(raw.pop("personas", None), folder)
     settings = _settings(raw, options)
     network = RoadNetwork(net_file)
@@ -313,6 +316,7 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
         if missing:
             raise ScenarioError(f"route {route_id!r} uses edge {missing[0]!r}, which is not in {net_file.name}")
     scenario = Scenario(name, folder, net_file, route_files, settings, personas, routes, network)
+    scenario.names_its_files = named != (None, None)
     for route_id in scenario.av_routes:
         if route_id not in routes:
             raise ScenarioError(f"av_routes names route {route_id!r}, which no demand file of {name} defines")

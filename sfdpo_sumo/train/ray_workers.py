@@ -33,10 +33,19 @@ def _import_ray() -> Any:
 
 
 def scenario_files(scenario: str, env_options: dict) -> dict[str, bytes]:
-    """The files that make the scenario, by the names they get in the actor's scenario folder."""
+    """The files that make the scenario, by their paths in the actor's scenario folder. A
+    scenario.toml that names its network and demand ([files], e.g. crossing-allav's
+    "../crossing/...") travels as it is, with each file at the path it names, relative to the folder;
+    the actor nests its copy deep enough for paths that climb out of it."""
     from sfdpo_sumo.scenario import load_scenario
 
     loaded = load_scenario(scenario, **env_options)
+    settings = loaded.folder / "scenario.toml"
+    if loaded.names_its_files:
+        named = {"scenario.toml": settings.read_bytes()}
+        for path in (loaded.net_file, *loaded.route_files):
+            named[os.path.relpath(path, loaded.folder)] = path.read_bytes()
+        return named
     files = {f"{loaded.name.removesuffix('.net.xml')}.net.xml": loaded.net_file.read_bytes()}
     for i, route_file in enumerate(loaded.route_files):
         files[f"demand{i}.rou.xml"] = route_file.read_bytes()
@@ -52,11 +61,16 @@ class _RolloutActor:
     def __init__(self, index: int, spec: WorkerSpec, files: dict[str, bytes]) -> None:
         import dataclasses
 
-        # Named like the scenario, so its name in the results stays the same.
-        folder = Path(tempfile.mkdtemp(prefix="sfdpo-scenario-")) / Path(spec.scenario).name.removesuffix(".net.xml")
-        folder.mkdir()
+        # Named like the scenario, so its name in the results stays the same; below as many folders
+        # as the files' paths climb out of it ("../crossing/crossing.net.xml").
+        climbs = max(Path(name).parts.count("..") for name in files)
+        root = Path(tempfile.mkdtemp(prefix="sfdpo-scenario-"))
+        folder = root.joinpath(*["up"] * climbs, Path(spec.scenario).name.removesuffix(".net.xml"))
+        folder.mkdir(parents=True)
         for name, content in files.items():
-            (folder / name).write_bytes(content)
+            path = Path(os.path.normpath(folder / name))
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(content)
         spec = dataclasses.replace(spec, scenario=str(folder))
         self.env, self.algorithm = build_worker(index, spec)
 
