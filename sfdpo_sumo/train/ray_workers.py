@@ -49,7 +49,6 @@ def scenario_files(scenario: str, env_options: dict) -> dict[str, bytes]:
     files = {f"{loaded.name.removesuffix('.net.xml')}.net.xml": loaded.net_file.read_bytes()}
     for i, route_file in enumerate(loaded.route_files):
         files[f"demand{i}.rou.xml"] = route_file.read_bytes()
-    settings = loaded.folder / "scenario.toml"
     if settings.exists() and loaded.net_file.parent == loaded.folder:
         files["scenario.toml"] = settings.read_bytes()
     return files
