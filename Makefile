@@ -48,7 +48,7 @@ format: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
-# The tests that start no training run (`slow` marks those): every module, in under 2 minutes.
+# The tests that start no training run (`slow` marks those): every module, in about 2 minutes (README).
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
