@@ -97,20 +97,22 @@ def test_rollout_batch_from_real_episode_is_valid():
 
 
 # A fixed-seed CoPO rollout (sums and absolute sums of its arrays), recorded before the env's state,
-# its named layouts and the CLI were refactored (issue 15): the same seed must still give them.
+# its named layouts and the CLI were refactored (issue 15), and again when left turns became one
+# movement through both internal pieces (observations, features and groups of left-turners and
+# their foes changed): the same seed must still give them.
 RECORDED_ROLLOUT = {
-    "obs": ((147, 107), 3121.781186758597, 4102.246333205314),
+    "obs": ((147, 107), 2957.689762612012, 4083.9808826801823),
     "context": ((147, 1), -14.622412025928497, 17.39623385667801),
-    "actions": ((147, 2), -3.236906394304242, 77.7921488993452),
-    "logp": ((147,), -24.96172696352005, 78.44847500324249),
-    "features": ((147, 6), -1.170073631851551, 9.393409194591072),
+    "actions": ((147, 2), -3.3581800665706396, 77.79172501456924),
+    "logp": ((147,), -24.961726665496826, 78.44847458600998),
+    "features": ((147, 6), -2.6402426442950855, 10.859328687366087),
     "persona_w": ((147, 6), 1913.1000010371208, 1913.1000010371208),
     "free_flow": ((147, 6), 14.068299978971481, 14.068299978971481),
     "done": ((147,), 4.0, 4.0),
     "traj_id": ((147,), 184.0, 184.0),
     "step_id": ((147,), 3164.0, 3164.0),
-    "neighbours": ((147, 1), 3513.0, 3695.0),
-    "group": ((147, 4), 18633.0, 19303.0),
+    "neighbours": ((147, 1), 3634.0, 3812.0),
+    "group": ((147, 4), 21090.0, 21700.0),
 }
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import itertools
 import os
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -100,6 +100,7 @@ class SumoKernel:
         ssm_ttc: float = 3.0,
         leader_range: float = 100.0,
         av_speed_mode: int = AV_SPEED_MODE,
+        output_kinds: Sequence[str] = OUTPUT_KINDS,
     ) -> None:
         self.net_file = Path(net_file)
         self.route_files = [Path(p) for p in route_files]
@@ -109,6 +110,9 @@ class SumoKernel:
         self.output_dir = Path(output_dir) if output_dir else None
         # SUMO's collision output alone (cheap, unlike fcd) may go elsewhere; an output_dir gets it too.
         self.collision_dir = Path(collision_dir) if collision_dir else self.output_dir
+        unknown = set(output_kinds) - set(OUTPUT_KINDS)
+        assert not unknown, f"no SUMO output of kind {unknown}; OUTPUT_KINDS has {OUTPUT_KINDS}"
+        self.output_kinds = tuple(kind for kind in OUTPUT_KINDS if kind in output_kinds)  # those an output_dir gets
         self.ssm_ttc = ssm_ttc
         self.av_speed_mode = av_speed_mode
         self._prefix = f"pid{os.getpid()}_"
@@ -159,30 +163,33 @@ class SumoKernel:
         folder = self.output_dir
         assert folder is not None, "SUMO's outputs need an output_dir"
         folder.mkdir(parents=True, exist_ok=True)
-        return [
-            "--tripinfo-output",
-            str(folder / f"{tag}.tripinfo.xml"),
-            "--tripinfo-output.write-unfinished",
-            "true",
-            "--device.ssm.probability",
-            "1",
-            "--device.ssm.measures",
-            "TTC DRAC PET",
-            "--device.ssm.thresholds",
-            f"{self.ssm_ttc:g} 3.0 2.0",
-            "--device.ssm.file",
-            str(folder / f"{tag}.ssm.xml"),
-            "--fcd-output",
-            str(folder / f"{tag}.fcd.xml"),
-            "--statistic-output",
-            str(folder / f"{tag}.statistic.xml"),
-        ]
+        arguments = {
+            "tripinfo": [
+                "--tripinfo-output",
+                str(folder / f"{tag}.tripinfo.xml"),
+                "--tripinfo-output.write-unfinished",
+                "true",
+            ],
+            "ssm": [
+                "--device.ssm.probability",
+                "1",
+                "--device.ssm.measures",
+                "TTC DRAC PET",
+                "--device.ssm.thresholds",
+                f"{self.ssm_ttc:g} 3.0 2.0",
+                "--device.ssm.file",
+                str(folder / f"{tag}.ssm.xml"),
+            ],
+            "fcd": ["--fcd-output", str(folder / f"{tag}.fcd.xml")],
+            "statistic": ["--statistic-output", str(folder / f"{tag}.statistic.xml")],
+        }
+        return [argument for kind in self.output_kinds for argument in arguments[kind]]
 
     def output_files(self, tag: str) -> dict[str, Path]:
-        """The episode's files by kind: OUTPUT_KINDS with an output_dir, and "collisions"."""
+        """The episode's files by kind: output_kinds with an output_dir, and "collisions"."""
         files: dict[str, Path] = {}
         if self.output_dir is not None:
-            files = {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in OUTPUT_KINDS}
+            files = {kind: self.output_dir / f"{self._prefix}{tag}.{kind}.xml" for kind in self.output_kinds}
         if self.collision_dir is not None:
             files["collisions"] = self.collision_dir / f"{self._prefix}{tag}.collisions.xml"
         return files
@@ -311,8 +318,17 @@ class SumoKernel:
         """(max acceleration, comfortable deceleration) of a vType, in m/s^2."""
         return float(self._sumo.vehicletype.getAccel(type_id)), float(self._sumo.vehicletype.getDecel(type_id))
 
+    def become_av(self, vehicle_id: str, type_id: str) -> None:
+        """A vehicle of the demand (inserted with an HV's vType) takes the AV vType, and the AV
+        type's speed factor: SUMO keeps the factor it drew for the HV's type otherwise."""
+        vehicle = self._sumo.vehicle
+        vehicle.setType(vehicle_id, type_id)
+        vehicle.setSpeedFactor(vehicle_id, self._sumo.vehicletype.getSpeedFactor(type_id))
+
     # -- stepping and reading ---------------------------------------------------------------
-    def advance(self, n_steps: int) -> StepEvents:
+    def advance(self, n_steps: int, on_departure: Callable[[str, float], None] | None = None) -> StepEvents:
+        """Step SUMO n_steps times. on_departure(vehicle id, time) is called for each vehicle right
+        after the step that inserted it, before the next one (av_penetration's draw)."""
         sumo = self._sumo
         events = StepEvents()
         subscribe, variables = sumo.vehicle.subscribe, self._variables
@@ -328,6 +344,8 @@ class SumoKernel:
             for vehicle_id in departed_ids():
                 subscribe(vehicle_id, variables)
                 events.departed[vehicle_id] = now
+                if on_departure is not None:
+                    on_departure(vehicle_id, now)
             for vehicle_id in arrived_ids():
                 events.arrived[vehicle_id] = now
                 self._min_gap.pop(vehicle_id, None)
