@@ -19,7 +19,7 @@ from conftest import REPO, cli
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import make_algorithm
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, load_scenario
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario
 from sfdpo_sumo.train.rollout import play_episode, to_batch
 
 
@@ -166,7 +166,9 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
         assert (out / name).is_file(), name
     _assert_tensorboard_is_progress(out)
     # The run pins the observation encoding it trained with (a later default must not change it).
-    assert best["config"]["env_options"]["gap_encoding"] == load_scenario("crossing").settings.gap_encoding
+    settings = load_scenario("crossing").settings
+    for name in PINNED_SETTINGS:
+        assert best["config"]["env_options"][name] == getattr(settings, name), name
     evaluation = tmp_path / f"{algo}-eval"
     done = cli(
         "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2", "--out", str(evaluation)

@@ -81,6 +81,8 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
     settings = algo_config(method)
     if settings:
         args += ["--algo-set", *(f"{k}={json.dumps(v)}" for k, v in settings.items())]
+    if method.get("env_options"):  # scenario settings of this method's runs; evaluation reads them from the policy
+        args += ["--set", *(f"{k}={json.dumps(v)}" for k, v in method["env_options"].items())]
     if (run / "checkpoints" / "latest.pt").exists():
         args.append("--resume")
     sh(*args)
@@ -279,7 +281,9 @@ def main() -> None:
     parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
     parser.add_argument("--eval-seed", type=int, default=None, help="first held-out traffic seed (default: config)")
     parser.add_argument("--commit", action="store_true", help="git-commit each run's results as it finishes")
-    parser.add_argument("--methods", nargs="*", help="train only these methods (default: all of the config's)")
+    parser.add_argument(
+        "--methods", nargs="*", help="train only these methods, in this order (default: all of the config's)"
+    )
     parser.add_argument(
         "--config", type=Path, default=HERE / "config.toml", help="the study (default: the crossing's config.toml)"
     )
@@ -293,9 +297,8 @@ def main() -> None:
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
     if not args.eval:
-        for name, method in config["methods"].items():
-            if args.methods and name not in args.methods:
-                continue
+        for name in args.methods or config["methods"]:  # in the order asked for
+            method = config["methods"][name]
             for seed in config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
     evaluate_all(config, eval_seed, out_name, skip_evaluated=not args.eval)

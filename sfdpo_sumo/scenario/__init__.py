@@ -4,6 +4,7 @@ from sfdpo_sumo.feature_names import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.scenario.scenario import (
     MAX_WEIGHT,
+    PINNED_SETTINGS,
     Persona,
     Scenario,
     Settings,
@@ -15,6 +16,7 @@ __all__ = [
     "FEATURES",
     "MAX_WEIGHT",
     "N_OBJECTIVE",
+    "PINNED_SETTINGS",
     "Persona",
     "RoadNetwork",
     "Scenario",

@@ -44,6 +44,12 @@ DEFAULT_PERSONAS = (
 )
 
 
+# Settings every training run records in its config, whatever their value, so that a later change of
+# the default cannot change what its checkpoints see; the value is the one runs had before the
+# setting existed, which checkpoints without it are read with (train/trainer.py, train/policy.py).
+PINNED_SETTINGS: dict[str, object] = {"gap_encoding": "linear", "safety_shield": False}
+
+
 @dataclass
 class Settings:
     """Task settings; the scenario.toml keys have the same names (sections are only for reading)."""

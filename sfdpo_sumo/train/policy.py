@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from sfdpo_sumo.algos import make_algorithm
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS
 from sfdpo_sumo.train.checkpoint import load_checkpoint
 
 
@@ -19,8 +19,9 @@ class CheckpointPolicy:
         config = state["config"]
         self.name = config["algo"]
         self.env_options = dict(config.get("env_options", {}))
-        # Checkpoints from before the gap_encoding option were trained on its "linear" encoding.
-        self.env_options.setdefault("gap_encoding", "linear")
+        # Checkpoints from before a pinned setting existed were trained with its old value.
+        for name, legacy in PINNED_SETTINGS.items():
+            self.env_options.setdefault(name, legacy)
         self.obs_dim = state["obs_dim"]
         self.algorithm = make_algorithm(
             config["algo"], self.obs_dim, len(FEATURES), N_OBJECTIVE, seed=seed, **config.get("algo_config", {})

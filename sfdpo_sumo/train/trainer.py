@@ -37,7 +37,7 @@ from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, load_scenario
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
 from sfdpo_sumo.train.workers import RolloutPool, Task, WorkerSpec, make_pool
@@ -201,12 +201,14 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         )
     elif (out / "progress.csv").exists():
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
-    # The run records the observation encoding it trains with, so a later change of the default cannot
-    # change what its checkpoints see; runs from before the option existed were "linear".
-    encoding = config.env_options.get("gap_encoding") or (
-        "linear" if resume else load_scenario(config.scenario, **config.env_options).settings.gap_encoding
-    )
-    config = dataclasses.replace(config, env_options={**config.env_options, "gap_encoding": encoding})
+    # The run records the settings whose default has changed or may (PINNED_SETTINGS), so a later
+    # change cannot change what its checkpoints see; a resumed run from before one existed had its old value.
+    settings = None if resume else load_scenario(config.scenario, **config.env_options).settings
+    pinned = {
+        name: config.env_options[name] if name in config.env_options else getattr(settings, name, legacy)
+        for name, legacy in PINNED_SETTINGS.items()
+    }
+    config = dataclasses.replace(config, env_options={**config.env_options, **pinned})
     out.mkdir(parents=True, exist_ok=True)
     _setup_logging(out)
     (out / "config.json").write_text(
