@@ -5,6 +5,7 @@ held-out traffic, add the sumo policy as reference, and write experiments/result
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
+    python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
     python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
 
 Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
@@ -284,6 +285,7 @@ def main() -> None:
     parser.add_argument(
         "--methods", nargs="*", help="train only these methods, in this order (default: all of the config's)"
     )
+    parser.add_argument("--seeds", nargs="*", type=int, help="train only these seeds, in this order (default: all)")
     parser.add_argument(
         "--config", type=Path, default=HERE / "config.toml", help="the study (default: the crossing's config.toml)"
     )
@@ -294,12 +296,14 @@ def main() -> None:
         raise SystemExit(
             f"--methods {' '.join(sorted(unknown))}: not in {args.config.name} ({', '.join(config['methods'])})"
         )
+    if set(args.seeds or ()) - set(config["seeds"]):
+        raise SystemExit(f"--seeds: {args.config.name} has seeds {config['seeds']}; the table reads only those")
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
     if not args.eval:
         for name in args.methods or config["methods"]:  # in the order asked for
             method = config["methods"][name]
-            for seed in config["seeds"]:
+            for seed in args.seeds or config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
     evaluate_all(config, eval_seed, out_name, skip_evaluated=not args.eval)
     table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
