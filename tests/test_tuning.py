@@ -136,3 +136,17 @@ def test_table1_runs_a_second_scenario_with_the_crossings_protocol() -> None:
     protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "seeds", "methods")
     assert {k: allav[k] for k in protocol} == {k: crossing[k] for k in protocol}
     assert load_scenario(allav["scenario"]).settings.av_penetration == 1.0
+
+
+def test_a_split_table1_study_never_trains_one_run_twice(tmp_path: Path) -> None:
+    """Two processes of one study (--methods / --seeds) once trained into the same folder; a run is
+    now claimed by a lock file with its trainer's pid, and a dead trainer's lock is taken over."""
+    import subprocess
+    import sys
+
+    run = tmp_path / "runs" / "ippo-s2"
+    assert table1.claim(run)
+    assert not table1.claim(run), "held by a live process (this one)"
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    run.with_name(run.name + ".lock").write_text(gone.stdout.strip())
+    assert table1.claim(run), "a killed study's lock is taken over, so the run resumes"

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -56,12 +57,48 @@ def algo_config(method: dict, configs: Path = CONFIGS) -> dict:
     return {**merged, **method.get("algo_config", {})}
 
 
+def claim(run: Path) -> bool:
+    """Take `run` for this process (a lock file beside it holding its pid), unless a live process
+    holds it: two processes of a split study must never train into one folder. A lock whose process
+    is gone (a killed study) is taken over, so the run resumes."""
+    lock = run.with_name(run.name + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        holder = int(lock.read_text().strip() or 0)
+        try:
+            os.kill(holder, 0)  # signal 0: only asks whether the process exists
+            return False
+        except ProcessLookupError:
+            lock.unlink(missing_ok=True)
+            return claim(run)
+        except PermissionError:
+            return False  # alive, another user's
+    os.write(descriptor, str(os.getpid()).encode())
+    os.close(descriptor)
+    return True
+
+
 def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = False) -> None:
     folder = RESULTS / config["scenario"] / name / str(seed)
+    run = REPO / "runs" / "table1" / f"{name}-s{seed}"
     if (folder / "best_policy.pt").exists():
         print(f"{name} seed {seed}: committed, skipped")
         return
-    run = REPO / "runs" / "table1" / f"{name}-s{seed}"
+    if not claim(run):
+        print(f"{name} seed {seed}: another process is training it, skipped")
+        return
+    try:
+        if not (folder / "best_policy.pt").exists():  # it may have finished while this one waited
+            _train_and_evaluate(config, name, method, seed, folder, run, commit)
+    finally:
+        run.with_name(run.name + ".lock").unlink(missing_ok=True)
+
+
+def _train_and_evaluate(
+    config: dict, name: str, method: dict, seed: int, folder: Path, run: Path, commit: bool
+) -> None:
     args = [
         "train",
         "--scenario",
