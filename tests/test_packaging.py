@@ -94,30 +94,20 @@ def test_the_wheel_installed_in_a_fresh_venv_evaluates_from_another_folder(tmp_p
         env=env,
     )
     assert where.stdout.strip().startswith(str(venv)), where.stdout + where.stderr
-    evaluate = [str(python), "-m", "sfdpo_sumo", "evaluate", "--policy", "sumo", "--scenario", "crossing"]
-    done = subprocess.run(
-        [*evaluate, "--episodes", "1", "--out", "out"],
-        capture_output=True,
-        text=True,
-        cwd=elsewhere,
-        env=env,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert (elsewhere / "out" / "episodes.csv").is_file()
-    net_file = json.loads((elsewhere / "out" / "evaluation.json").read_text())["net_file"]
-    assert net_file.startswith(str(venv)) and net_file.endswith("sfdpo_sumo/scenarios/crossing/crossing.net.xml")
+    evaluate = [str(python), "-m", "sfdpo_sumo", "evaluate", "--policy", "sumo", "--scenario"]
     # crossing-allav ships its scenario.toml alone and names its sibling's files, found in the package.
-    done = subprocess.run(
-        [*evaluate[:-1], "crossing-allav", "--episodes", "1", "--out", "allav"],
-        capture_output=True,
-        text=True,
-        cwd=elsewhere,
-        env=env,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
-    net_file = json.loads((elsewhere / "allav" / "evaluation.json").read_text())["net_file"]
-    assert net_file.startswith(str(venv)) and net_file.endswith("sfdpo_sumo/scenarios/crossing/crossing.net.xml")
+    for scenario, out in (("crossing", "out"), ("crossing-allav", "allav")):
+        done = subprocess.run(
+            [*evaluate, scenario, "--episodes", "1", "--out", out],
+            capture_output=True,
+            text=True,
+            cwd=elsewhere,
+            env=env,
+            timeout=600,
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+        assert (elsewhere / out / "episodes.csv").is_file()
+        net_file = json.loads((elsewhere / out / "evaluation.json").read_text())["net_file"]
+        assert net_file.startswith(str(venv)) and net_file.endswith("sfdpo_sumo/scenarios/crossing/crossing.net.xml")
     script = subprocess.run([str(venv / "bin" / "sfdpo-sumo"), "--help"], capture_output=True, text=True, env=env)
     assert script.returncode == 0 and "evaluate" in script.stdout
