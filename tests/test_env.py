@@ -388,7 +388,7 @@ def test_the_shield_brakes_for_the_line_only_when_a_decision_would_commit_to_an_
     )
     speed, dist, go_pet, acceleration = (cases[:, i].copy() for i in range(4))
     rows = np.arange(len(cases))
-    vetoed = shield(acceleration, rows, speed, dist, np.zeros(len(cases), np.bool_), go_pet, 1.0, decel, dt)
+    vetoed = shield(acceleration, rows, speed, dist, go_pet, 1.0, decel, dt)
     assert vetoed == 2
     assert acceleration[0] == pytest.approx(-(10.0**2) / (2 * 30.0))  # stops exactly at the line
     assert acceleration[1:4].tolist() == [4.0, 4.0, 4.0] and acceleration[4] == 0.0
@@ -408,3 +408,41 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     assert crashes[False] >= 6 and crashes[True] <= crashes[False] // 2, crashes  # 8 and 2 when written
     assert all(m["shield_interventions"] > 0 for m in results[True])
     assert all(m["shield_interventions"] == 0 for m in results[False])
+
+
+def test_conflict_zones_change_only_the_gap_acceptance_fields():
+    """With conflict zones the junction's times and PETs are taken where paths meet: they change
+    (and some foes, past their zone, drop out), while every other field of the observation stays."""
+    from sfdpo_sumo.env import observations as layout
+
+    def observe(zones: bool) -> np.ndarray:
+        env = make_env("crossing", seed=0, conflict_zones=zones)
+        obs, _ = env.reset(seed=7000)
+        rows = []
+        for _ in range(40):  # the same actions, so both envs see the same traffic
+            obs, *_ = env.step({a: np.array([0.3, 0.0]) for a in env.agents})
+            rows += [obs[a] for a in sorted(env.agents)]
+        env.close()
+        return np.array(rows)
+
+    whole, zoned = observe(False), observe(True)
+    assert whole.shape == zoned.shape
+    gap_fields = {
+        "conflict_time_to_entry",
+        "conflict_in_junction",
+        "yield_time_to_entry",
+        "yield_in_junction",
+        "conflict_pet",
+        "yield_pet",
+        "conflict_go_pet",
+        "yield_go_pet",
+    }
+    changed = {name for c, name in enumerate(layout.EGO_FIELDS) if not np.array_equal(whole[:, c], zoned[:, c])}
+    assert changed and changed <= gap_fields
+    assert {"conflict_pet", "yield_go_pet"} <= changed
+    neighbour_pet = [
+        layout.NEIGHBOURS_START + slot * len(layout.NEIGHBOUR_FIELDS) + layout.NEIGHBOUR_FIELDS.index("pet")
+        for slot in range(6)
+    ]
+    beyond_ego = [c for c in range(len(layout.EGO_FIELDS), whole.shape[1]) if c not in neighbour_pet]
+    np.testing.assert_array_equal(whole[:, beyond_ego], zoned[:, beyond_ego])

@@ -122,6 +122,7 @@ def reference_neighbourhood(
     conflicts: np.ndarray,
     must_yield: np.ndarray,
     accel_max: float,
+    zones: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     n, a = len(state.x), len(agents)
     theta = np.radians(state.angle)
@@ -132,6 +133,52 @@ def reference_neighbourhood(
     arrival = np.where(view.in_junction, 0.0, view.dist_to_entry / pace)
     clearance = view.dist_to_exit / pace
     move = view.next_movement
+
+    def pair_times(ego: int) -> tuple:
+        """Per other vehicle: its arrival and clearance, ego's (held speed and go-now), and whether
+        the two still meet; over the junction, or at their conflict zone."""
+        top = view.speed_limit[ego]
+        if zones is None:
+            to_entry = 0.0 if view.in_junction[ego] else view.dist_to_entry[ego]
+            go_to = reference_time_to_cover(to_entry, state.speed[ego], accel_max, top)
+            go_past = reference_time_to_cover(view.dist_to_exit[ego], state.speed[ego], accel_max, top)
+            ones = np.ones(n)
+            ego_times = (arrival[ego] * ones, clearance[ego] * ones, go_to * ones, go_past * ones)
+            return arrival, clearance, *ego_times, np.ones(n, bool)
+        length, path_speed, entry, exit_ = zones
+        if move[ego] < 0:  # no junction ahead: it meets nobody
+            return (*(np.zeros(n),) * 6, np.zeros(n, bool))
+        driven = np.where(move >= 0, length[move] - view.dist_to_exit, 0.0)
+        before = np.maximum(-driven, 0.0)
+        inside_pace = np.maximum(np.minimum(state.speed, path_speed[move]), 1.0)
+
+        def held(distance: np.ndarray, v: int | np.ndarray) -> np.ndarray:
+            """At the present speed to the entry, then at most the path's speed limit."""
+            first = np.minimum(np.maximum(distance, 0.0), before[v])
+            return first / pace[v] + np.maximum(distance - first, 0.0) / inside_pace[v]
+
+        def go(distance: float) -> float:
+            if distance <= before[ego]:
+                return reference_time_to_cover(max(distance, 0.0), state.speed[ego], accel_max, top)
+            v = state.speed[ego]
+            entry_speed = min(np.sqrt(v * v + 2 * accel_max * before[ego]), max(top, v), path_speed[move[ego]])
+            return reference_time_to_cover(before[ego], v, accel_max, top) + reference_time_to_cover(
+                distance - before[ego], entry_speed, accel_max, path_speed[move[ego]]
+            )
+
+        ego_to = entry[move[ego], move] - driven[ego]
+        ego_past = exit_[move[ego], move] + VEHICLE_LENGTH - driven[ego]
+        other_to = entry[move, move[ego]] - driven
+        other_past = exit_[move, move[ego]] + VEHICLE_LENGTH - driven
+        return (
+            held(other_to, others),
+            held(other_past, others),
+            held(ego_to, ego),
+            held(ego_past, ego),
+            np.array([go(d) for d in ego_to]),
+            np.array([go(d) for d in ego_past]),
+            (ego_past > 0) & (other_past > 0),
+        )
 
     def foes(i: int, j: np.ndarray) -> np.ndarray:
         return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]]
@@ -164,6 +211,9 @@ def reference_neighbourhood(
 
     others = np.arange(n)
     for i, ego in enumerate(agents):
+        other_arrival, other_clearance, ego_arrival, ego_clearance, go_arrival, go_clearance, meet = pair_times(ego)
+        encroachment = np.maximum(other_arrival - ego_clearance, ego_arrival - other_clearance)
+        go_encroachment = np.maximum(other_arrival - go_clearance, go_arrival - other_clearance)
         d = np.linalg.norm(position - position[ego], axis=1)
         in_range = (others != ego) & (d <= radius)
         # The ego frame: rows are ego's forward axis and its left (90 degrees anticlockwise).
@@ -184,29 +234,19 @@ def reference_neighbourhood(
             row["heading_cos"][i, slot], row["heading_sin"][i, slot] = frame @ heading[j]
             row["conflict"][i, slot] = conflicting
             row["has_right_of_way"][i, slot] = conflicting and must_yield[move[ego], move[j]]
-            if conflicting:
-                row["pet"][i, slot] = max(arrival[j] - clearance[ego], arrival[ego] - clearance[j])
+            if conflicting and meet[j]:
+                row["pet"][i, slot] = encroachment[j]
             row["ahead_in_lane"][i, slot] = ahead
             row["relevant"][i, slot] = conflicting or ahead
             row["yields_to_ego"][i, slot] = conflicting or (same_lane and relative[0] < 0)
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 row["ttc"][i, slot] = max(d[j] - VEHICLE_LENGTH, 0.0) / closing
         # Gap acceptance over every conflicting vehicle, however far.
-        foe = foes(ego, others) & (others != ego)
+        foe = foes(ego, others) & (others != ego) & meet
         yield_to = foe & must_yield[move[ego], move]
-        encroachment = np.maximum(arrival - clearance[ego], arrival[ego] - clearance)
-        go_arrival = (
-            0.0
-            if view.in_junction[ego]
-            else reference_time_to_cover(view.dist_to_entry[ego], state.speed[ego], accel_max, view.speed_limit[ego])
-        )
-        go_clearance = reference_time_to_cover(
-            view.dist_to_exit[ego], state.speed[ego], accel_max, view.speed_limit[ego]
-        )
-        go_encroachment = np.maximum(arrival - go_clearance, go_arrival - clearance)
         for prefix, chosen in (("conflict", foe), ("yield", yield_to)):
             if chosen.any():
-                per_agent[f"{prefix}_time"][i] = arrival[chosen].min()
+                per_agent[f"{prefix}_time"][i] = other_arrival[chosen].min()
                 per_agent[f"{prefix}_inside"][i] = view.in_junction[chosen].any()
                 per_agent[f"{prefix}_pet"][i] = encroachment[chosen].min()
                 per_agent[f"{prefix}_go_pet"][i] = go_encroachment[chosen].min()
@@ -222,15 +262,34 @@ def reference_neighbourhood(
     return per_slot | per_agent | {"agent_distance": agent_distance, "agent_conflict": agent_conflict}
 
 
+def random_zones(rng: np.random.Generator, movements: int, view: SimpleNamespace) -> tuple:
+    """Path lengths, speed limits and conflict zones along them (padded), and each vehicle's dist_to_exit made
+    consistent with its path: its entry distance plus the path's length before the junction."""
+    length = np.zeros(movements + 1)
+    length[:movements] = rng.uniform(8.0, 25.0, movements)
+    path_speed = np.full(movements + 1, np.inf)
+    path_speed[:movements] = rng.uniform(5.0, 15.0, movements)
+    entry = rng.uniform(0.0, 0.6, (movements + 1, movements + 1)) * length[:, None]
+    exit_ = np.minimum(entry + rng.uniform(1.0, 8.0, entry.shape), length[:, None])
+    known = view.next_movement >= 0
+    inside = known & view.in_junction
+    view.dist_to_exit[inside] = rng.uniform(0.1, 1.0, inside.sum()) * length[view.next_movement[inside]]
+    outside = known & ~view.in_junction
+    view.dist_to_exit[outside] = view.dist_to_entry[outside] + length[view.next_movement[outside]]
+    return length, path_speed, entry, exit_
+
+
+@pytest.mark.parametrize("use_zones", [False, True], ids=["junction", "zones"])
 @pytest.mark.parametrize("seed", SEEDS)
-def test_neighbourhood_matches_the_numpy_reference(seed: int) -> None:
+def test_neighbourhood_matches_the_numpy_reference(seed: int, use_zones: bool) -> None:
     rng = np.random.default_rng(seed)
     n, movements, k, radius, accel_max = int(rng.integers(2, 30)), 6, 6, 40.0, 2.6
     state, view = random_traffic(rng, n, movements)
     conflicts, must_yield = random_movements(rng, movements)
+    zones = random_zones(rng, movements, view) if use_zones else None
     agents = rng.permutation(n)[: int(rng.integers(1, n + 1))].astype(np.int64)
-    near = neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max)
-    expected = reference_neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max)
+    near = neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max, zones)
+    expected = reference_neighbourhood(state, view, agents, k, radius, conflicts, must_yield, accel_max, zones)
     assert set(expected) == set(near._fields)
     for name, want in expected.items():
         got = getattr(near, name)

@@ -311,3 +311,25 @@ def test_a_left_turn_is_one_movement_through_both_of_its_internal_pieces():
         env.step({a: np.zeros(2, np.float32) for a in env.agents})
     env.close()
     assert {":C_15", ":C_17"} <= roads_seen
+
+
+def test_conflict_zones_are_where_two_paths_meet():
+    """Two crossing paths meet over a few metres inside the junction, not over all of it; the
+    major-road left-turner waiting at its internal stop point (5.0 m in, the end of :C_15_0) stands
+    in the path of the minor-road left turn S->W, the crash that forensics found behind most
+    shielded AVs' collisions, and clear of the paths it has not reached yet."""
+    from sfdpo_sumo.env.neighbourhood import VEHICLE_LENGTH
+    from sfdpo_sumo.scenario import load_scenario
+
+    network = load_scenario("crossing").network
+    move = {(m.from_edge[0], m.to_edge[0]): m.index for m in network.movements}
+    length, entry, exit_ = network.path_length, network.zone_entry, network.zone_exit
+    a, b = np.nonzero(network.conflicts)
+    assert ((0.0 <= entry[a, b]) & (entry[a, b] < exit_[a, b]) & (exit_[a, b] <= length[a])).all()
+    through, crossing = move["S", "N"], move["W", "E"]
+    assert 0.0 < entry[through, crossing] and exit_[through, crossing] < length[through]
+    assert exit_[through, crossing] - entry[through, crossing] < 0.5 * length[through]
+    waiting_front = 5.0
+    left, minor_left = move["W", "N"], move["S", "W"]
+    assert entry[left, minor_left] < waiting_front < exit_[left, minor_left] + VEHICLE_LENGTH
+    assert entry[left, move["S", "N"]] > waiting_front, "the minor-road through lane lies beyond the waiting point"

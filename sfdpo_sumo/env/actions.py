@@ -39,20 +39,21 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
 
 
 @njit(cache=True)
-def shield(acceleration, rows, speed, dist_to_entry, in_junction, yield_go_pet, min_pet, decel, dt):
+def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt):
     """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns how many.
 
-    An AV is committed once it can no longer stop before the junction at its comfortable decel. A
-    decision that would leave it committed at the next decision, while even full acceleration
-    would meet a vehicle it must give way to less than `min_pet` s apart, becomes the constant
-    braking that stops it at the line. AVs already committed, or inside, keep their action: braking
-    there could leave them standing in the junction.
+    room[i]: metres agent i may still drive and stop short of the vehicles it must give way to (to
+    the junction's entry; inf: no limit, as inside the junction). An AV is committed once it
+    can no longer stop within its room at its comfortable decel. A decision that would leave it
+    committed at the next decision, while even full acceleration would meet that vehicle less than
+    `min_pet` s apart, becomes the constant braking that stops it at the end of its room. AVs
+    already committed keep their action: braking then would leave them standing in the other's way.
     """
     vetoed = 0
     for i in range(rows.size):
         r = rows[i]
-        v, d, a = speed[r], dist_to_entry[r], acceleration[i]
-        if in_junction[r] or not yield_go_pet[i] < min_pet or not math.isfinite(d):
+        v, d, a = speed[r], room[i], acceleration[i]
+        if not yield_go_pet[i] < min_pet or not math.isfinite(d):
             continue
         if d - v * v / (2.0 * decel) < 0.0:
             continue  # committed already

@@ -95,6 +95,12 @@ class SumoDrivingEnv(ParallelEnv):
         self.settings = self.scenario.settings
         self.network = self.scenario.network
         s = self.settings
+        # Where two paths meet in the junction, for the PETs (Settings.conflict_zones).
+        self._zones = (
+            (self.network.path_length, self.network.path_speed, self.network.zone_entry, self.network.zone_exit)
+            if s.conflict_zones
+            else None
+        )
         self.kernel = SumoKernel(
             self.scenario.net_file,
             self.scenario.route_files,
@@ -619,8 +625,9 @@ class SumoDrivingEnv(ParallelEnv):
                 acceleration,
                 r,
                 state.speed,
-                view.dist_to_entry,
-                view.in_junction,
+                # To the line: inside the junction, braking for one vehicle left AVs standing in
+                # the paths of others (gridlock, experiments/README.md).
+                np.where(view.in_junction[r], np.inf, view.dist_to_entry[r]),
                 go_pet,
                 float(self.settings.shield_pet),
                 self._decel,
@@ -641,6 +648,7 @@ class SumoDrivingEnv(ParallelEnv):
             self.network.conflicts,
             self.network.must_yield,
             self._accel_max,
+            self._zones,
         )
 
     def _observations(self, now: StepState, rows: np.ndarray, near: Neighbourhood | None) -> np.ndarray:

@@ -46,7 +46,8 @@ class Neighbourhood(NamedTuple):
     agent_distance: np.ndarray  # [A, A] distances between agents (inf beyond the radius)
     agent_conflict: np.ndarray  # [A, A] agents whose paths conflict at their (same) next junction
     # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
-    conflict_time: np.ndarray  # [A] s until the soonest of them reaches the junction (0 if one is in it)
+    # [A] s until the soonest of them reaches the junction (with zones: its zone with ego; 0 if in it)
+    conflict_time: np.ndarray
     conflict_inside: np.ndarray  # [A] one of them is inside the junction now
     conflict_pet: np.ndarray  # [A] s, the tightest predicted post-encroachment time with any of them
     # The same over those of them that ego must give way to:
@@ -79,9 +80,16 @@ def neighbourhood(
     conflicts: np.ndarray,
     must_yield: np.ndarray,
     accel_max: float,
+    zones: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> Neighbourhood:
     """conflicts, must_yield: [M + 1, M + 1] movement foes, and who gives way to whom (RoadNetwork);
-    accel_max: the agents' (AV type's) acceleration, for the "go now" PETs."""
+    accel_max: the agents' (AV type's) acceleration, for the "go now" PETs; zones: RoadNetwork's
+    (path_length, path_speed, zone_entry, zone_exit), so that PETs are taken where two paths meet. None: over the
+    whole junction (a vehicle counts as in the way from its entry until its front leaves)."""
+    if zones is None:
+        path_length, path_speed, zone_entry, zone_exit = _NO_ZONES
+    else:
+        path_length, path_speed, zone_entry, zone_exit = zones
     return _neighbourhood(
         state.x,
         state.y,
@@ -102,7 +110,15 @@ def neighbourhood(
         conflicts,
         must_yield,
         float(accel_max),
+        zones is not None,
+        path_length,
+        path_speed,
+        zone_entry,
+        zone_exit,
     )
+
+
+_NO_ZONES = (np.zeros(1), np.ones(1), np.zeros((1, 1)), np.zeros((1, 1)))
 
 
 @njit(cache=True)
@@ -118,6 +134,31 @@ def time_to_cover(distance, speed, accel, top_speed):
     if distance >= ramp_distance:
         return ramp_time + (distance - ramp_distance) / top
     return (math.sqrt(speed * speed + 2.0 * accel * distance) - speed) / accel
+
+
+@njit(cache=True)
+def held_time(distance, before, pace, pace_inside):
+    """s to drive `distance` m at a held pace: `pace` over the first `before` m (to the junction's
+    entry), `pace_inside` after it."""
+    if distance <= 0.0:
+        return 0.0
+    if distance <= before:
+        return distance / pace
+    return before / pace + (distance - before) / pace_inside
+
+
+@njit(cache=True)
+def go_time(distance, before, speed, accel, top, top_inside):
+    """s to drive `distance` m from `speed` at full acceleration, up to `top` over the first `before` m
+    and to `top_inside` after them (entering the junction no faster than that)."""
+    if distance <= 0.0:
+        return 0.0
+    if distance <= before:
+        return time_to_cover(distance, speed, accel, top)
+    reached = min(math.sqrt(speed * speed + 2.0 * accel * before), max(top, speed))
+    return time_to_cover(before, speed, accel, top) + time_to_cover(
+        distance - before, min(reached, top_inside), accel, top_inside
+    )
 
 
 @njit(cache=True)
@@ -141,6 +182,11 @@ def _neighbourhood(
     conflicts,
     must_yield,
     accel_max,
+    use_zones,
+    path_length,
+    path_speed,
+    zone_entry,
+    zone_exit,
 ):
     n, a = x.size, agent_rows.size
     # Positions, headings and velocities as complex numbers: rotating into the ego frame is one
@@ -155,12 +201,25 @@ def _neighbourhood(
     # Gap acceptance at constant speeds: when each vehicle reaches its next junction (0 inside it)
     # and when it has left it. The predicted post-encroachment time of two conflicting vehicles is
     # how long one has left the junction before the other arrives: negative, they would meet in it.
+    # With conflict zones the same is taken at the stretch where the two paths meet, and the zone
+    # is clear once a vehicle's rear has left it: one past it, or short of it, is no longer taken
+    # for one in the way. Inside the junction no vehicle goes faster than its path's speed limit
+    # (SUMO's turns are slower: a left turn here 9.3 m/s, a right turn 6.5).
     arrival = np.empty(n)
     clearance = np.empty(n)
+    pace = np.empty(n)
+    pace_inside = np.empty(n)  # the same, on the path through the junction
+    before = np.empty(n)  # m to the junction's entry (0 inside it)
+    into_path = np.empty(n)  # m driven along the path through the next junction (negative before it)
     for j in range(n):
-        pace = max(speed[j], 1.0)
-        arrival[j] = 0.0 if in_junction[j] else dist_to_entry[j] / pace
-        clearance[j] = dist_to_exit[j] / pace
+        pace[j] = max(speed[j], 1.0)
+        arrival[j] = 0.0 if in_junction[j] else dist_to_entry[j] / pace[j]
+        clearance[j] = dist_to_exit[j] / pace[j]
+        known = use_zones and movement[j] >= 0
+        into_path[j] = path_length[movement[j]] - dist_to_exit[j] if known else 0.0
+        pace_inside[j] = max(min(speed[j], path_speed[movement[j]]), 1.0) if known else pace[j]
+        before[j] = max(-into_path[j], 0.0)
+    pet_with = np.full(n, np.inf)  # ego's PET with each vehicle (this agent's row; inf: no conflict)
 
     index = np.full((a, k), -1, np.int64)
     present = np.zeros((a, k), np.bool_)
@@ -209,16 +268,36 @@ def _neighbourhood(
             d = abs(position[j] - position[ego])
             distance[j] = d if (j != ego and d <= radius) else np.inf
             taken[j] = False
+            pet_with[j] = np.inf
             # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
             if j != ego and ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]:
-                encroachment = max(arrival[j] - clearance[ego], arrival[ego] - clearance[j])
-                go_encroachment = max(arrival[j] - go_clearance, go_arrival - clearance[j])
-                conflict_time[i] = min(conflict_time[i], arrival[j])
+                other_move = movement[j]
+                other_arrival, other_clearance = arrival[j], clearance[j]
+                ego_arrival, ego_clearance = arrival[ego], clearance[ego]
+                ego_go_arrival, ego_go_clearance = go_arrival, go_clearance
+                if use_zones:
+                    to_zone = zone_entry[ego_move, other_move] - into_path[ego]
+                    past_zone = zone_exit[ego_move, other_move] + VEHICLE_LENGTH - into_path[ego]
+                    other_to_zone = zone_entry[other_move, ego_move] - into_path[j]
+                    other_past_zone = zone_exit[other_move, ego_move] + VEHICLE_LENGTH - into_path[j]
+                    if past_zone <= 0.0 or other_past_zone <= 0.0:
+                        continue  # one of the two is through the zone: they no longer meet
+                    other_arrival = held_time(other_to_zone, before[j], pace[j], pace_inside[j])
+                    other_clearance = held_time(other_past_zone, before[j], pace[j], pace_inside[j])
+                    ego_arrival = held_time(to_zone, before[ego], pace[ego], pace_inside[ego])
+                    ego_clearance = held_time(past_zone, before[ego], pace[ego], pace_inside[ego])
+                    top, top_inside = speed_limit[ego], path_speed[ego_move]
+                    ego_go_arrival = go_time(to_zone, before[ego], speed[ego], accel_max, top, top_inside)
+                    ego_go_clearance = go_time(past_zone, before[ego], speed[ego], accel_max, top, top_inside)
+                encroachment = max(other_arrival - ego_clearance, ego_arrival - other_clearance)
+                go_encroachment = max(other_arrival - ego_go_clearance, ego_go_arrival - other_clearance)
+                pet_with[j] = encroachment
+                conflict_time[i] = min(conflict_time[i], other_arrival)
                 conflict_inside[i] |= in_junction[j]
                 conflict_pet[i] = min(conflict_pet[i], encroachment)
                 conflict_go_pet[i] = min(conflict_go_pet[i], go_encroachment)
-                if must_yield[ego_move, movement[j]]:
-                    yield_time[i] = min(yield_time[i], arrival[j])
+                if must_yield[ego_move, other_move]:
+                    yield_time[i] = min(yield_time[i], other_arrival)
                     yield_inside[i] |= in_junction[j]
                     yield_pet[i] = min(yield_pet[i], encroachment)
                     yield_go_pet[i] = min(yield_go_pet[i], go_encroachment)
@@ -251,8 +330,7 @@ def _neighbourhood(
             ahead = same_lane and relative.real > 0
             conflict[i, slot] = conflicting
             has_right_of_way[i, slot] = conflicting and must_yield[ego_move, movement[j]]
-            if conflicting:
-                pet[i, slot] = max(arrival[j] - clearance[ego], arrival[ego] - clearance[j])
+            pet[i, slot] = pet_with[j]
             ahead_in_lane[i, slot] = ahead
             relevant[i, slot] = conflicting or ahead
             yields[i, slot] = conflicting or (same_lane and relative.real < 0)

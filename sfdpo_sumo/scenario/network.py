@@ -8,6 +8,10 @@ A junction of type `unregulated` has no such matrix: SUMO writes no `<request>` 
 drivers pass it without braking for anyone (and SUMO checks no collisions inside it). There nobody
 has to give way, and two movements conflict where their paths through the junction cross (by the
 internal lanes' shapes) or end on the same edge.
+
+Where in the junction two conflicting movements meet comes from the same shapes: each pair's
+*conflict zone* is the stretch of one path within CONFLICT_WIDTH of the other's, so a vehicle that
+has driven past it, or stands short of it, is told apart from one that blocks it.
 """
 
 from __future__ import annotations
@@ -21,6 +25,10 @@ from sfdpo_sumo.errors import ScenarioError
 
 # Junction types vehicles do not negotiate (fringe ends and SUMO's internal helpers).
 NON_CROSSING_TYPES = {"dead_end", "internal"}
+# m between two paths' centre lines below which two cars on them may touch: two half widths of SUMO's
+# default passenger car (1.8 m) and a margin for their corners where paths meet at an angle.
+CONFLICT_WIDTH = 3.0
+ZONE_SAMPLING = 0.5  # m between the points of a path that are tested against the other path
 DIRECTIONS = {"l": 0, "L": 0, "t": 0, "s": 1, "r": 2, "R": 2}  # left / straight / right
 
 
@@ -92,6 +100,7 @@ class RoadNetwork:
         self.internal_junction: dict[str, int] = {}
         foes_of: list = []
         paths: list[list[list[tuple[float, float]]]] = []  # per movement: each connection's path
+        samples: list[list[tuple[np.ndarray, np.ndarray]]] = []  # per movement: each path's points, metres along
         self.unregulated: list[str] = []  # junction ids without a right-of-way matrix (type unregulated)
         for node in net.getNodes():
             if node.getType() in NON_CROSSING_TYPES or not node.getConnections():
@@ -125,6 +134,7 @@ class RoadNetwork:
                     )
                     foes_of.append(node)
                     paths.append([])
+                    samples.append([])
                 movement = self.movements[index]
                 movement.from_lanes |= 1 << connection.getFromLane().getIndex()
                 if connection.getTLSID() and movement.signal < 0:
@@ -137,6 +147,7 @@ class RoadNetwork:
                 if connection.getJunctionIndex() >= 0:
                     movement.link_indices.append(connection.getJunctionIndex())
                 paths[index].append(_via_shape(net, connection))
+                samples[index].append(_path_samples(net, connection))
         if not self.movements:
             raise ScenarioError(
                 f"network {net_file} has no junction to cross (only dead ends); "
@@ -157,6 +168,10 @@ class RoadNetwork:
         }
         self.conflicts = self._conflict_matrix(foes_of, paths)
         self.must_yield = self._yield_matrix(foes_of)
+        self.path_length, self.zone_entry, self.zone_exit = self._conflict_zones(samples, paths)
+        # m/s: the speed a path through its junction is driven at when free (its lanes' limits).
+        self.path_speed = np.full(len(self.movements) + 1, np.inf)
+        self.path_speed[:-1] = [m.internal_length / max(m.internal_time, 1e-9) for m in self.movements]
         self.max_lanes = max(self.edge_lanes.values())
 
     def _conflict_matrix(self, node_of_movement: list, paths: list) -> np.ndarray:
@@ -182,6 +197,29 @@ class RoadNetwork:
                 # Two movements into the same edge merge there even where SUMO marks no foe.
                 conflicts[a, b] = conflicts[b, a] = foe or ma.to_edge == mb.to_edge
         return conflicts
+
+    def _conflict_zones(self, samples: list, paths: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """path_length[a]: metres through the junction on movement a; zone_entry[a, b], zone_exit[a, b]:
+        where along a's path (from the junction's entry) it comes within CONFLICT_WIDTH of b's path
+        and where it leaves that, over all their lane connections (the union, to be safe). A pair of
+        conflicting movements whose paths never come that close (they merge beyond the junction, or
+        shapes are missing) gets a's whole path. Padded like `conflicts`."""
+        n = len(self.movements)
+        path_length = np.zeros(n + 1)
+        path_length[:n] = [m.internal_length for m in self.movements]
+        zone_entry = np.zeros((n + 1, n + 1))
+        zone_exit = np.tile(path_length[:, None], (1, n + 1))
+        for a, b in zip(*np.nonzero(self.conflicts)):
+            stretches = [
+                zone
+                for points, along in samples[a]
+                for q in paths[b]
+                if (zone := _conflict_zone(points, along, np.asarray(q, dtype=float))) is not None
+            ]
+            if stretches:
+                zone_entry[a, b] = min(zone[0] for zone in stretches)
+                zone_exit[a, b] = min(max(zone[1] for zone in stretches), path_length[a])
+        return path_length, zone_entry, zone_exit
 
     def _yield_matrix(self, node_of_movement: list) -> np.ndarray:
         """must_yield[a, b]: a vehicle on movement a has to give way to one on movement b, by SUMO's
@@ -243,6 +281,46 @@ def _via_shape(net, connection) -> list[tuple[float, float]]:
     for lane_id in _via_chain(net, connection):
         shape += [(float(x), float(y)) for x, y, *_ in net.getLane(lane_id).getShape()]
     return shape
+
+
+def _path_samples(net, connection) -> tuple[np.ndarray, np.ndarray]:
+    """Points every ZONE_SAMPLING m along a connection's path through the junction, and how far
+    along it each lies in SUMO's lane lengths (a lane's length may differ from its shape's)."""
+    points, along, start = [], [], 0.0
+    for lane_id in _via_chain(net, connection):
+        lane = net.getLane(lane_id)
+        shape = np.array([(float(x), float(y)) for x, y, *_ in lane.getShape()])
+        length = float(lane.getLength())
+        if len(shape) < 2:
+            start += length
+            continue
+        cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape, axis=0), axis=1))])
+        geometric = cumulative[-1] if cumulative[-1] > 0 else 1.0
+        at = np.linspace(0.0, geometric, max(int(np.ceil(geometric / ZONE_SAMPLING)), 1) + 1)
+        points.append(np.stack([np.interp(at, cumulative, shape[:, 0]), np.interp(at, cumulative, shape[:, 1])], 1))
+        along.append(start + at * (length / geometric))
+        start += length
+    if not points:
+        return np.zeros((0, 2)), np.zeros(0)
+    return np.concatenate(points), np.concatenate(along)
+
+
+def _conflict_zone(points: np.ndarray, along: np.ndarray, other: np.ndarray) -> tuple[float, float] | None:
+    """(first, last) metres along a path whose points lie within CONFLICT_WIDTH of the polyline
+    `other`; None when none does."""
+    if len(points) == 0 or len(other) < 2:
+        return None
+    start, end = other[:-1], other[1:]
+    segment = end - start
+    squared = np.maximum((segment**2).sum(axis=1), 1e-12)
+    # Each point's projection onto each segment, clamped to the segment, then the nearest distance.
+    t = np.clip(((points[:, None, :] - start[None]) * segment[None]).sum(axis=2) / squared, 0.0, 1.0)
+    nearest = start[None] + t[..., None] * segment[None]
+    close = np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1) < CONFLICT_WIDTH
+    if not close.any():
+        return None
+    inside = along[close]
+    return float(inside.min()), float(inside.max())
 
 
 def _paths_cross(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> bool:

@@ -47,7 +47,7 @@ DEFAULT_PERSONAS = (
 # Settings every training run records in its config, whatever their value, so that a later change of
 # the default cannot change what its checkpoints see; the value is the one runs had before the
 # setting existed, which checkpoints without it are read with (train/trainer.py, train/policy.py).
-PINNED_SETTINGS: dict[str, object] = {"gap_encoding": "linear", "safety_shield": False}
+PINNED_SETTINGS: dict[str, object] = {"gap_encoding": "linear", "safety_shield": False, "conflict_zones": False}
 
 
 @dataclass
@@ -110,6 +110,15 @@ class Settings:
     # every other choice: when to go through a gap, how fast, lanes, and all it does once committed.
     safety_shield: bool = False
     shield_pet: float = 1.0  # s
+    # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
+    # conflict zone (scenario/network.py), at each path's own speed limit inside the junction, not
+    # over the whole junction at the present speed: a vehicle past that zone, or waiting short of
+    # it, is no longer seen as in the way, one standing in it is, for as long as it stands. Over the
+    # whole junction (False, the default) every two vehicles inside it on foe paths look alike. Off
+    # by default: trained with it, IPPO seed 0 did no better on the development seeds (96.2 % and
+    # 0.14 collisions against 97.0 and 0.12; with the shield 97.1 and 0.09 against 97.5 and 0.07;
+    # experiments/README.md).
+    conflict_zones: bool = False
     neighbours: int = 6  # K nearest vehicles in the observation
     observation_radius: float = 60.0  # m, vehicles farther away are not observed
     neighbour_radius: float = 40.0  # m, CoPO's neighbourhood and SFDPO's interaction groups
