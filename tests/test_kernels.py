@@ -333,6 +333,50 @@ def test_neighbourhood_of_a_simple_scene() -> None:
     assert near.ttc[0, 1] == pytest.approx((20.0 - VEHICLE_LENGTH) / 6.0) and np.isinf(near.ttc[0, 0])
 
 
+@pytest.mark.parametrize("other_into_path", [7.0, 15.0], ids=["standing-in-the-zone", "past-the-zone"])
+def test_conflict_zones_of_a_simple_scene(other_into_path: float) -> None:
+    """By hand: ego 12 m before the junction at 6 m/s; a priority vehicle standing 7 m along its
+    20 m path. Their paths meet 8-12 m along ego's and 5-9 m along the other's. Standing in the
+    zone, it holds it for (9 + 5 - 7) m at the 1 m/s floor of a standing pace: ego, there in
+    20 / 6 s, would meet it. Past the zone (its rear at 10 m), it no longer counts; over the whole
+    junction it still would."""
+    state = SimpleNamespace(
+        x=np.array([0.0, 20.0]),
+        y=np.array([0.0, 5.0]),
+        speed=np.array([6.0, 0.0]),
+        angle=np.array([90.0, 0.0]),
+        lane_index=np.zeros(2, np.int64),
+        leader=np.full(2, -1, np.int64),
+        leader_gap=np.zeros(2),
+    )
+    view = SimpleNamespace(
+        road_code=np.array([0, 1], np.int64),
+        next_movement=np.array([0, 1], np.int64),
+        in_junction=np.array([False, True]),
+        dist_to_entry=np.array([12.0, 0.0]),
+        dist_to_exit=np.array([32.0, 20.0 - other_into_path]),
+        speed_limit=np.full(2, 13.9),
+    )
+    conflicts = np.zeros((3, 3), bool)
+    conflicts[0, 1] = conflicts[1, 0] = True
+    must_yield = np.zeros((3, 3), bool)
+    must_yield[0, 1] = True
+    entry, exit_ = np.zeros((3, 3)), np.full((3, 3), 20.0)
+    entry[0, 1], exit_[0, 1], entry[1, 0], exit_[1, 0] = 8.0, 12.0, 5.0, 9.0
+    zones = (np.array([20.0, 20.0, 0.0]), np.array([10.0, 10.0, np.inf]), entry, exit_)
+    near = neighbourhood(state, view, np.array([0]), 2, 50.0, conflicts, must_yield, 2.6, zones)
+    whole = neighbourhood(state, view, np.array([0]), 2, 50.0, conflicts, must_yield, 2.6)
+    if other_into_path == 7.0:
+        ego_arrival, ego_clear, other_clear = 20.0 / 6.0, (12.0 + VEHICLE_LENGTH + 12.0) / 6.0, 9.0 + 5.0 - 7.0
+        expected = max(0.0 - ego_clear, ego_arrival - other_clear)
+        assert near.yield_pet[0] == pytest.approx(expected) and near.pet[0, 0] == pytest.approx(expected)
+        assert near.yield_time[0] == 0.0
+    else:
+        assert np.isinf(near.yield_pet[0]) and np.isinf(near.yield_go_pet[0]) and np.isinf(near.pet[0, 0])
+    # Over the whole junction: in it until its front leaves (at the 1 m/s floor), ego from its entry.
+    assert whole.yield_pet[0] == pytest.approx(max(0.0 - 32.0 / 6.0, 12.0 / 6.0 - (20.0 - other_into_path)))
+
+
 # --- actions.commands ------------------------------------------------------------------------
 
 

@@ -171,7 +171,10 @@ class RoadNetwork:
         self.path_length, self.zone_entry, self.zone_exit = self._conflict_zones(samples, paths)
         # m/s: the speed a path through its junction is driven at when free (its lanes' limits).
         self.path_speed = np.full(len(self.movements) + 1, np.inf)
-        self.path_speed[:-1] = [m.internal_length / max(m.internal_time, 1e-9) for m in self.movements]
+        # A movement without internal lanes (netconvert --no-internal-links) has no limit of its own.
+        self.path_speed[:-1] = [
+            m.internal_length / m.internal_time if m.internal_time > 0 else np.inf for m in self.movements
+        ]
         self.max_lanes = max(self.edge_lanes.values())
 
     def _conflict_matrix(self, node_of_movement: list, paths: list) -> np.ndarray:
@@ -210,14 +213,18 @@ class RoadNetwork:
         zone_entry = np.zeros((n + 1, n + 1))
         zone_exit = np.tile(path_length[:, None], (1, n + 1))
         for a, b in zip(*np.nonzero(self.conflicts)):
-            stretches = [
-                zone
-                for points, along in samples[a]
-                for q in paths[b]
-                if (zone := _conflict_zone(points, along, np.asarray(q, dtype=float))) is not None
-            ]
+            stretches = []
+            for points, along in samples[a]:
+                if not len(along):
+                    continue
+                # In the movement's metres (its first lane's, as route plans count), whatever this lane's length.
+                scale = path_length[a] / along[-1] if along[-1] > 0 else 1.0
+                for q in paths[b]:
+                    zone = _conflict_zone(points, along, np.asarray(q, dtype=float))
+                    if zone is not None:
+                        stretches.append((zone[0] * scale, zone[1] * scale))
             if stretches:
-                zone_entry[a, b] = min(zone[0] for zone in stretches)
+                zone_entry[a, b] = min(min(zone[0] for zone in stretches), path_length[a])
                 zone_exit[a, b] = min(max(zone[1] for zone in stretches), path_length[a])
         return path_length, zone_entry, zone_exit
 
