@@ -150,3 +150,20 @@ def test_a_split_table1_study_never_trains_one_run_twice(tmp_path: Path) -> None
     gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     run.with_name(run.name + ".lock").write_text(gone.stdout.strip())
     assert table1.claim(run), "a killed study's lock is taken over, so the run resumes"
+
+
+def test_table1_will_not_resume_a_run_with_other_settings(tmp_path: Path) -> None:
+    """A run folder left by an earlier version of the study is resumed only with its own settings:
+    with other tuned settings or options the study stops, in one line, instead of tabling it."""
+    import json
+
+    run = tmp_path / "ippo-s0"
+    run.mkdir()
+    saved = {"algo_config": {"lr": 3e-4}, "env_options": {"gap_encoding": "tanh", "safety_shield": False}}
+    (run / "config.json").write_text(json.dumps({"config": saved}))
+    table1.refuse_other_settings(run, {"lr": 3e-4}, {})  # the same run: resumed
+    table1.refuse_other_settings(run, {"lr": 3e-4}, {"safety_shield": False})
+    with pytest.raises(SystemExit, match="move it away"):
+        table1.refuse_other_settings(run, {"lr": 4e-4}, {})
+    with pytest.raises(SystemExit, match="other settings"):
+        table1.refuse_other_settings(run, {"lr": 3e-4}, {"safety_shield": True})

@@ -80,6 +80,18 @@ def claim(run: Path) -> bool:
     return True
 
 
+def refuse_other_settings(run: Path, algo_settings: dict, env_options: dict) -> None:
+    """A run folder left by another version of the study (other tuned settings, other options)
+    would be resumed with its own settings: stop, rather than put its policy in this table."""
+    saved = json.loads((run / "config.json").read_text())["config"]
+    env_saved = saved.get("env_options", {})
+    if saved.get("algo_config", {}) != algo_settings or any(env_saved.get(k) != v for k, v in env_options.items()):
+        raise SystemExit(
+            f"{run} holds a run with other settings than this study's ({saved.get('algo_config')}, "
+            f"{env_saved}); move it away to train this run afresh"
+        )
+
+
 def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = False) -> None:
     folder = RESULTS / config["scenario"] / name / str(seed)
     run = REPO / "runs" / "table1" / f"{name}-s{seed}"
@@ -122,6 +134,7 @@ def _train_and_evaluate(
     if method.get("env_options"):  # scenario settings of this method's runs; evaluation reads them from the policy
         args += ["--set", *(f"{k}={json.dumps(v)}" for k, v in method["env_options"].items())]
     if (run / "checkpoints" / "latest.pt").exists():
+        refuse_other_settings(run, settings, method.get("env_options", {}))
         args.append("--resume")
     sh(*args)
     folder.mkdir(parents=True, exist_ok=True)
