@@ -45,7 +45,7 @@ def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
     process = subprocess.Popen(
         _train(ray_run, "ray", 4000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
     )
-    deadline = time.time() + 300
+    deadline = time.time() + 600  # a guard, not a timing: Ray starts slowly on a loaded machine (300 s was too short)
     while not ((ray_run / "progress.csv").exists() and len(pd.read_csv(ray_run / "progress.csv")) >= 1):
         assert process.poll() is None and time.time() < deadline, (
             process.stderr.read()[-2000:] if process.poll() is not None else "timeout"
