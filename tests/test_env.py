@@ -336,20 +336,23 @@ def test_a_minor_road_av_running_into_priority_traffic_pays_the_conflict_cost():
     assert (extra >= 0).all() and (extra > 0.2).sum() >= 3
 
 
+def observe_rollout(steps: int, **options) -> np.ndarray:
+    """Every agent's observation over `steps` decisions of the same actions on traffic seed 7000 (a
+    seed with leaders and conflicts in range), so that two settings see the same traffic."""
+    env = make_env("crossing", seed=0, **options)
+    obs, _ = env.reset(seed=7000)
+    rows = []
+    for _ in range(steps):
+        obs, *_ = env.step({a: np.array([0.3, 0.0]) for a in env.agents})
+        rows += [obs[a] for a in sorted(env.agents)]
+    env.close()
+    return np.array(rows)
+
+
 def test_tanh_gap_encoding_sharpens_the_safety_margins_around_their_thresholds():
     from sfdpo_sumo.env import observations as layout
 
-    def observe(encoding: str) -> np.ndarray:
-        env = make_env("crossing", seed=0, gap_encoding=encoding)
-        obs, _ = env.reset(seed=7000)  # a seed with leaders and conflicts in range
-        rows = []
-        for _ in range(25):  # the same actions, so both envs see the same traffic
-            obs, *_ = env.step({a: np.array([0.3, 0.0]) for a in env.agents})
-            rows += [obs[a] for a in sorted(env.agents)]
-        env.close()
-        return np.array(rows)
-
-    linear, sharp = observe("linear"), observe("tanh")
+    linear, sharp = observe_rollout(25, gap_encoding="linear"), observe_rollout(25, gap_encoding="tanh")
     assert linear.shape == sharp.shape
     scales = {
         "conflict_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
@@ -415,17 +418,7 @@ def test_conflict_zones_change_only_the_gap_acceptance_fields():
     (and some foes, past their zone, drop out), while every other field of the observation stays."""
     from sfdpo_sumo.env import observations as layout
 
-    def observe(zones: bool) -> np.ndarray:
-        env = make_env("crossing", seed=0, conflict_zones=zones)
-        obs, _ = env.reset(seed=7000)
-        rows = []
-        for _ in range(40):  # the same actions, so both envs see the same traffic
-            obs, *_ = env.step({a: np.array([0.3, 0.0]) for a in env.agents})
-            rows += [obs[a] for a in sorted(env.agents)]
-        env.close()
-        return np.array(rows)
-
-    whole, zoned = observe(False), observe(True)
+    whole, zoned = observe_rollout(40, conflict_zones=False), observe_rollout(40, conflict_zones=True)
     assert whole.shape == zoned.shape
     gap_fields = {
         "conflict_time_to_entry",
