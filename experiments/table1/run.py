@@ -25,6 +25,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 import tomllib
 from pathlib import Path
 
@@ -108,6 +109,21 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
         run.with_name(run.name + ".lock").unlink(missing_ok=True)
 
 
+def commit_folder(folder: Path, message: str, tries: int = 5) -> None:
+    """git-commit one run's folder alone: studies run as several processes commit side by side, so only
+    this folder's paths go in, and a commit that meets another's index lock is retried."""
+    for attempt in range(tries):
+        added = subprocess.run(["git", "add", str(folder)], cwd=REPO)
+        done = (
+            added.returncode == 0
+            and subprocess.run(["git", "commit", "-q", "-m", message, "--", str(folder)], cwd=REPO).returncode == 0
+        )
+        if done:
+            return
+        time.sleep(2 + attempt)
+    raise SystemExit(f"error: could not git-commit {folder}; commit it by hand (git add {folder} && git commit)")
+
+
 def _train_and_evaluate(
     config: dict, name: str, method: dict, seed: int, folder: Path, run: Path, commit: bool
 ) -> None:
@@ -142,10 +158,7 @@ def _train_and_evaluate(
     policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
     evaluate_run(config, folder, config["eval_seed"], "eval")
     if commit:  # a study spread over sittings keeps every finished run, whatever stops it later
-        subprocess.run(["git", "add", str(folder)], check=True, cwd=REPO)
-        subprocess.run(
-            ["git", "commit", "-q", "-m", f"Table 1: {name} seed {seed} trained and evaluated"], check=True, cwd=REPO
-        )
+        commit_folder(folder, f"Table 1: {name} seed {seed} trained and evaluated")
 
 
 def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str) -> None:
