@@ -413,6 +413,26 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     assert all(m["shield_interventions"] == 0 for m in results[False])
 
 
+def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction():
+    """speedMode: the shield adds SUMO's safe speed (bit 0); shield_inside_foes clears bit 5, so SUMO
+    keeps an AV from driving into a vehicle already inside the junction, while foes still approaching
+    stay the learner's (bit 3 off throughout)."""
+    from sfdpo_sumo.errors import UserError
+    from sfdpo_sumo.sim.kernel import AV_SPEED_MODE
+
+    expected = {(False, False): 0b100110, (True, False): 0b100111, (True, True): 0b000111}
+    assert AV_SPEED_MODE == expected[False, False]
+    for (shielded, inside), mode in expected.items():
+        env = make_env("crossing", safety_shield=shielded, shield_inside_foes=inside)
+        try:
+            env.reset(seed=0)
+            assert env.agents and {env.kernel.connection.vehicle.getSpeedMode(a) for a in env.agents} == {mode}
+        finally:
+            env.close()
+    with pytest.raises(UserError, match="safety_shield=true"):
+        make_env("crossing", shield_inside_foes=True)
+
+
 def test_conflict_zones_change_only_the_gap_acceptance_fields():
     """With conflict zones the junction's times and PETs are taken where paths meet: they change
     (and some foes, past their zone, drop out), while every other field of the observation stays."""

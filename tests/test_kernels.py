@@ -203,7 +203,15 @@ def reference_neighbourhood(
     }
     per_agent = {
         name: np.full(a, np.inf)
-        for name in ("conflict_time", "conflict_pet", "yield_time", "yield_pet", "conflict_go_pet", "yield_go_pet")
+        for name in (
+            "conflict_time",
+            "conflict_pet",
+            "yield_time",
+            "yield_pet",
+            "conflict_go_pet",
+            "yield_go_pet",
+            "inside_go_pet",
+        )
     }
     per_agent |= {"conflict_inside": np.zeros(a, bool), "yield_inside": np.zeros(a, bool)}
     per_agent |= {"leader_gap": np.full(a, np.inf), "leader_closing": np.zeros(a), "leader_ttc": np.full(a, np.inf)}
@@ -250,6 +258,8 @@ def reference_neighbourhood(
                 per_agent[f"{prefix}_inside"][i] = view.in_junction[chosen].any()
                 per_agent[f"{prefix}_pet"][i] = encroachment[chosen].min()
                 per_agent[f"{prefix}_go_pet"][i] = go_encroachment[chosen].min()
+        if (foe & view.in_junction).any():
+            per_agent["inside_go_pet"][i] = go_encroachment[foe & view.in_junction].min()
         leader = state.leader[ego]
         if leader >= 0:
             gap, closing = max(state.leader_gap[ego], 0.0), state.speed[ego] - state.speed[leader]

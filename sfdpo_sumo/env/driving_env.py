@@ -28,10 +28,11 @@ from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
 from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
-from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
+from sfdpo_sumo.scenario import FEATURES, Scenario, Settings, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector, count_near_junctions
 from sfdpo_sumo.sim.kernel import (
     AV_SPEED_MODE,
+    IGNORE_FOES_INSIDE_BIT,
     OUTPUT_KINDS,
     RED,
     SAFE_SPEED_BIT,
@@ -114,7 +115,7 @@ class SumoDrivingEnv(ParallelEnv):
             ssm_ttc=s.ttc_threshold,
             signal_ids=self.network.signal_ids,
             leader_range=s.observation_radius,
-            av_speed_mode=AV_SPEED_MODE | (SAFE_SPEED_BIT if s.safety_shield else 0),
+            av_speed_mode=av_speed_mode(s),
         )
         self.traffic = Traffic(self.network)
         self._signal_links = [(m.signal, m.signal_link) for m in self.network.movements]
@@ -663,7 +664,8 @@ class SumoDrivingEnv(ParallelEnv):
         # Time in the network as a fraction of the AV's own limit (its route's, Scenario.time_limits).
         time_in = (state.time - self.traffic.depart[slots]) / np.array([self._time_limit[a] for a in ids])
         if s.safety_shield:
-            self._yield_go_pet.update(zip(ids, near.yield_go_pet.tolist()))
+            held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield_inside_foes else near.yield_go_pet
+            self._yield_go_pet.update(zip(ids, held_for.tolist()))
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
         return build_observations(
             state,
@@ -753,6 +755,17 @@ class SumoDrivingEnv(ParallelEnv):
             self.traffic.finish(vehicle_id, "unfinished", now)
         self.agents = []
         self._done = True
+
+
+def av_speed_mode(settings: Settings) -> int:
+    """The AVs' SUMO speedMode: physical bounds only, and with the safety shield SUMO's safe speed
+    behind the leader, and with shield_inside_foes its care for vehicles already in the junction."""
+    mode = AV_SPEED_MODE
+    if settings.safety_shield:
+        mode |= SAFE_SPEED_BIT
+        if settings.shield_inside_foes:
+            mode &= ~IGNORE_FOES_INSIDE_BIT
+    return mode
 
 
 def vehicle_rng(seed: int, vehicle_id: str) -> np.random.Generator:

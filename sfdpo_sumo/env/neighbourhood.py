@@ -58,6 +58,9 @@ class Neighbourhood(NamedTuple):
     # hold its speed: what a gap is worth to a vehicle that stands or creeps at the stop line.
     conflict_go_pet: np.ndarray  # [A]
     yield_go_pet: np.ndarray  # [A]
+    # The go-now PET over those of them inside the junction now, whichever has the right of way: one
+    # that has entered no longer gives way (SUMO's drivers wait for it too). The shield's, not an input.
+    inside_go_pet: np.ndarray  # [A]
     # Ego's leader as SUMO sees it along the route (across the junction, however crowded):
     leader_gap: np.ndarray  # [A] m bumper to bumper, inf: none within the leader range
     leader_closing: np.ndarray  # [A] m/s, ego's speed minus the leader's
@@ -247,6 +250,7 @@ def _neighbourhood(
     yield_pet = np.full(a, np.inf)
     conflict_go_pet = np.full(a, np.inf)
     yield_go_pet = np.full(a, np.inf)
+    inside_go_pet = np.full(a, np.inf)
     ego_leader_gap = np.full(a, np.inf)
     ego_leader_closing = np.zeros(a)
     ego_leader_ttc = np.full(a, np.inf)
@@ -296,6 +300,8 @@ def _neighbourhood(
                 conflict_inside[i] |= in_junction[j]
                 conflict_pet[i] = min(conflict_pet[i], encroachment)
                 conflict_go_pet[i] = min(conflict_go_pet[i], go_encroachment)
+                if in_junction[j]:
+                    inside_go_pet[i] = min(inside_go_pet[i], go_encroachment)
                 if must_yield[ego_move, other_move]:
                     yield_time[i] = min(yield_time[i], other_arrival)
                     yield_inside[i] |= in_junction[j]
@@ -365,6 +371,7 @@ def _neighbourhood(
         yield_pet=yield_pet,
         conflict_go_pet=conflict_go_pet,
         yield_go_pet=yield_go_pet,
+        inside_go_pet=inside_go_pet,
         leader_gap=ego_leader_gap,
         leader_closing=ego_leader_closing,
         leader_ttc=ego_leader_ttc,

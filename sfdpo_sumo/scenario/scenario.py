@@ -110,6 +110,13 @@ class Settings:
     # every other choice: when to go through a gap, how fast, lanes, and all it does once committed.
     safety_shield: bool = False
     shield_pet: float = 1.0  # s
+    # The shield also minds the vehicles already inside the junction, whoever has the right of way: it
+    # holds an AV at the line for one that has entered (its go-now PET under `shield_pet`), and SUMO
+    # keeps the AV from driving into one once both are inside (speedMode bit 5 off, sim/kernel.py), as
+    # it does for its own drivers; vehicles still approaching stay the learner's. Most crashes left
+    # with the shield were such vehicles: a left-turner waiting at its internal stop point, or one
+    # that had not given way, struck by an AV counting on its priority (experiments/README.md).
+    shield_inside_foes: bool = False
     # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
     # conflict zone (scenario/network.py), at each path's own speed limit inside the junction, not
     # over the whole junction at the present speed: a vehicle past that zone, or waiting short of
@@ -162,6 +169,8 @@ class Settings:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")
+        if self.shield_inside_foes and not self.safety_shield:
+            raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
         if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
             raise UserError(
                 f"option collision_penalty={self.collision_penalty!r} must be a number above 2.5 "

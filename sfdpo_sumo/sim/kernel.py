@@ -32,6 +32,10 @@ AV_SPEED_MODE = 0b100110  # = 38
 # Bit 0 on top, with the env's safety shield: SUMO keeps the AV to a safe speed behind its leader
 # (the same lane or the junction lane it follows), the junction's foes still the learner's.
 SAFE_SPEED_BIT = 0b1
+# Bit 5 off with shield_inside_foes: SUMO keeps the AV from driving into a vehicle that has already
+# entered the junction (its foe leaders there, such as a left-turner waiting at its internal stop
+# point), as it does for its own drivers; foes still approaching remain the learner's (bit 3 off).
+IGNORE_FOES_INSIDE_BIT = 0b100000
 # laneChangeMode 256: no lane changes of SUMO's own; requests from the learner are carried out,
 # avoiding only immediate collisions (bits 8-9 = 1).
 AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
