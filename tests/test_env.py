@@ -413,6 +413,30 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     assert all(m["shield_interventions"] == 0 for m in results[False])
 
 
+def test_the_shield_holds_avs_before_the_line_not_just_past_it():
+    """Braking aimed at the line itself overshot it by a centimetre, so AVs it held stood inside the
+    junction, where it no longer acts (18 such decisions here with shield_stop_margin=0, when written)."""
+    for margin, may_stand_inside in ((0.0, True), (0.5, False)):
+        env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True, shield_stop_margin=margin)
+        standing_inside = standing_before = 0
+        try:
+            for seed in range(6):
+                env.reset(seed=seed)
+                vehicle = env.kernel.connection.vehicle
+                while env.agents:
+                    for agent in env.agents:
+                        if vehicle.getSpeed(agent) < 0.1:
+                            if not vehicle.getLaneID(agent).startswith(":"):
+                                standing_before += 1
+                            elif vehicle.getLanePosition(agent) < 0.5:
+                                standing_inside += 1
+                    env.step(constant((1.0, 0.0))(env.agents))
+        finally:
+            env.close()
+        assert standing_before > 0  # held for priority traffic, at full throttle
+        assert (standing_inside > 0) == may_stand_inside, (margin, standing_inside)
+
+
 def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction():
     """speedMode: the shield adds SUMO's safe speed (bit 0); shield_inside_foes clears bit 5, so SUMO
     keeps an AV from driving into a vehicle already inside the junction, while foes still approaching

@@ -103,8 +103,9 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
         np.testing.assert_array_equal(action, again[agent])  # mean action, contexts from the traffic seed
     assert policy.act({}) == {}
-    # Saved before the pinned settings existed: it saw the linear encoding, no shield, no conflict zones.
-    assert policy.env_options == {"gap_encoding": "linear", "safety_shield": False, "conflict_zones": False}
+    # Saved before the pinned settings existed: the linear encoding, no shield, no zones, the shield's stop at the line.
+    legacy = {"gap_encoding": "linear", "safety_shield": False, "conflict_zones": False, "shield_stop_margin": 0.0}
+    assert policy.env_options == legacy
     save_checkpoint(
         path,
         {
@@ -114,7 +115,7 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         },
     )
     pinned = CheckpointPolicy(path, seed=0).env_options
-    assert pinned == {"gap_encoding": "tanh", "safety_shield": False, "conflict_zones": False}
+    assert pinned == {**legacy, "gap_encoding": "tanh"}
     with pytest.raises(ValueError, match="neighbours setting"):
         policy.act({"av_0": np.zeros(obs_size + 1, np.float32)})
     with pytest.raises(UserError, match="no checkpoint"):

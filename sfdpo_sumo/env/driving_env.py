@@ -628,7 +628,11 @@ class SumoDrivingEnv(ParallelEnv):
                 state.speed,
                 # To the line: inside the junction, braking for one vehicle left AVs standing in
                 # the paths of others (gridlock, experiments/README.md).
-                np.where(view.in_junction[r], np.inf, view.dist_to_entry[r]),
+                np.where(
+                    view.in_junction[r],
+                    np.inf,
+                    np.maximum(view.dist_to_entry[r] - self.settings.shield_stop_margin, 0.0),
+                ),
                 go_pet,
                 float(self.settings.shield_pet),
                 self._decel,

@@ -47,7 +47,12 @@ DEFAULT_PERSONAS = (
 # Settings every training run records in its config, whatever their value, so that a later change of
 # the default cannot change what its checkpoints see; the value is the one runs had before the
 # setting existed, which checkpoints without it are read with (train/trainer.py, train/policy.py).
-PINNED_SETTINGS: dict[str, object] = {"gap_encoding": "linear", "safety_shield": False, "conflict_zones": False}
+PINNED_SETTINGS: dict[str, object] = {
+    "gap_encoding": "linear",
+    "safety_shield": False,
+    "conflict_zones": False,
+    "shield_stop_margin": 0.0,
+}
 
 
 @dataclass
@@ -110,6 +115,11 @@ class Settings:
     # every other choice: when to go through a gap, how fast, lanes, and all it does once committed.
     safety_shield: bool = False
     shield_pet: float = 1.0  # s
+    # m short of the line where the shield's braking aims. Aimed at the line itself (0, runs before
+    # this setting), SUMO's steps overshot it by a centimetre or so: the AV stood inside the junction,
+    # where the shield no longer acts, and the policy drove it on into the vehicles it had been held
+    # for (experiments/README.md).
+    shield_stop_margin: float = 0.5
     # The shield also minds the vehicles already inside the junction, whoever has the right of way: it
     # holds an AV at the line for one that has entered (its go-now PET under `shield_pet`), and SUMO
     # keeps the AV from driving into one once both are inside (speedMode bit 5 off, sim/kernel.py), as
@@ -165,6 +175,7 @@ class Settings:
             "conflict_cost",
             "time_limit_margin",
             "shield_pet",
+            "shield_stop_margin",
         ):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
