@@ -391,10 +391,16 @@ def test_the_shield_brakes_for_the_line_only_when_a_decision_would_commit_to_an_
     )
     speed, dist, go_pet, acceleration = (cases[:, i].copy() for i in range(4))
     rows = np.arange(len(cases))
-    vetoed = shield(acceleration, rows, speed, dist, go_pet, 1.0, decel, dt)
+    vetoed = shield(acceleration, rows, speed, dist, go_pet, 1.0, decel, dt, 0.0)
     assert vetoed == 2
     assert acceleration[0] == pytest.approx(-(10.0**2) / (2 * 30.0))  # stops exactly at the line
     assert acceleration[1:4].tolist() == [4.0, 4.0, 4.0] and acceleration[4] == 0.0
+    # With a margin the stop aims that far short of the line; an AV inside the margin, short of the
+    # line and able to stop before it, is still held rather than taken for committed.
+    speed, dist, go_pet = np.array([10.0, 1.0]), np.array([30.0, 0.3]), np.array([-1.0, -1.0])
+    acceleration = np.array([4.0, 1.0])
+    assert shield(acceleration, np.arange(2), speed, dist, go_pet, 1.0, decel, dt, 0.5) == 2
+    assert acceleration[0] == pytest.approx(-(10.0**2) / (2 * 29.5)) and acceleration[1] == pytest.approx(-1.0)
 
 
 def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
@@ -418,7 +424,7 @@ def test_the_shield_holds_avs_before_the_line_not_just_past_it():
     junction, where it no longer acts (18 such decisions here with shield_stop_margin=0, when written)."""
     for margin, may_stand_inside in ((0.0, True), (0.5, False)):
         env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True, shield_stop_margin=margin)
-        standing_inside = standing_before = 0
+        standing_inside = standing_before = interventions = 0
         try:
             for seed in range(6):
                 env.reset(seed=seed)
@@ -431,9 +437,10 @@ def test_the_shield_holds_avs_before_the_line_not_just_past_it():
                             elif vehicle.getLanePosition(agent) < 0.5:
                                 standing_inside += 1
                     env.step(constant((1.0, 0.0))(env.agents))
+                interventions += env.shield_interventions
         finally:
             env.close()
-        assert standing_before > 0  # held for priority traffic, at full throttle
+        assert interventions > 0 and standing_before > 0  # held for priority traffic, at full throttle
         assert (standing_inside > 0) == may_stand_inside, (margin, standing_inside)
 
 
@@ -455,6 +462,23 @@ def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction(
             env.close()
     with pytest.raises(UserError, match="safety_shield=true"):
         make_env("crossing", shield_inside_foes=True)
+    with pytest.raises(UserError, match="true or false"):
+        make_env("crossing", safety_shield=True, shield_inside_foes="False")
+
+
+def test_with_shield_inside_foes_major_road_avs_are_held_for_vehicles_already_in_the_junction():
+    """Straight on the major road an AV gives way to nobody, so the plain shield never acts on it;
+    with shield_inside_foes it holds one at the line for a vehicle that has entered the junction."""
+    interventions = {}
+    for inside in (False, True):
+        env = make_env("crossing", av_routes=("W_E", "E_W"), safety_shield=True, shield_inside_foes=inside)
+        try:
+            interventions[inside] = [
+                run_episode(env, constant((1.0, 0.0)), seed)["shield_interventions"] for seed in range(4)
+            ]
+        finally:
+            env.close()
+    assert sum(interventions[False]) == 0 and sum(interventions[True]) > 0, interventions
 
 
 def test_conflict_zones_change_only_the_gap_acceptance_fields():

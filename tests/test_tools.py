@@ -104,7 +104,13 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         np.testing.assert_array_equal(action, again[agent])  # mean action, contexts from the traffic seed
     assert policy.act({}) == {}
     # Saved before the pinned settings existed: the linear encoding, no shield, no zones, the shield's stop at the line.
-    legacy = {"gap_encoding": "linear", "safety_shield": False, "conflict_zones": False, "shield_stop_margin": 0.0}
+    legacy = {
+        "gap_encoding": "linear",
+        "safety_shield": False,
+        "conflict_zones": False,
+        "shield_stop_margin": 0.0,
+        "shield_inside_foes": False,
+    }
     assert policy.env_options == legacy
     save_checkpoint(
         path,

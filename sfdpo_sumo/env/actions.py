@@ -39,15 +39,17 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
 
 
 @njit(cache=True)
-def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt):
+def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt, margin):
     """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns how many.
 
     room[i]: metres agent i may still drive and stop short of the vehicles it must give way to (to
     the junction's entry; inf: no limit, as inside the junction). An AV is committed once it
     can no longer stop within its room at its comfortable decel. A decision that would leave it
-    committed at the next decision, while even full acceleration would meet that vehicle less than
-    `min_pet` s apart, becomes the constant braking that stops it at the end of its room. AVs
-    already committed keep their action: braking then would leave them standing in the other's way.
+    unable to stop `margin` m short of the end of its room at the next decision, while even full
+    acceleration would meet that vehicle less than `min_pet` s apart, becomes the constant braking
+    that stops it there (SUMO's steps overshoot a stop by a centimetre or so; the margin keeps that
+    outside the junction). AVs already committed keep their action: braking then would leave them
+    standing in the other's way; one inside the margin, not yet past the line, is still held.
     """
     vetoed = 0
     for i in range(rows.size):
@@ -57,15 +59,16 @@ def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt):
             continue
         if d - v * v / (2.0 * decel) < 0.0:
             continue  # committed already
+        aim = max(d - margin, 0.0)
         # Where this decision leaves it: speed and distance after dt at `a` (stopping on the way).
         if a < 0.0 and v + a * dt <= 0.0:
             v_next, travelled = 0.0, v * v / (-2.0 * a)
         else:
             v_next = v + a * dt
             travelled = 0.5 * (v + v_next) * dt
-        if d - travelled - v_next * v_next / (2.0 * decel) >= 0.0:
-            continue  # it could still stop at the next decision
-        stop = -v * v / (2.0 * d) if d > STOP_LINE_MIN else -v / dt
+        if aim - travelled - v_next * v_next / (2.0 * decel) >= 0.0:
+            continue  # it could still stop short of the aim at the next decision
+        stop = -v * v / (2.0 * aim) if aim > STOP_LINE_MIN else -v / dt
         acceleration[i] = max(min(a, stop), -decel)
         vetoed += 1
     return vetoed

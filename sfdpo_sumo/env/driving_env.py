@@ -628,15 +628,12 @@ class SumoDrivingEnv(ParallelEnv):
                 state.speed,
                 # To the line: inside the junction, braking for one vehicle left AVs standing in
                 # the paths of others (gridlock, experiments/README.md).
-                np.where(
-                    view.in_junction[r],
-                    np.inf,
-                    np.maximum(view.dist_to_entry[r] - self.settings.shield_stop_margin, 0.0),
-                ),
+                np.where(view.in_junction[r], np.inf, view.dist_to_entry[r]),
                 go_pet,
                 float(self.settings.shield_pet),
                 self._decel,
                 float(self.settings.decision_interval),
+                float(self.settings.shield_stop_margin),
             )
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 

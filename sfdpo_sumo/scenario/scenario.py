@@ -52,6 +52,7 @@ PINNED_SETTINGS: dict[str, object] = {
     "safety_shield": False,
     "conflict_zones": False,
     "shield_stop_margin": 0.0,
+    "shield_inside_foes": False,
 }
 
 
@@ -178,8 +179,11 @@ class Settings:
             "shield_stop_margin",
         ):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")
+        for name in ("safety_shield", "shield_inside_foes", "conflict_zones"):
+            if not isinstance(getattr(self, name), bool):
+                raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
         if self.shield_inside_foes and not self.safety_shield:
             raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
         if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
