@@ -52,11 +52,17 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
+# Settings `make train` trains (and so evaluates) with: the safety shield, stopping short of the line
+# and minding the vehicles already in the junction, with PETs where paths meet, as Table 1's shield
+# rows (README, Results). `make train TRAIN_SET=` trains the bare policy.
+TRAIN_SET ?= safety_shield=true conflict_zones=true shield_inside_foes=true
+
 # Trains ALGO on SCENARIO, then evaluates the best checkpoint on held-out traffic seeds (EVAL_SEED..).
-# A run folder that exists is resumed, so `make train` again continues it.
+# A run folder that exists is resumed (with the settings it started with), so `make train` again continues it.
 train: $(STAMP)
 	$(PY) -m sfdpo_sumo train --scenario $(SCENARIO) --algo $(ALGO) $(if $(STEPS),--steps $(STEPS)) --seed $(SEED) \
-		--workers $(WORKERS) --out $(RUN) $$(test -f $(RUN)/checkpoints/latest.pt && echo --resume)
+		--workers $(WORKERS) --out $(RUN) $(if $(TRAIN_SET),--set $(TRAIN_SET)) \
+		$$(test -f $(RUN)/checkpoints/latest.pt && echo --resume)
 	$(PY) -m sfdpo_sumo evaluate --checkpoint $(CHECKPOINT) --scenario $(SCENARIO) --episodes $(EVAL_EPISODES) \
 		--seed $(EVAL_SEED) --out $(RUN)/eval-heldout
 
