@@ -36,7 +36,15 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
 CONFIGS = HERE / "configs"  # tuned settings per algorithm, written by experiments/tuning/run.py
-METRICS = ("success_rate", "disparity_ratio", "deadlocks", "collisions", "mean_travel_time_av", "mean_travel_time_hv")
+METRICS = (
+    "success_rate",
+    "disparity_ratio",
+    "deadlocks",
+    "collisions",
+    "timeouts",
+    "mean_travel_time_av",
+    "mean_travel_time_hv",
+)
 
 
 def sh(*args: str) -> None:
@@ -203,6 +211,7 @@ def evaluate_all(config: dict, eval_seed: int, out_name: str, skip_evaluated: bo
 
 def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
     rows = []
+    per_traffic: dict[str, pd.Series] = {}  # each method's success per traffic seed, over its runs
     scenario = RESULTS / config["scenario"]
     for name in [*config["methods"], "sumo"]:
         per_seed, pooled = [], []
@@ -234,11 +243,20 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
             values = episodes_all[metric].dropna()
             row[f"{metric}_se"] = values.std(ddof=1) / max(len(values), 1) ** 0.5
         row["disparity_ratio_median"] = episodes_all["disparity_ratio"].median()
+        per_traffic[name] = episodes_all.groupby("seed")["success_rate"].mean()
         paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
             row[f"paper_{metric}"] = paper.get(metric, float("nan"))
         rows.append(row)
     table = pd.DataFrame(rows)
+    # Against SUMO's driver on the same traffic, seed by seed: the episodes' own difficulty (a queue
+    # that times out every driver) cancels out, so this difference is far less noisy than the two se.
+    if "sumo" in per_traffic:
+        for index, name in table["method"].items():
+            difference = (per_traffic[name] - per_traffic["sumo"]).dropna()
+            if name != "sumo" and len(difference) > 1:
+                table.loc[index, "success_vs_sumo"] = difference.mean()
+                table.loc[index, "success_vs_sumo_se"] = difference.std(ddof=1) / len(difference) ** 0.5
     stem = table_name(config)
     table.to_csv(RESULTS / f"{stem}{suffix}.csv", index=False)
     _markdown(table, config, RESULTS / f"{stem}{suffix}.md", out_name)
@@ -296,11 +314,13 @@ def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> N
         "Success, disparity and the rest: mean ± std over training seeds of each run's episode mean; "
         "`se`: the standard error of the success rate over all the method's episodes (the evaluation's own "
         "noise); `median`: the median episode disparity ratio (the mean is pulled up by episodes in which an "
-        "AV crashed early or stood).",
+        "AV crashed early or stood); `vs SUMO`: the success rate's difference from SUMO's driver on the same "
+        "traffic seeds, seed by seed (points, ± its standard error over the seeds).",
         "",
-        "| method | success rate (%) | se | paper | disparity ratio | median | paper | deadlocks / episode | paper "
-        "| collisions / episode | AV travel time (s) | HV travel time (s) | training wall time (s) | agent-steps |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| method | success rate (%) | se | vs SUMO | paper | disparity ratio | median | paper | deadlocks / episode "
+        "| paper | collisions / episode | timeouts / episode | AV travel time (s) | HV travel time (s) "
+        "| training wall time (s) | agent-steps |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, row in table.iterrows():
         train = (
@@ -308,12 +328,18 @@ def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> N
             if "train_wall_s_mean" in row and not pd.isna(row["train_wall_s_mean"])
             else ("", "")
         )
+        versus = (
+            f"{100 * row['success_vs_sumo']:+.2f} ± {100 * row['success_vs_sumo_se']:.2f}"
+            if not pd.isna(row.get("success_vs_sumo", float("nan")))
+            else ""
+        )
         lines.append(
             f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {100 * row['success_rate_se']:.1f} | "
-            f"{_paper(row, 'success_rate', 100)} | {_cell(row, 'disparity_ratio', 2)} | "
+            f"{versus} | {_paper(row, 'success_rate', 100)} | {_cell(row, 'disparity_ratio', 2)} | "
             f"{row['disparity_ratio_median']:.2f} | {_paper(row, 'disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
-            f"{_paper(row, 'deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'mean_travel_time_av', 1)} | "
-            f"{_cell(row, 'mean_travel_time_hv', 1)} | {train[0]} | {train[1]} |"
+            f"{_paper(row, 'deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'timeouts', 2)} | "
+            f"{_cell(row, 'mean_travel_time_av', 1)} | {_cell(row, 'mean_travel_time_hv', 1)} | "
+            f"{train[0]} | {train[1]} |"
         )
     path.write_text("\n".join(lines) + "\n")
 
