@@ -103,7 +103,8 @@ def refuse_other_settings(run: Path, algo_settings: dict, env_options: dict) -> 
 
 def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = False) -> None:
     folder = RESULTS / config["scenario"] / name / str(seed)
-    run = REPO / "runs" / "table1" / f"{name}-s{seed}"
+    # One folder per scenario: the crossing's and crossing-allav's studies share method names.
+    run = REPO / "runs" / "table1" / config["scenario"] / f"{name}-s{seed}"
     if (folder / "best_policy.pt").exists():
         print(f"{name} seed {seed}: committed, skipped")
         return
