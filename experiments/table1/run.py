@@ -32,19 +32,13 @@ from pathlib import Path
 import pandas as pd
 import torch
 
+from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
 CONFIGS = HERE / "configs"  # tuned settings per algorithm, written by experiments/tuning/run.py
-METRICS = (
-    "success_rate",
-    "disparity_ratio",
-    "deadlocks",
-    "collisions",
-    "timeouts",
-    "mean_travel_time_av",
-    "mean_travel_time_hv",
-)
+METRICS = HEADLINE_METRICS  # the figures every summary shows, timeouts included
 
 
 def sh(*args: str) -> None:
