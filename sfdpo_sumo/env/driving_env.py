@@ -191,7 +191,9 @@ class SumoDrivingEnv(ParallelEnv):
         self._collisions = []
         self._pending = set(self.possible_agents)
         self._last_obs = {}
-        self._yield_go_pet: dict[str, float] = {}  # per agent, at its latest observation (the shield's input)
+        self._shield_go_pet: dict[
+            str, float
+        ] = {}  # per agent at its latest observation: the go-now PET the shield holds it for
         self.shield_interventions = 0  # decisions the safety shield changed in this episode
         self._done = False
         newcomers, latest = self._advance_until_agents()
@@ -621,7 +623,7 @@ class SumoDrivingEnv(ParallelEnv):
             float(self.settings.decision_interval),
         )
         if self.settings.safety_shield:
-            go_pet = np.array([self._yield_go_pet.get(a, np.inf) for a in live])
+            go_pet = np.array([self._shield_go_pet.get(a, np.inf) for a in live])
             self.shield_interventions += shield(
                 acceleration,
                 r,
@@ -666,7 +668,7 @@ class SumoDrivingEnv(ParallelEnv):
         time_in = (state.time - self.traffic.depart[slots]) / np.array([self._time_limit[a] for a in ids])
         if s.safety_shield:
             held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield_inside_foes else near.yield_go_pet
-            self._yield_go_pet.update(zip(ids, held_for.tolist()))
+            self._shield_go_pet.update(zip(ids, held_for.tolist()))
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
         return build_observations(
             state,
