@@ -481,6 +481,33 @@ def test_with_shield_inside_foes_major_road_avs_are_held_for_vehicles_already_in
     assert sum(interventions[False]) == 0 and sum(interventions[True]) > 0, interventions
 
 
+def test_shield_coordination_holds_an_av_for_an_av_with_the_right_of_way_that_sets_off_with_it():
+    """Every vehicle an AV at full throttle: the shield alone held pairs of AVs at their lines for
+    other traffic and released them in the same decision, and they met (2 AVs in 1 crash over these
+    12 episodes when written); reading the AVs' decisions together, it holds the one that gives way."""
+    from sfdpo_sumo.errors import UserError
+
+    results = {}
+    for coordinated in (False, True):
+        env = make_env(
+            "crossing-allav",
+            safety_shield=True,
+            conflict_zones=True,
+            shield_inside_foes=True,
+            shield_coordination=coordinated,
+        )
+        try:
+            results[coordinated] = [run_episode(env, constant((1.0, 0.0)), seed) for seed in range(12)]
+        finally:
+            env.close()
+    crashes = {k: sum(m["av_collisions"] for m in v) for k, v in results.items()}
+    assert crashes[False] > 0 and crashes[True] == 0, crashes
+    held = {k: sum(m["shield_interventions"] for m in v) for k, v in results.items()}
+    assert held[True] > held[False], held
+    with pytest.raises(UserError, match="safety_shield=true"):
+        make_env("crossing", shield_coordination=True)
+
+
 def test_conflict_zones_change_only_the_gap_acceptance_fields():
     """With conflict zones the junction's times and PETs are taken where paths meet: they change
     (and some foes, past their zone, drop out), while every other field of the observation stays."""

@@ -135,8 +135,8 @@ def reference_neighbourhood(
     move = view.next_movement
 
     def pair_times(ego: int) -> tuple:
-        """Per other vehicle: its arrival and clearance, ego's (held speed and go-now), and whether
-        the two still meet; over the junction, or at their conflict zone."""
+        """Per other vehicle: its arrival and clearance, ego's (held speed and go-now), whether the
+        two still meet, and its arrival were it to go now; over the junction, or at their conflict zone."""
         top = view.speed_limit[ego]
         if zones is None:
             to_entry = 0.0 if view.in_junction[ego] else view.dist_to_entry[ego]
@@ -144,10 +144,15 @@ def reference_neighbourhood(
             go_past = reference_time_to_cover(view.dist_to_exit[ego], state.speed[ego], accel_max, top)
             ones = np.ones(n)
             ego_times = (arrival[ego] * ones, clearance[ego] * ones, go_to * ones, go_past * ones)
-            return arrival, clearance, *ego_times, np.ones(n, bool)
+            other_go = np.where(
+                view.in_junction,
+                0.0,
+                reference_time_to_cover(view.dist_to_entry, state.speed, accel_max, view.speed_limit),
+            )
+            return arrival, clearance, *ego_times, np.ones(n, bool), other_go
         length, path_speed, entry, exit_ = zones
         if move[ego] < 0:  # no junction ahead: it meets nobody
-            return (*(np.zeros(n),) * 6, np.zeros(n, bool))
+            return (*(np.zeros(n),) * 6, np.zeros(n, bool), np.zeros(n))
         driven = np.where(move >= 0, length[move] - view.dist_to_exit, 0.0)
         before = np.maximum(-driven, 0.0)
         inside_pace = np.maximum(np.minimum(state.speed, path_speed[move]), 1.0)
@@ -157,13 +162,14 @@ def reference_neighbourhood(
             first = np.minimum(np.maximum(distance, 0.0), before[v])
             return first / pace[v] + np.maximum(distance - first, 0.0) / inside_pace[v]
 
-        def go(distance: float) -> float:
-            if distance <= before[ego]:
-                return reference_time_to_cover(max(distance, 0.0), state.speed[ego], accel_max, top)
-            v = state.speed[ego]
-            entry_speed = min(np.sqrt(v * v + 2 * accel_max * before[ego]), max(top, v), path_speed[move[ego]])
-            return reference_time_to_cover(before[ego], v, accel_max, top) + reference_time_to_cover(
-                distance - before[ego], entry_speed, accel_max, path_speed[move[ego]]
+        def go(distance: float, vehicle: int) -> float:
+            """At full acceleration: up to its lane's limit to the entry, then to its path's."""
+            v, top, inside = state.speed[vehicle], view.speed_limit[vehicle], path_speed[move[vehicle]]
+            if distance <= before[vehicle]:
+                return reference_time_to_cover(max(distance, 0.0), v, accel_max, top)
+            entry_speed = min(np.sqrt(v * v + 2 * accel_max * before[vehicle]), max(top, v), inside)
+            return reference_time_to_cover(before[vehicle], v, accel_max, top) + reference_time_to_cover(
+                distance - before[vehicle], entry_speed, accel_max, inside
             )
 
         ego_to = entry[move[ego], move] - driven[ego]
@@ -175,9 +181,10 @@ def reference_neighbourhood(
             held(other_past, others),
             held(ego_to, ego),
             held(ego_past, ego),
-            np.array([go(d) for d in ego_to]),
-            np.array([go(d) for d in ego_past]),
+            np.array([go(d, ego) for d in ego_to]),
+            np.array([go(d, ego) for d in ego_past]),
             (ego_past > 0) & (other_past > 0),
+            np.array([go(d, j) if move[j] >= 0 else np.inf for j, d in enumerate(other_to)]),
         )
 
     def foes(i: int, j: np.ndarray) -> np.ndarray:
@@ -216,12 +223,17 @@ def reference_neighbourhood(
     per_agent |= {"conflict_inside": np.zeros(a, bool), "yield_inside": np.zeros(a, bool)}
     per_agent |= {"leader_gap": np.full(a, np.inf), "leader_closing": np.zeros(a), "leader_ttc": np.full(a, np.inf)}
     agent_distance, agent_conflict = np.zeros((a, a)), np.zeros((a, a), bool)
+    agent_yield_start_pet = np.full((a, a), np.inf)
 
     others = np.arange(n)
     for i, ego in enumerate(agents):
-        other_arrival, other_clearance, ego_arrival, ego_clearance, go_arrival, go_clearance, meet = pair_times(ego)
+        times = pair_times(ego)
+        other_arrival, other_clearance, ego_arrival, ego_clearance, go_arrival, go_clearance, meet, other_go = times
         encroachment = np.maximum(other_arrival - ego_clearance, ego_arrival - other_clearance)
         go_encroachment = np.maximum(other_arrival - go_clearance, go_arrival - other_clearance)
+        # Both going now: the other at the earlier of its held pace and full acceleration.
+        start_arrival = np.minimum(other_arrival, other_go)
+        start_encroachment = np.maximum(start_arrival - go_clearance, go_arrival - other_clearance)
         d = np.linalg.norm(position - position[ego], axis=1)
         in_range = (others != ego) & (d <= radius)
         # The ego frame: rows are ego's forward axis and its left (90 degrees anticlockwise).
@@ -269,7 +281,16 @@ def reference_neighbourhood(
         agent_distance[i] = np.where(in_range, d, np.inf)[agents]
         agent_distance[i, i] = 0.0
         agent_conflict[i] = foes(ego, agents)
-    return per_slot | per_agent | {"agent_distance": agent_distance, "agent_conflict": agent_conflict}
+        agent_yield_start_pet[i] = np.where(yield_to, start_encroachment, np.inf)[agents]
+    return (
+        per_slot
+        | per_agent
+        | {
+            "agent_distance": agent_distance,
+            "agent_conflict": agent_conflict,
+            "agent_yield_start_pet": agent_yield_start_pet,
+        }
+    )
 
 
 def random_zones(rng: np.random.Generator, movements: int, view: SimpleNamespace) -> tuple:

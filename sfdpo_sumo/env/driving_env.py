@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -194,6 +195,8 @@ class SumoDrivingEnv(ParallelEnv):
         self._shield_go_pet: dict[
             str, float
         ] = {}  # per agent at its latest observation: the go-now PET the shield holds it for
+        # per agent: the other agents it gives way to, and its go-now PET with each should it go too
+        self._shield_start_pet: dict[str, dict[str, float]] = {}
         self.shield_interventions = 0  # decisions the safety shield changed in this episode
         self._done = False
         newcomers, latest = self._advance_until_agents()
@@ -624,19 +627,31 @@ class SumoDrivingEnv(ParallelEnv):
         )
         if self.settings.safety_shield:
             go_pet = np.array([self._shield_go_pet.get(a, np.inf) for a in live])
-            self.shield_interventions += shield(
-                acceleration,
-                r,
-                state.speed,
-                # To the line: inside the junction, braking for one vehicle left AVs standing in
-                # the paths of others (gridlock, experiments/README.md).
-                np.where(view.in_junction[r], np.inf, view.dist_to_entry[r]),
-                go_pet,
-                float(self.settings.shield_pet),
-                self._decel,
-                float(self.settings.decision_interval),
-                float(self.settings.shield_stop_margin),
+            # To the line: inside the junction, braking for one vehicle left AVs standing in the
+            # paths of others (gridlock, experiments/README.md).
+            room = np.where(view.in_junction[r], np.inf, view.dist_to_entry[r])
+            held = partial(
+                shield,
+                rows=r,
+                speed=state.speed,
+                room=room,
+                min_pet=float(self.settings.shield_pet),
+                decel=self._decel,
+                dt=float(self.settings.decision_interval),
+                margin=float(self.settings.shield_stop_margin),
             )
+            if self.settings.shield_coordination:
+                # Two AVs held at their lines for each other's traffic were released in the same
+                # decision and met: each had taken the other, standing, for a car creeping at 1 m/s.
+                # So an AV also gives way to each AV with the right of way whose own decision,
+                # shielded, is to speed up, as to one setting off now at full acceleration.
+                first = acceleration.copy()
+                held(first, yield_go_pet=go_pet)
+                going = {a for a, accel in zip(live, first) if accel > 0.0}
+                for i, agent in enumerate(live):
+                    foes = self._shield_start_pet.get(agent, {})
+                    go_pet[i] = min([go_pet[i], *(pet for foe, pet in foes.items() if foe in going)])
+            self.shield_interventions += held(acceleration, yield_go_pet=go_pet)
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:
@@ -669,6 +684,10 @@ class SumoDrivingEnv(ParallelEnv):
         if s.safety_shield:
             held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield_inside_foes else near.yield_go_pet
             self._shield_go_pet.update(zip(ids, held_for.tolist()))
+            if s.shield_coordination:
+                for i, agent in enumerate(ids):
+                    finite = np.flatnonzero(np.isfinite(near.agent_yield_start_pet[i]))
+                    self._shield_start_pet[agent] = {ids[k]: float(near.agent_yield_start_pet[i, k]) for k in finite}
         route_length = self.traffic.plans.length[self.traffic.plan[slots]]
         return build_observations(
             state,

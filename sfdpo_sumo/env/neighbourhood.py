@@ -45,6 +45,10 @@ class Neighbourhood(NamedTuple):
     ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
     agent_distance: np.ndarray  # [A, A] distances between agents (inf beyond the radius)
     agent_conflict: np.ndarray  # [A, A] agents whose paths conflict at their (same) next junction
+    # [A, A] ego's go-now PET with another agent it must give way to (inf: none), that agent taken to
+    # set off now at full acceleration too (the earlier of that and its held pace's arrival): what
+    # the shield holds ego for when that agent's own decision is to go (shield_coordination).
+    agent_yield_start_pet: np.ndarray
     # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
     # [A] s until the soonest of them reaches the junction (with zones: its zone with ego; 0 if in it)
     conflict_time: np.ndarray
@@ -71,6 +75,7 @@ class Neighbourhood(NamedTuple):
         return Neighbourhood(*(field[selection] for field in self))._replace(
             agent_distance=self.agent_distance[np.ix_(selection, selection)],
             agent_conflict=self.agent_conflict[np.ix_(selection, selection)],
+            agent_yield_start_pet=self.agent_yield_start_pet[np.ix_(selection, selection)],
         )
 
 
@@ -223,6 +228,7 @@ def _neighbourhood(
         pace_inside[j] = max(min(speed[j], path_speed[movement[j]]), 1.0) if known else pace[j]
         before[j] = max(-into_path[j], 0.0)
     pet_with = np.full(n, np.inf)  # ego's PET with each vehicle (this agent's row; inf: no conflict)
+    start_with = np.full(n, np.inf)  # its go-now PET with each it gives way to, that one going now too
 
     index = np.full((a, k), -1, np.int64)
     present = np.zeros((a, k), np.bool_)
@@ -242,6 +248,7 @@ def _neighbourhood(
     ttc = np.full((a, k), np.inf)
     agent_distance = np.empty((a, a))
     agent_conflict = np.zeros((a, a), np.bool_)
+    agent_yield_start_pet = np.full((a, a), np.inf)
     conflict_time = np.full(a, np.inf)
     conflict_inside = np.zeros(a, np.bool_)
     yield_time = np.full(a, np.inf)
@@ -273,10 +280,14 @@ def _neighbourhood(
             distance[j] = d if (j != ego and d <= radius) else np.inf
             taken[j] = False
             pet_with[j] = np.inf
+            start_with[j] = np.inf
             # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
             if j != ego and ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]:
                 other_move = movement[j]
                 other_arrival, other_clearance = arrival[j], clearance[j]
+                other_go_arrival = (
+                    0.0 if in_junction[j] else time_to_cover(dist_to_entry[j], speed[j], accel_max, speed_limit[j])
+                )
                 ego_arrival, ego_clearance = arrival[ego], clearance[ego]
                 ego_go_arrival, ego_go_clearance = go_arrival, go_clearance
                 if use_zones:
@@ -288,6 +299,9 @@ def _neighbourhood(
                         continue  # one of the two is through the zone: they no longer meet
                     other_arrival = held_time(other_to_zone, before[j], pace[j], pace_inside[j])
                     other_clearance = held_time(other_past_zone, before[j], pace[j], pace_inside[j])
+                    other_go_arrival = go_time(
+                        other_to_zone, before[j], speed[j], accel_max, speed_limit[j], path_speed[other_move]
+                    )
                     ego_arrival = held_time(to_zone, before[ego], pace[ego], pace_inside[ego])
                     ego_clearance = held_time(past_zone, before[ego], pace[ego], pace_inside[ego])
                     top, top_inside = speed_limit[ego], path_speed[ego_move]
@@ -307,10 +321,14 @@ def _neighbourhood(
                     yield_inside[i] |= in_junction[j]
                     yield_pet[i] = min(yield_pet[i], encroachment)
                     yield_go_pet[i] = min(yield_go_pet[i], go_encroachment)
+                    start_with[j] = max(
+                        min(other_arrival, other_go_arrival) - ego_go_clearance, ego_go_arrival - other_clearance
+                    )
         for i2 in range(a):
             other = agent_rows[i2]
             agent_distance[i, i2] = 0.0 if i2 == i else distance[other]
             agent_conflict[i, i2] = ego_move >= 0 and movement[other] >= 0 and conflicts[ego_move, movement[other]]
+            agent_yield_start_pet[i, i2] = start_with[other]
         to_ego_frame = heading[ego].conjugate()
         # K nearest, nearest first, by selection (K is small); ties go to the lower row.
         for slot in range(k):
@@ -363,6 +381,7 @@ def _neighbourhood(
         ttc=ttc,
         agent_distance=agent_distance,
         agent_conflict=agent_conflict,
+        agent_yield_start_pet=agent_yield_start_pet,
         conflict_time=conflict_time,
         conflict_inside=conflict_inside,
         conflict_pet=conflict_pet,

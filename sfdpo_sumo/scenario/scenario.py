@@ -53,6 +53,7 @@ PINNED_SETTINGS: dict[str, object] = {
     "conflict_zones": False,
     "shield_stop_margin": 0.0,
     "shield_inside_foes": False,
+    "shield_coordination": False,
 }
 
 
@@ -128,6 +129,11 @@ class Settings:
     # with the shield were such vehicles: a left-turner waiting at its internal stop point, or one
     # that had not given way, struck by an AV counting on its priority (experiments/README.md).
     shield_inside_foes: bool = False
+    # The shield reads the AVs' decisions together: an AV also gives way to every AV with the right of
+    # way whose own (shielded) decision is to speed up, taken to set off now at full acceleration.
+    # Without it, two AVs held at their lines were released in the same decision and met, each having
+    # taken the other, standing, for a car creeping at 1 m/s (experiments/README.md).
+    shield_coordination: bool = False
     # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
     # conflict zone (scenario/network.py), at each path's own speed limit inside the junction, not
     # over the whole junction at the present speed: a vehicle past that zone, or waiting short of
@@ -181,11 +187,13 @@ class Settings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")
-        for name in ("safety_shield", "shield_inside_foes", "conflict_zones"):
+        for name in ("safety_shield", "shield_inside_foes", "shield_coordination", "conflict_zones"):
             if not isinstance(getattr(self, name), bool):
                 raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
         if self.shield_inside_foes and not self.safety_shield:
             raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
+        if self.shield_coordination and not self.safety_shield:
+            raise UserError("option shield_coordination=true is part of the safety shield; set safety_shield=true too")
         if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
             raise UserError(
                 f"option collision_penalty={self.collision_penalty!r} must be a number above 2.5 "
