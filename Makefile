@@ -77,15 +77,18 @@ eval: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m sfdpo_sumo bench --scenario $(SCENARIO) --out $(OUT)/bench-$(SCENARIO).json
 
-# The paper's Table 1 on the crossing (experiments/table1/): trains what is not committed yet.
-# TABLE1_CONFIG=experiments/table1/config-allav.toml: the same study on crossing-allav.
-TABLE1_CONFIG ?= experiments/table1/config.toml
+# The paper's Table 1 in both regimes (experiments/table1/): the crossing, then crossing-allav (every
+# vehicle an AV); trains what is not committed yet, then writes table1-regimes.{md,png} from both.
+# TABLE1_CONFIGS=experiments/table1/config.toml: one study only.
+TABLE1_CONFIGS ?= experiments/table1/config.toml experiments/table1/config-allav.toml
 table1: $(STAMP)
-	$(PY) experiments/table1/run.py --config $(TABLE1_CONFIG)
+	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --config $$config || exit 1; done
+	$(PY) experiments/table1/run.py --regimes
 
-# Re-evaluates the committed policies and regenerates experiments/results/table1.csv in minutes.
+# Re-evaluates the committed policies of both regimes and regenerates their tables.
 table1-eval: $(STAMP)
-	$(PY) experiments/table1/run.py --eval --config $(TABLE1_CONFIG)
+	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --eval --config $$config || exit 1; done
+	$(PY) experiments/table1/run.py --regimes
 
 # The tuning study (experiments/tuning/): the same trials and budget per method; resumes after a kill.
 # Its best settings go to experiments/table1/configs/, which `make table1` then trains with.

@@ -7,6 +7,7 @@ held-out traffic, add the sumo policy as reference, and write experiments/result
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
     python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
     python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
+    python experiments/table1/run.py --regimes   # both regimes' tables side by side (after both studies)
 
 Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
 the study can be spread over several sittings; each finished run is written there at once. The
@@ -361,6 +362,111 @@ def _figure(table: pd.DataFrame, path: Path) -> None:
     plt.close(figure)
 
 
+REGIMES = (HERE / "config.toml", HERE / "config-allav.toml")  # the crossing, then every vehicle an AV
+
+
+def regimes_table(configs: tuple[Path, ...] = REGIMES) -> pd.DataFrame:
+    """Both regimes' Table 1 side by side, with the paper's crossing figures: experiments/results/
+    table1-regimes.{md,png}, from each study's table1*.csv (run its study or --eval first)."""
+    frames = []
+    for path in configs:
+        config = tomllib.loads(path.read_text())
+        table_file = RESULTS / f"{table_name(config)}.csv"
+        if not table_file.exists():
+            raise SystemExit(f"{table_file} is missing: run `python experiments/table1/run.py --config {path}` first")
+        frame = pd.read_csv(table_file)
+        frame["scenario"] = config["scenario"]
+        frames.append(frame)
+    table = pd.concat(frames, ignore_index=True)
+    scenarios = list(dict.fromkeys(table["scenario"]))
+    methods = list(dict.fromkeys(table["method"]))
+    paper = tomllib.loads(configs[0].read_text()).get("paper", {})
+    header = ["method"]
+    for scenario in scenarios:
+        header += [f"{scenario}: {name}" for name in ("success (%)", "vs SUMO", "disparity", "deadlocks", "collisions")]
+    header += ["paper: success (%)", "paper: disparity", "paper: deadlocks"]
+    lines = [
+        "# Table 1 in both regimes",
+        "",
+        "Each regime's study (experiments/table1/README.md): 3 training seeds per method, each run's best "
+        "policy on 100 held-out traffic seeds from 5000. Success: mean ± std over the training seeds; "
+        "`vs SUMO`: the success rate's difference from SUMO's driver on the same traffic seeds, seed by "
+        "seed (points ± its standard error); disparity, deadlocks and collisions per episode: means over "
+        "the training seeds. The paper reports the crossing only, with every vehicle a learning agent.",
+        "",
+        "| " + " | ".join(header) + " |",
+        "|" + "---|" * len(header),
+    ]
+    for method in methods:
+        cells = [method]
+        for scenario in scenarios:
+            row = table[(table["method"] == method) & (table["scenario"] == scenario)]
+            if row.empty:
+                cells += [""] * 5
+                continue
+            r = row.iloc[0]
+            versus = r.get("success_vs_sumo", float("nan"))
+            cells += [
+                f"{100 * r['success_rate_mean']:.1f} ± {100 * r['success_rate_std']:.1f}",
+                "" if pd.isna(versus) else f"{100 * versus:+.2f} ± {100 * r['success_vs_sumo_se']:.2f}",
+                f"{r['disparity_ratio_mean']:.2f}",
+                f"{r['deadlocks_mean']:.2f}",
+                f"{r['collisions_mean']:.2f}",
+            ]
+        figures = paper.get(method, {})
+        cells += [
+            f"{100 * figures['success_rate']:.2f}" if "success_rate" in figures else "",
+            f"{figures['disparity_ratio']:.2f}" if "disparity_ratio" in figures else "",
+            f"{figures['deadlocks']:.2f}" if "deadlocks" in figures else "",
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    (RESULTS / "table1-regimes.md").write_text("\n".join(lines) + "\n")
+    _regimes_figure(table, scenarios, methods, paper, RESULTS / "table1-regimes.png")
+    return table
+
+
+def _regimes_figure(table: pd.DataFrame, scenarios: list, methods: list, paper: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    figure, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    width = 0.8 / (len(scenarios) + 1)
+    where = np.arange(len(methods))
+    for axis, metric, title in zip(
+        axes,
+        ("success_rate", "disparity_ratio", "deadlocks"),
+        ("success rate", "disparity ratio (max/min AV speed)", "deadlocks per episode"),
+    ):
+        for k, scenario in enumerate(scenarios):
+            rows = table[table["scenario"] == scenario].set_index("method").reindex(methods)
+            axis.bar(
+                where + k * width,
+                rows[f"{metric}_mean"],
+                width,
+                yerr=rows[f"{metric}_std"],
+                capsize=3,
+                label=scenario,
+                alpha=0.85,
+            )
+        reported = [paper.get(m, {}).get(metric, np.nan) for m in methods]
+        axis.bar(where + len(scenarios) * width, reported, width, label="paper (crossing)", color="0.6")
+        axis.set_xticks(where + width * len(scenarios) / 2, methods, rotation=30, fontsize=8)
+        axis.set_title(title, fontsize=10)
+        axis.grid(axis="y", alpha=0.3)
+    axes[0].set_ylim(0.4, 1.02)
+    axes[2].set_yscale("symlog", linthresh=0.1)  # the paper's 6 and 23 beside our 0 to 0.05
+    axes[2].set_ylim(0.0, 30.0)
+    handles, labels = axes[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="upper right", ncol=len(labels), fontsize=8)
+    figure.suptitle("Table 1 in both regimes: held-out evaluation, mean and std over training seeds", fontsize=11, x=0.3)
+    figure.tight_layout(rect=(0, 0, 1, 0.94))
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
@@ -373,7 +479,13 @@ def main() -> None:
     parser.add_argument(
         "--config", type=Path, default=HERE / "config.toml", help="the study (default: the crossing's config.toml)"
     )
+    parser.add_argument(
+        "--regimes", action="store_true", help="only write table1-regimes.{md,png} from both studies' tables"
+    )
     args = parser.parse_args()
+    if args.regimes:
+        print(regimes_table()[["scenario", "method", "runs", "success_rate_mean", "deadlocks_mean"]].to_string(index=False))
+        return
     config = tomllib.loads(args.config.read_text())
     unknown = set(args.methods or ()) - set(config["methods"])
     if unknown:
