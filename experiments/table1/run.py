@@ -461,7 +461,9 @@ def _regimes_figure(table: pd.DataFrame, scenarios: list, methods: list, paper: 
     axes[2].set_ylim(0.0, 30.0)
     handles, labels = axes[0].get_legend_handles_labels()
     figure.legend(handles, labels, loc="upper right", ncol=len(labels), fontsize=8)
-    figure.suptitle("Table 1 in both regimes: held-out evaluation, mean and std over training seeds", fontsize=11, x=0.3)
+    figure.suptitle(
+        "Table 1 in both regimes: held-out evaluation, mean and std over training seeds", fontsize=11, x=0.3
+    )
     figure.tight_layout(rect=(0, 0, 1, 0.94))
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -484,7 +486,11 @@ def main() -> None:
     )
     args = parser.parse_args()
     if args.regimes:
-        print(regimes_table()[["scenario", "method", "runs", "success_rate_mean", "deadlocks_mean"]].to_string(index=False))
+        print(
+            regimes_table()[["scenario", "method", "runs", "success_rate_mean", "deadlocks_mean"]].to_string(
+                index=False
+            )
+        )
         return
     config = tomllib.loads(args.config.read_text())
     unknown = set(args.methods or ()) - set(config["methods"])
