@@ -239,7 +239,7 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
             values = episodes_all[metric].dropna()
             row[f"{metric}_se"] = values.std(ddof=1) / max(len(values), 1) ** 0.5
         row["disparity_ratio_median"] = episodes_all["disparity_ratio"].median()
-        per_traffic[name] = episodes_all.groupby("seed")["success_rate"].mean()
+        per_traffic[name] = success_by_traffic_seed(config, name, out_name)
         paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
             row[f"paper_{metric}"] = paper.get(metric, float("nan"))
@@ -265,8 +265,43 @@ def table_name(config: dict) -> str:
     return "table1" if config["scenario"] == "crossing" else f"table1-{config['scenario']}"
 
 
-def holdout_check(main: pd.DataFrame, other: pd.DataFrame, out_name: str, path: Path) -> None:
-    """Each method's figures on other held-out seeds against the table's, in standard errors."""
+def success_by_traffic_seed(config: dict, name: str, out_name: str) -> pd.Series:
+    """A method's success rate per held-out traffic seed, averaged over its runs (empty: none evaluated)."""
+    scenario = RESULTS / config["scenario"]
+    folders = [scenario / "sumo"] if name == "sumo" else [scenario / name / str(seed) for seed in config["seeds"]]
+    frames = [pd.read_csv(f / out_name / "episodes.csv") for f in folders if (f / out_name / "episodes.csv").exists()]
+    if not frames:
+        return pd.Series(dtype=float)
+    return pd.concat(frames).groupby("seed")["success_rate"].mean()
+
+
+def versus_sumo_pooled(config: dict, out_names: list[str]) -> list[str]:
+    """Markdown lines: each method's success against SUMO's driver seed by seed, over the traffic seeds
+    of every evaluation named (the table's and the check's together: twice the episodes, so about
+    1/sqrt(2) the standard error of either alone)."""
+    sumo = pd.concat([success_by_traffic_seed(config, "sumo", out) for out in out_names])
+    lines = [
+        f"## Against SUMO's driver over both sets of traffic seeds ({', '.join(out_names)})",
+        "",
+        "The success rate's difference from SUMO's driver on the same traffic seed, averaged over the seeds "
+        "of both evaluations (points; se: its standard error over those seeds; z = difference / se).",
+        "",
+        "| method | traffic seeds | vs SUMO | se | z |",
+        "|---|---|---|---|---|",
+    ]
+    for name in config["methods"]:
+        method = pd.concat([success_by_traffic_seed(config, name, out) for out in out_names])
+        difference = (method - sumo).dropna()
+        if len(difference) < 2:
+            continue
+        mean, se = 100 * difference.mean(), 100 * difference.std(ddof=1) / len(difference) ** 0.5
+        lines.append(f"| {name} | {len(difference)} | {mean:+.2f} | {se:.2f} | {mean / se if se > 0 else 0.0:+.1f} |")
+    return lines
+
+
+def holdout_check(main: pd.DataFrame, other: pd.DataFrame, out_name: str, path: Path, appendix: list[str] = ()) -> None:
+    """Each method's figures on other held-out seeds against the table's, in standard errors; then
+    the lines of `appendix`."""
     lines = [
         f"# Table 1 figures on other held-out traffic ({out_name}) against the table's",
         "",
@@ -283,7 +318,7 @@ def holdout_check(main: pd.DataFrame, other: pd.DataFrame, out_name: str, path: 
             se = (row[f"{metric}_se_table"] ** 2 + row[f"{metric}_se_other"] ** 2) ** 0.5
             z = (b - a) / se if se > 0 else 0.0
             lines.append(f"| {row['method']} | {metric} | {a:.3f} | {b:.3f} | {z:+.1f} |")
-    path.write_text("\n".join(lines) + "\n")
+    path.write_text("\n".join([*lines, *(["", *appendix] if appendix else [])]) + "\n")
 
 
 def _cell(row, metric: str, digits: int, percent: bool = False) -> str:
@@ -511,7 +546,13 @@ def main() -> None:
     table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
     stem = table_name(config)
     if out_name != "eval" and (RESULTS / f"{stem}.csv").exists():
-        holdout_check(pd.read_csv(RESULTS / f"{stem}.csv"), table, out_name, RESULTS / f"{stem}-{out_name}-check.md")
+        holdout_check(
+            pd.read_csv(RESULTS / f"{stem}.csv"),
+            table,
+            out_name,
+            RESULTS / f"{stem}-{out_name}-check.md",
+            versus_sumo_pooled(config, ["eval", out_name]),
+        )
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
     )
