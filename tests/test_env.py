@@ -483,8 +483,8 @@ def test_with_shield_inside_foes_major_road_avs_are_held_for_vehicles_already_in
 
 def test_shield_coordination_holds_an_av_for_an_av_with_the_right_of_way_that_sets_off_with_it():
     """Every vehicle an AV at full throttle: the shield alone held pairs of AVs at their lines for
-    other traffic and released them in the same decision, and they met (2 AVs in 1 crash over these
-    12 episodes when written); reading the AVs' decisions together, it holds the one that gives way."""
+    other traffic and released them in the same decision, and they met (4 AVs in 2 crashes over these
+    30 episodes when written); reading the AVs' decisions together, it holds the one that gives way."""
     from sfdpo_sumo.errors import UserError
 
     results = {}
@@ -497,7 +497,7 @@ def test_shield_coordination_holds_an_av_for_an_av_with_the_right_of_way_that_se
             shield_coordination=coordinated,
         )
         try:
-            results[coordinated] = [run_episode(env, constant((1.0, 0.0)), seed) for seed in range(12)]
+            results[coordinated] = [run_episode(env, constant((1.0, 0.0)), seed) for seed in range(30)]
         finally:
             env.close()
     crashes = {k: sum(m["av_collisions"] for m in v) for k, v in results.items()}

@@ -101,6 +101,11 @@ def random_traffic(rng: np.random.Generator, n: int, movements: int) -> tuple[Si
         speed_limit=rng.uniform(8.0, 15.0, n),
     )
     view.dist_to_entry[view.in_junction] = 0.0
+    # Some wait at their stop line: the only place where the held pace's 1 m/s floor reaches the line
+    # sooner than full acceleration from rest would (the shield's coordination takes the earlier).
+    at_line = ~view.in_junction & (rng.random(n) < 0.25)
+    view.dist_to_entry[at_line] = rng.uniform(0.0, 0.7, at_line.sum())
+    state.speed[at_line] = 0.0
     return state, view
 
 

@@ -47,7 +47,8 @@ class Neighbourhood(NamedTuple):
     agent_conflict: np.ndarray  # [A, A] agents whose paths conflict at their (same) next junction
     # [A, A] ego's go-now PET with another agent it must give way to (inf: none), that agent taken to
     # set off now at full acceleration too (the earlier of that and its held pace's arrival): what
-    # the shield holds ego for when that agent's own decision is to go (shield_coordination).
+    # the shield holds ego for when that agent's own decision is to go (shield_coordination). Its
+    # clearance stays the held pace's: one setting off from rest is taken to leave late (cautious).
     agent_yield_start_pet: np.ndarray
     # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
     # [A] s until the soonest of them reaches the junction (with zones: its zone with ego; 0 if in it)

@@ -132,7 +132,8 @@ class Settings:
     # The shield reads the AVs' decisions together: an AV also gives way to every AV with the right of
     # way whose own (shielded) decision is to speed up, taken to set off now at full acceleration.
     # Without it, two AVs held at their lines were released in the same decision and met, each having
-    # taken the other, standing, for a car creeping at 1 m/s (experiments/README.md).
+    # taken the other, standing, for a car creeping at 1 m/s (experiments/README.md). One round: an
+    # AV held for one the second pass holds in turn stays held this decision (cautious, not optimal).
     shield_coordination: bool = False
     # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
     # conflict zone (scenario/network.py), at each path's own speed limit inside the junction, not
