@@ -160,16 +160,20 @@ def _train_and_evaluate(
     folder.mkdir(parents=True, exist_ok=True)
     shutil.copy(run / "progress.csv", folder / "progress.csv")
     policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
+    # The end of training too: where validation saturates early (the shield rows), best.pt is its first
+    # validation's policy, 10,000 of 150,000 env steps in (experiments/README.md).
+    policy_file(run / "checkpoints" / "latest.pt", folder / "final_policy.pt")
     evaluate_run(config, folder, config["eval_seed"], "eval")
     if commit:  # a study spread over sittings keeps every finished run, whatever stops it later
         commit_folder(folder, f"Table 1: {name} seed {seed} trained and evaluated")
 
 
-def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str) -> None:
+def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str, policy: str = "best") -> None:
+    """One run's policy (best: best_policy.pt, final: final_policy.pt) on the held-out seeds."""
     sh(
         "evaluate",
         "--checkpoint",
-        str(folder / "best_policy.pt"),
+        str(folder / f"{policy}_policy.pt"),
         "--scenario",
         config["scenario"],
         "--episodes",
@@ -181,15 +185,20 @@ def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str) -> N
     )
 
 
-def evaluate_all(config: dict, eval_seed: int, out_name: str, skip_evaluated: bool = False) -> None:
-    """Every committed policy on the held-out seeds (skip_evaluated: only those not evaluated yet)."""
+def evaluate_all(
+    config: dict, eval_seed: int, out_name: str, skip_evaluated: bool = False, policy: str = "best"
+) -> None:
+    """Every committed policy on the held-out seeds (skip_evaluated: only those not evaluated yet), then
+    SUMO's driver (with the best policies only: the final ones are set beside its `eval`)."""
     for name in config["methods"]:
         for seed in config["seeds"]:
             folder = RESULTS / config["scenario"] / name / str(seed)
             if skip_evaluated and (folder / out_name / "episodes.csv").exists():
                 continue
-            if (folder / "best_policy.pt").exists():
-                evaluate_run(config, folder, eval_seed, out_name)
+            if (folder / f"{policy}_policy.pt").exists():
+                evaluate_run(config, folder, eval_seed, out_name, policy)
+    if policy != "best":
+        return
     sh(
         "evaluate",
         "--policy",
@@ -205,7 +214,9 @@ def evaluate_all(config: dict, eval_seed: int, out_name: str, skip_evaluated: bo
     )
 
 
-def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
+def tabulate(config: dict, out_name: str, suffix: str = "", sumo_out: str | None = None) -> pd.DataFrame:
+    """The table of every method's `out_name` evaluations and SUMO's driver's (its `sumo_out`, by
+    default the same name)."""
     rows = []
     per_traffic: dict[str, pd.Series] = {}  # each method's success per traffic seed, over its runs
     scenario = RESULTS / config["scenario"]
@@ -214,7 +225,7 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
         seeds = config["seeds"] if name != "sumo" else ["-"]
         for seed in seeds:
             folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
-            episodes = folder / out_name / "episodes.csv"
+            episodes = folder / (sumo_out or out_name if name == "sumo" else out_name) / "episodes.csv"
             if not episodes.exists():
                 continue
             frame_episodes = pd.read_csv(episodes)
@@ -239,7 +250,7 @@ def tabulate(config: dict, out_name: str, suffix: str = "") -> pd.DataFrame:
             values = episodes_all[metric].dropna()
             row[f"{metric}_se"] = values.std(ddof=1) / max(len(values), 1) ** 0.5
         row["disparity_ratio_median"] = episodes_all["disparity_ratio"].median()
-        per_traffic[name] = success_by_traffic_seed(config, name, out_name)
+        per_traffic[name] = success_by_traffic_seed(config, name, sumo_out or out_name if name == "sumo" else out_name)
         paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
             row[f"paper_{metric}"] = paper.get(metric, float("nan"))
@@ -519,6 +530,12 @@ def main() -> None:
     parser.add_argument(
         "--regimes", action="store_true", help="only write table1-regimes.{md,png} from both studies' tables"
     )
+    parser.add_argument(
+        "--final",
+        action="store_true",
+        help="with --eval: each run's final policy (final_policy.pt, where committed) into eval-final, "
+        "table1*-final.*, beside SUMO's driver's eval",
+    )
     args = parser.parse_args()
     if args.regimes:
         print(
@@ -537,6 +554,15 @@ def main() -> None:
         raise SystemExit(f"--seeds: {args.config.name} has seeds {config['seeds']}; the table reads only those")
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
+    if args.final:
+        if not args.eval or eval_seed != config["eval_seed"]:
+            raise SystemExit(
+                "--final re-evaluates the committed final policies on the table's seeds: use it with --eval"
+            )
+        evaluate_all(config, eval_seed, "eval-final", policy="final")
+        table = tabulate(config, "eval-final", "-final", sumo_out="eval")
+        print(table[["method", "runs", "success_rate_mean", "collisions_mean", "timeouts_mean"]].to_string(index=False))
+        return
     if not args.eval:
         for name in args.methods or config["methods"]:  # in the order asked for
             method = config["methods"][name]
