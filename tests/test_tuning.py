@@ -126,15 +126,23 @@ def test_export_is_what_table1_reads(settings, tmp_path: Path) -> None:
 
 
 def test_table1_runs_a_second_scenario_with_the_crossings_protocol() -> None:
-    """config-allav.toml is config.toml's study on crossing-allav, tabulated under its own name."""
+    """config-allav.toml is config.toml's study on crossing-allav, tabulated under its own name; its
+    shield rows add one option, the AVs' decisions read together (shield_coordination)."""
     from sfdpo_sumo.scenario import load_scenario
 
     folder = REPO / "experiments" / "table1"
     crossing = table1.tomllib.loads((folder / "config.toml").read_text())
     allav = table1.tomllib.loads((folder / "config-allav.toml").read_text())
     assert table1.table_name(crossing) == "table1" and table1.table_name(allav) == "table1-crossing-allav"
-    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "seeds", "methods")
+    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "seeds")
     assert {k: allav[k] for k in protocol} == {k: crossing[k] for k in protocol}
+    assert list(allav["methods"]) == list(crossing["methods"])
+    for name, method in crossing["methods"].items():
+        other = dict(allav["methods"][name])
+        options = dict(other.pop("env_options", {}))
+        if method.get("env_options", {}).get("safety_shield"):
+            assert options.pop("shield_coordination") is True, name
+        assert {**other, **({"env_options": options} if options else {})} == method, name
     assert load_scenario(allav["scenario"]).settings.av_penetration == 1.0
 
 
