@@ -110,6 +110,7 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         "conflict_zones": False,
         "shield_stop_margin": 0.0,
         "shield_inside_foes": False,
+        "shield_coordination": False,
     }
     assert policy.env_options == legacy
     save_checkpoint(
