@@ -344,11 +344,15 @@ def _paper(row: pd.Series, metric: str, scale: float = 1.0) -> str:
     return "" if pd.isna(row[f"paper_{metric}"]) else f"{scale * row[f'paper_{metric}']:.2f}"
 
 
+FINAL_NOTE = " (each run's final policy, not its best.pt; runs without one left out)"
+
+
 def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> None:
     lines = [
         f"# Table 1 on the {config['scenario']}",
         "",
-        f"Held-out traffic seeds from {config['eval_seed'] if out_name == 'eval' else out_name}: "
+        f"Held-out traffic seeds from {config['eval_seed'] if out_name in ('eval', 'eval-final') else out_name}"
+        f"{FINAL_NOTE if out_name == 'eval-final' else ''}: "
         f"{config['eval_episodes']} "
         f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
         f"{config['workers']} workers). Paper values (its Table 1) beside ours.",
