@@ -223,9 +223,10 @@ def tabulate(config: dict, out_name: str, suffix: str = "", sumo_out: str | None
     for name in [*config["methods"], "sumo"]:
         per_seed, pooled = [], []
         seeds = config["seeds"] if name != "sumo" else ["-"]
+        evaluation = (sumo_out or out_name) if name == "sumo" else out_name
         for seed in seeds:
             folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
-            episodes = folder / (sumo_out or out_name if name == "sumo" else out_name) / "episodes.csv"
+            episodes = folder / evaluation / "episodes.csv"
             if not episodes.exists():
                 continue
             frame_episodes = pd.read_csv(episodes)
@@ -250,7 +251,7 @@ def tabulate(config: dict, out_name: str, suffix: str = "", sumo_out: str | None
             values = episodes_all[metric].dropna()
             row[f"{metric}_se"] = values.std(ddof=1) / max(len(values), 1) ** 0.5
         row["disparity_ratio_median"] = episodes_all["disparity_ratio"].median()
-        per_traffic[name] = success_by_traffic_seed(config, name, sumo_out or out_name if name == "sumo" else out_name)
+        per_traffic[name] = success_by_traffic_seed(config, name, evaluation)
         paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
         for metric in ("success_rate", "disparity_ratio", "deadlocks"):
             row[f"paper_{metric}"] = paper.get(metric, float("nan"))
