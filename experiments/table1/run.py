@@ -353,7 +353,7 @@ def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> N
         f"# Table 1 on the {config['scenario']}",
         "",
         f"Held-out traffic seeds from {config['eval_seed'] if out_name in ('eval', 'eval-final') else out_name}"
-        f"{FINAL_NOTE if out_name == 'eval-final' else ''}: "
+        f"{FINAL_NOTE if out_name.startswith('eval-final') else ''}: "
         f"{config['eval_episodes']} "
         f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
         f"{config['workers']} workers). Paper values (its Table 1) beside ours.",
@@ -538,8 +538,8 @@ def main() -> None:
     parser.add_argument(
         "--final",
         action="store_true",
-        help="with --eval: each run's final policy (final_policy.pt, where committed) into eval-final, "
-        "table1*-final.*, beside SUMO's driver's eval",
+        help="with --eval: each run's final policy (final_policy.pt, where committed) into eval-final "
+        "(eval-final-seed<N> with --eval-seed), table1*-final*.*, beside SUMO's driver's evaluation",
     )
     args = parser.parse_args()
     if args.regimes:
@@ -560,12 +560,13 @@ def main() -> None:
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
     if args.final:
-        if not args.eval or eval_seed != config["eval_seed"]:
-            raise SystemExit(
-                "--final re-evaluates the committed final policies on the table's seeds: use it with --eval"
-            )
-        evaluate_all(config, eval_seed, "eval-final", policy="final")
-        table = tabulate(config, "eval-final", "-final", sumo_out="eval")
+        if not args.eval:
+            raise SystemExit("--final re-evaluates the committed final policies: use it with --eval")
+        if out_name != "eval" and not (RESULTS / config["scenario"] / "sumo" / out_name / "episodes.csv").exists():
+            raise SystemExit(f"SUMO's driver has no {out_name}: run --eval --eval-seed {eval_seed} first")
+        final_name = "eval-final" if out_name == "eval" else f"eval-final-seed{eval_seed}"
+        evaluate_all(config, eval_seed, final_name, policy="final")
+        table = tabulate(config, final_name, f"-{final_name.removeprefix('eval-')}", sumo_out=out_name)
         print(table[["method", "runs", "success_rate_mean", "collisions_mean", "timeouts_mean"]].to_string(index=False))
         return
     if not args.eval:
