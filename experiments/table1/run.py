@@ -287,11 +287,12 @@ def success_by_traffic_seed(config: dict, name: str, out_name: str) -> pd.Series
     return pd.concat(frames).groupby("seed")["success_rate"].mean()
 
 
-def versus_sumo_pooled(config: dict, out_names: list[str]) -> list[str]:
+def versus_sumo_pooled(config: dict, out_names: list[str], sumo_outs: list[str] | None = None) -> list[str]:
     """Markdown lines: each method's success against SUMO's driver seed by seed, over the traffic seeds
     of every evaluation named (the table's and the check's together: twice the episodes, so about
-    1/sqrt(2) the standard error of either alone)."""
-    sumo = pd.concat([success_by_traffic_seed(config, "sumo", out) for out in out_names])
+    1/sqrt(2) the standard error of either alone). sumo_outs: SUMO's driver's evaluations on the same
+    seeds, where their names differ (the final policies' are set beside its `eval`)."""
+    sumo = pd.concat([success_by_traffic_seed(config, "sumo", out) for out in sumo_outs or out_names])
     lines = [
         f"## Against SUMO's driver over both sets of traffic seeds ({', '.join(out_names)})",
         "",
@@ -567,6 +568,11 @@ def main() -> None:
         final_name = "eval-final" if out_name == "eval" else f"eval-final-seed{eval_seed}"
         evaluate_all(config, eval_seed, final_name, policy="final")
         table = tabulate(config, final_name, f"-{final_name.removeprefix('eval-')}", sumo_out=out_name)
+        if out_name != "eval":  # with the table's seeds' final evaluation: SUMO's driver over both sets
+            lines = versus_sumo_pooled(config, ["eval-final", final_name], ["eval", out_name])
+            (RESULTS / f"{table_name(config)}-{final_name.removeprefix('eval-')}-check.md").write_text(
+                "\n".join(["# Final policies against SUMO's driver over both seed sets", "", *lines]) + "\n"
+            )
         print(table[["method", "runs", "success_rate_mean", "collisions_mean", "timeouts_mean"]].to_string(index=False))
         return
     if not args.eval:
