@@ -192,9 +192,8 @@ class SumoDrivingEnv(ParallelEnv):
         self._collisions = []
         self._pending = set(self.possible_agents)
         self._last_obs = {}
-        self._shield_go_pet: dict[
-            str, float
-        ] = {}  # per agent at its latest observation: the go-now PET the shield holds it for
+        # per agent at its latest observation: the go-now PET the shield holds it for
+        self._shield_go_pet: dict[str, float] = {}
         # per agent: the other agents it gives way to, and its go-now PET with each should it go too
         self._shield_start_pet: dict[str, dict[str, float]] = {}
         self.shield_interventions = 0  # decisions the safety shield changed in this episode
