@@ -81,13 +81,15 @@ bench: $(STAMP)
 # vehicle an AV); trains what is not committed yet, then writes table1-regimes.{md,png} from both.
 # TABLE1_CONFIGS=experiments/table1/config.toml: one study only.
 TABLE1_CONFIGS ?= experiments/table1/config.toml experiments/table1/config-allav.toml
+# Evaluations at a time, each one process with its own SUMO (the same results as one at a time).
+TABLE1_JOBS ?= 2
 table1: $(STAMP)
-	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --config $$config || exit 1; done
+	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --config $$config --jobs $(TABLE1_JOBS) || exit 1; done
 	$(PY) experiments/table1/run.py --regimes
 
 # Re-evaluates the committed policies of both regimes and regenerates their tables.
 table1-eval: $(STAMP)
-	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --eval --config $$config || exit 1; done
+	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --eval --config $$config --jobs $(TABLE1_JOBS) || exit 1; done
 	$(PY) experiments/table1/run.py --regimes
 
 # The tuning study (experiments/tuning/): the same trials and budget per method; resumes after a kill.

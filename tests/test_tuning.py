@@ -134,7 +134,7 @@ def test_table1_runs_a_second_scenario_with_the_crossings_protocol() -> None:
     crossing = table1.tomllib.loads((folder / "config.toml").read_text())
     allav = table1.tomllib.loads((folder / "config-allav.toml").read_text())
     assert table1.table_name(crossing) == "table1" and table1.table_name(allav) == "table1-crossing-allav"
-    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "seeds")
+    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "policy", "seeds")
     assert {k: allav[k] for k in protocol} == {k: crossing[k] for k in protocol}
     assert list(allav["methods"]) == list(crossing["methods"])
     for name, method in crossing["methods"].items():
@@ -175,3 +175,64 @@ def test_table1_will_not_resume_a_run_with_other_settings(tmp_path: Path) -> Non
         table1.refuse_other_settings(run, {"lr": 4e-4}, {})
     with pytest.raises(SystemExit, match="other settings"):
         table1.refuse_other_settings(run, {"lr": 3e-4}, {"safety_shield": True})
+
+
+def test_table1_names_follow_its_policy() -> None:
+    """The study's own table shows its config's policy; the other policy's and other seeds' tables and
+    evaluation folders say which they are, and SUMO's driver has one evaluation per seed set."""
+    config = {"eval_seed": 5000, "policy": "final"}
+    assert table1.protocol_policy(config) == "final" and table1.protocol_policy({}) == "best"
+    assert table1.table_suffix(config, "final", 5000) == ""
+    assert table1.table_suffix(config, "final", 9000) == "-seed9000"
+    assert table1.table_suffix(config, "best", 9000) == "-best-seed9000"
+    assert [table1.eval_folder(config, p, s) for p in ("final", "best") for s in (5000, 9000)] == [
+        "eval-final",
+        "eval-final-seed9000",
+        "eval",
+        "eval-seed9000",
+    ]
+    assert table1.sumo_folder(config, 9000) == "eval-seed9000"
+    assert table1.table_name({"scenario": "crossing"}) == "table1"
+    assert table1.table_name({"scenario": "crossing-allav", "table": "table1-more"}) == "table1-more"
+    with pytest.raises(SystemExit, match="policy = 'last'"):
+        table1.protocol_policy({"policy": "last"})
+    for name in ("config.toml", "config-allav.toml"):
+        study = table1.tomllib.loads((REPO / "experiments" / "table1" / name).read_text())
+        assert table1.protocol_policy(study) == "final", name
+
+
+def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch) -> None:
+    """`--jobs 2` runs the evaluations side by side (each its own process and SUMO): the same episodes
+    as one at a time, SUMO's driver's included, and the table names the policy it shows."""
+    import shutil
+
+    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    config = {
+        "scenario": "crossing",
+        "eval_episodes": 2,
+        "eval_seed": 5000,
+        "policy": "final",
+        "methods": {"ippo-shield": {"algo": "ippo"}},
+        "seeds": [0, 1],
+        "steps": 150000,
+        "workers": 2,
+    }
+    frames = {}
+    for jobs in (1, 2):
+        results = tmp_path / f"jobs{jobs}"
+        for seed in config["seeds"]:
+            run = results / "crossing" / "ippo-shield" / str(seed)
+            run.mkdir(parents=True)
+            shutil.copy(committed / "final_policy.pt", run)
+            shutil.copy(committed / "progress.csv", run)
+        monkeypatch.setattr(table1, "RESULTS", results)
+        table1.evaluate_all(config, 5000, "final", jobs=jobs)
+        frames[jobs] = [
+            pd.read_csv(results / "crossing" / path / "episodes.csv")
+            for path in ("ippo-shield/0/eval-final", "ippo-shield/1/eval-final", "sumo/eval")
+        ]
+        table = table1.tabulate(config)
+        assert list(table["method"]) == ["ippo-shield", "sumo"] and table["runs"].tolist() == [2, 1]
+        assert "final policy" in (results / "table1.md").read_text()
+    for one, two in zip(frames[1], frames[2]):
+        pd.testing.assert_frame_equal(one, two)

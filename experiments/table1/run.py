@@ -1,9 +1,11 @@
-"""Reproduce Table 1 on the crossing: train each method on 3 seeds, evaluate each run's best policy on
-held-out traffic, add the sumo policy as reference, and write experiments/results/table1.{csv,md,png}.
+"""Reproduce Table 1 on the crossing: train each method on 3 seeds, evaluate each run's policy (the
+config's `policy`: the end of training, or the trainer's best.pt) on held-out traffic, add the sumo
+policy as reference, and write experiments/results/table1.{csv,md,png}.
 
     python experiments/table1/run.py            # train what is missing, evaluate, tabulate (make table1)
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
+    python experiments/table1/run.py --eval --policy best      # ... the other policy of each run
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
     python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
     python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
@@ -11,7 +13,8 @@ held-out traffic, add the sumo policy as reference, and write experiments/result
 
 Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
 the study can be spread over several sittings; each finished run is written there at once. The
-config's scenario names the table: table1.* for the crossing, table1-<scenario>.* for another.
+config's scenario names the table: table1.* for the crossing, table1-<scenario>.* for another; the
+other policy's tables and other seeds' add -best / -final and -seed<N> (table1-best-seed9000.md).
 
 A method trains with its defaults unless experiments/table1/configs/<algo>.toml exists (the tuning
 study's best settings, experiments/tuning/run.py): its [algo_config] is merged under config.toml's
@@ -28,6 +31,7 @@ import subprocess
 import sys
 import time
 import tomllib
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 import pandas as pd
@@ -40,10 +44,44 @@ REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
 CONFIGS = HERE / "configs"  # tuned settings per algorithm, written by experiments/tuning/run.py
 METRICS = HEADLINE_METRICS  # the figures every summary shows, timeouts included
+# What a run contributes to the table: its final policy (the end of training), or best.pt, the
+# trainer's pick by its 20-episode validation (which saturates early with the shield: experiments/README.md).
+POLICIES = {
+    "final": "each run's final policy (the end of training)",
+    "best": "each run's best.pt (the trainer's validation)",
+}
 
 
 def sh(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "sfdpo_sumo", *args], check=True, cwd=REPO)
+
+
+def protocol_policy(config: dict) -> str:
+    """The policy of each run the study's table shows: config.toml's `policy` (default "best")."""
+    policy = config.get("policy", "best")
+    if policy not in POLICIES:
+        raise SystemExit(f"policy = {policy!r} in the study's config: use one of {', '.join(POLICIES)}")
+    return policy
+
+
+def eval_folder(config: dict, policy: str, eval_seed: int) -> str:
+    """The folder of a run's evaluation: eval (best.pt) or eval-final, with -seed<N> on other traffic."""
+    stem = "eval" if policy == "best" else f"eval-{policy}"
+    return stem if eval_seed == config["eval_seed"] else f"{stem}-seed{eval_seed}"
+
+
+def sumo_folder(config: dict, eval_seed: int) -> str:
+    """SUMO's driver's evaluation on these seeds (it has no policy to choose)."""
+    return eval_folder(config, "best", eval_seed)
+
+
+def table_suffix(config: dict, policy: str, eval_seed: int) -> str:
+    """The table name's suffix: none for the study's own table, -best / -final for the other policy,
+    -seed<N> for other traffic."""
+    parts = [policy] if policy != protocol_policy(config) else []
+    if eval_seed != config["eval_seed"]:
+        parts.append(f"seed{eval_seed}")
+    return "".join(f"-{part}" for part in parts)
 
 
 def policy_file(checkpoint: Path, target: Path) -> None:
@@ -100,14 +138,17 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
     folder = RESULTS / config["scenario"] / name / str(seed)
     # One folder per scenario: the crossing's and crossing-allav's studies share method names.
     run = REPO / "runs" / "table1" / config["scenario"] / f"{name}-s{seed}"
-    if (folder / "best_policy.pt").exists():
+    # Done when the policy the table shows is committed: a run committed with best.pt alone is
+    # trained again (the same seed and settings) for its final policy.
+    done = folder / f"{protocol_policy(config)}_policy.pt"
+    if done.exists():
         print(f"{name} seed {seed}: committed, skipped")
         return
     if not claim(run):
         print(f"{name} seed {seed}: another process is training it, skipped")
         return
     try:
-        if not (folder / "best_policy.pt").exists():  # it may have finished while this one waited
+        if not done.exists():  # it may have finished while this one waited
             _train_and_evaluate(config, name, method, seed, folder, run, commit)
     finally:
         run.with_name(run.name + ".lock").unlink(missing_ok=True)
@@ -163,17 +204,25 @@ def _train_and_evaluate(
     # The end of training too: where validation saturates early (the shield rows), best.pt is its first
     # validation's policy, 10,000 of 150,000 env steps in (experiments/README.md).
     policy_file(run / "checkpoints" / "latest.pt", folder / "final_policy.pt")
-    evaluate_run(config, folder, config["eval_seed"], "eval")
+    policy = protocol_policy(config)
+    sh(
+        *evaluate_args(
+            config,
+            folder / f"{policy}_policy.pt",
+            config["eval_seed"],
+            folder / eval_folder(config, policy, config["eval_seed"]),
+        )
+    )
     if commit:  # a study spread over sittings keeps every finished run, whatever stops it later
         commit_folder(folder, f"Table 1: {name} seed {seed} trained and evaluated")
 
 
-def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str, policy: str = "best") -> None:
-    """One run's policy (best: best_policy.pt, final: final_policy.pt) on the held-out seeds."""
-    sh(
+def evaluate_args(config: dict, checkpoint: Path | None, eval_seed: int, out: Path) -> list[str]:
+    """The `evaluate` command of one policy file (None: SUMO's driver) on the held-out seeds."""
+    policy = ["--checkpoint", str(checkpoint)] if checkpoint is not None else ["--policy", "sumo"]
+    return [
         "evaluate",
-        "--checkpoint",
-        str(folder / f"{policy}_policy.pt"),
+        *policy,
         "--scenario",
         config["scenario"],
         "--episodes",
@@ -181,49 +230,65 @@ def evaluate_run(config: dict, folder: Path, eval_seed: int, out_name: str, poli
         "--seed",
         str(eval_seed),
         "--out",
-        str(folder / out_name),
-    )
+        str(out),
+    ]
 
 
-def evaluate_all(
-    config: dict, eval_seed: int, out_name: str, skip_evaluated: bool = False, policy: str = "best"
-) -> None:
-    """Every committed policy on the held-out seeds (skip_evaluated: only those not evaluated yet), then
-    SUMO's driver (with the best policies only: the final ones are set beside its `eval`)."""
+def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool = False, jobs: int = 1) -> None:
+    """Every committed `policy` file and SUMO's driver on the held-out seeds (skip_evaluated: only what
+    has no evaluation yet), `jobs` evaluations at a time: each is one process with its own SUMO, and
+    its results depend on its seeds alone, not on what runs beside it."""
+    scenario = RESULTS / config["scenario"]
+    commands = []
     for name in config["methods"]:
         for seed in config["seeds"]:
-            folder = RESULTS / config["scenario"] / name / str(seed)
-            if skip_evaluated and (folder / out_name / "episodes.csv").exists():
-                continue
-            if (folder / f"{policy}_policy.pt").exists():
-                evaluate_run(config, folder, eval_seed, out_name, policy)
-    if policy != "best":
+            folder = scenario / name / str(seed)
+            checkpoint = folder / f"{policy}_policy.pt"
+            if checkpoint.exists():
+                commands.append(
+                    evaluate_args(config, checkpoint, eval_seed, folder / eval_folder(config, policy, eval_seed))
+                )
+    commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
+    if skip_evaluated:
+        commands = [c for c in commands if not (Path(c[-1]) / "episodes.csv").exists()]
+    if jobs <= 1:
+        for command in commands:
+            sh(*command)
         return
-    sh(
-        "evaluate",
-        "--policy",
-        "sumo",
-        "--scenario",
-        config["scenario"],
-        "--episodes",
-        str(config["eval_episodes"]),
-        "--seed",
-        str(eval_seed),
-        "--out",
-        str(RESULTS / config["scenario"] / "sumo" / out_name),
-    )
+
+    # In parallel the evaluations' progress bars would interleave: one line per finished one instead.
+    def run(command: list[str]) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "sfdpo_sumo", *command], cwd=REPO, capture_output=True, text=True)
+
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(run, command): command for command in commands}
+        for done, future in enumerate(as_completed(futures), start=1):
+            result, out = future.result(), _shown(Path(futures[future][-1]))
+            if result.returncode != 0:
+                sys.stderr.write(result.stderr[-2000:])
+                raise SystemExit(f"error: the evaluation into {out} failed (above); rerun with --jobs 1")
+            print(f"[{done}/{len(commands)}] {out}", flush=True)
 
 
-def tabulate(config: dict, out_name: str, suffix: str = "", sumo_out: str | None = None) -> pd.DataFrame:
-    """The table of every method's `out_name` evaluations and SUMO's driver's (its `sumo_out`, by
-    default the same name)."""
+def _shown(path: Path) -> Path:
+    """A path as the repository's, where it is in it."""
+    return path.relative_to(REPO) if path.is_relative_to(REPO) else path
+
+
+def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = None) -> pd.DataFrame:
+    """The table of every run's `policy` (default: the study's) evaluated on the seeds from `eval_seed`
+    (default: the study's), with SUMO's driver's evaluation on the same seeds."""
+    policy = policy or protocol_policy(config)
+    eval_seed = config["eval_seed"] if eval_seed is None else eval_seed
+    out_name, sumo_out = eval_folder(config, policy, eval_seed), sumo_folder(config, eval_seed)
+    suffix = table_suffix(config, policy, eval_seed)
     rows = []
     per_traffic: dict[str, pd.Series] = {}  # each method's success per traffic seed, over its runs
     scenario = RESULTS / config["scenario"]
     for name in [*config["methods"], "sumo"]:
         per_seed, pooled = [], []
         seeds = config["seeds"] if name != "sumo" else ["-"]
-        evaluation = (sumo_out or out_name) if name == "sumo" else out_name
+        evaluation = sumo_out if name == "sumo" else out_name
         for seed in seeds:
             folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
             episodes = folder / evaluation / "episodes.csv"
@@ -267,13 +332,16 @@ def tabulate(config: dict, out_name: str, suffix: str = "", sumo_out: str | None
                 table.loc[index, "success_vs_sumo_se"] = difference.std(ddof=1) / len(difference) ** 0.5
     stem = table_name(config)
     table.to_csv(RESULTS / f"{stem}{suffix}.csv", index=False)
-    _markdown(table, config, RESULTS / f"{stem}{suffix}.md", out_name)
+    _markdown(table, config, RESULTS / f"{stem}{suffix}.md", policy, eval_seed)
     _figure(table, RESULTS / f"{stem}{suffix}.png")
     return table
 
 
 def table_name(config: dict) -> str:
-    """table1 for the crossing (the paper's Table 1), table1-<scenario> for another scenario."""
+    """table1 for the crossing (the paper's Table 1), table1-<scenario> for another scenario; a config's
+    `table` names a side study of the same runs (more training seeds), so it writes its own files."""
+    if "table" in config:
+        return config["table"]
     return "table1" if config["scenario"] == "crossing" else f"table1-{config['scenario']}"
 
 
@@ -287,12 +355,12 @@ def success_by_traffic_seed(config: dict, name: str, out_name: str) -> pd.Series
     return pd.concat(frames).groupby("seed")["success_rate"].mean()
 
 
-def versus_sumo_pooled(config: dict, out_names: list[str], sumo_outs: list[str] | None = None) -> list[str]:
+def versus_sumo_pooled(config: dict, out_names: list[str], sumo_outs: list[str]) -> list[str]:
     """Markdown lines: each method's success against SUMO's driver seed by seed, over the traffic seeds
     of every evaluation named (the table's and the check's together: twice the episodes, so about
     1/sqrt(2) the standard error of either alone). sumo_outs: SUMO's driver's evaluations on the same
-    seeds, where their names differ (the final policies' are set beside its `eval`)."""
-    sumo = pd.concat([success_by_traffic_seed(config, "sumo", out) for out in sumo_outs or out_names])
+    seeds (sumo_folder)."""
+    sumo = pd.concat([success_by_traffic_seed(config, "sumo", out) for out in sumo_outs])
     lines = [
         f"## Against SUMO's driver over both sets of traffic seeds ({', '.join(out_names)})",
         "",
@@ -346,16 +414,11 @@ def _paper(row: pd.Series, metric: str, scale: float = 1.0) -> str:
     return "" if pd.isna(row[f"paper_{metric}"]) else f"{scale * row[f'paper_{metric}']:.2f}"
 
 
-FINAL_NOTE = " (each run's final policy, not its best.pt; runs without one left out)"
-
-
-def _markdown(table: pd.DataFrame, config: dict, path: Path, out_name: str) -> None:
+def _markdown(table: pd.DataFrame, config: dict, path: Path, policy: str, eval_seed: int) -> None:
     lines = [
         f"# Table 1 on the {config['scenario']}",
         "",
-        f"Held-out traffic seeds from {config['eval_seed'] if out_name in ('eval', 'eval-final') else out_name}"
-        f"{FINAL_NOTE if out_name.startswith('eval-final') else ''}: "
-        f"{config['eval_episodes']} "
+        f"{POLICIES[policy].capitalize()} on held-out traffic seeds from {eval_seed}: {config['eval_episodes']} "
         f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
         f"{config['workers']} workers). Paper values (its Table 1) beside ours.",
         "",
@@ -430,6 +493,7 @@ def regimes_table(configs: tuple[Path, ...] = REGIMES) -> pd.DataFrame:
         frame["scenario"] = config["scenario"]
         frames.append(frame)
     table = pd.concat(frames, ignore_index=True)
+    policies = " / ".join(dict.fromkeys(POLICIES[protocol_policy(tomllib.loads(path.read_text()))] for path in configs))
     scenarios = list(dict.fromkeys(table["scenario"]))
     methods = list(dict.fromkeys(table["method"]))
     paper = tomllib.loads(configs[0].read_text()).get("paper", {})
@@ -440,8 +504,8 @@ def regimes_table(configs: tuple[Path, ...] = REGIMES) -> pd.DataFrame:
     lines = [
         "# Table 1 in both regimes",
         "",
-        "Each regime's study (experiments/table1/README.md): 3 training seeds per method, each run's best "
-        "policy on 100 held-out traffic seeds from 5000. Success: mean ± std over the training seeds; "
+        f"Each regime's study (experiments/table1/README.md): 3 training seeds per method, {policies} on "
+        "100 held-out traffic seeds from 5000. Success: mean ± std over the training seeds; "
         "`vs SUMO`: the success rate's difference from SUMO's driver on the same traffic seeds, seed by "
         "seed (points ± its standard error); disparity, deadlocks and collisions per episode: means over "
         "the training seeds. The paper reports the crossing only, with every vehicle a learning agent.",
@@ -537,10 +601,13 @@ def main() -> None:
         "--regimes", action="store_true", help="only write table1-regimes.{md,png} from both studies' tables"
     )
     parser.add_argument(
-        "--final",
-        action="store_true",
-        help="with --eval: each run's final policy (final_policy.pt, where committed) into eval-final "
-        "(eval-final-seed<N> with --eval-seed), table1*-final*.*, beside SUMO's driver's evaluation",
+        "--policy",
+        choices=sorted(POLICIES),
+        help="with --eval: evaluate and tabulate this policy of each run (default: the config's `policy`); "
+        "the other one's tables add -best / -final to their names",
+    )
+    parser.add_argument(
+        "--jobs", type=int, default=1, help="evaluations at a time, each its own process and SUMO (default 1)"
     )
     args = parser.parse_args()
     if args.regimes:
@@ -559,38 +626,29 @@ def main() -> None:
     if set(args.seeds or ()) - set(config["seeds"]):
         raise SystemExit(f"--seeds: {args.config.name} has seeds {config['seeds']}; the table reads only those")
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
-    out_name = "eval" if eval_seed == config["eval_seed"] else f"eval-seed{eval_seed}"
-    if args.final:
-        if not args.eval:
-            raise SystemExit("--final re-evaluates the committed final policies: use it with --eval")
-        if out_name != "eval" and not (RESULTS / config["scenario"] / "sumo" / out_name / "episodes.csv").exists():
-            raise SystemExit(f"SUMO's driver has no {out_name}: run --eval --eval-seed {eval_seed} first")
-        final_name = "eval-final" if out_name == "eval" else f"eval-final-seed{eval_seed}"
-        evaluate_all(config, eval_seed, final_name, policy="final")
-        table = tabulate(config, final_name, f"-{final_name.removeprefix('eval-')}", sumo_out=out_name)
-        if out_name != "eval":  # with the table's seeds' final evaluation: SUMO's driver over both sets
-            lines = versus_sumo_pooled(config, ["eval-final", final_name], ["eval", out_name])
-            (RESULTS / f"{table_name(config)}-{final_name.removeprefix('eval-')}-check.md").write_text(
-                "\n".join(["# Final policies against SUMO's driver over both seed sets", "", *lines]) + "\n"
-            )
-        print(table[["method", "runs", "success_rate_mean", "collisions_mean", "timeouts_mean"]].to_string(index=False))
-        return
+    policy = args.policy or protocol_policy(config)
+    if args.policy and not args.eval:
+        raise SystemExit("--policy re-evaluates the committed policies: use it with --eval")
+    if args.jobs < 1:
+        raise SystemExit(f"--jobs {args.jobs}: give 1 or more evaluations at a time")
     if not args.eval:
         for name in args.methods or config["methods"]:  # in the order asked for
             method = config["methods"][name]
             for seed in args.seeds or config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
-    evaluate_all(config, eval_seed, out_name, skip_evaluated=not args.eval)
-    table = tabulate(config, out_name, "" if out_name == "eval" else f"-{out_name}")
-    stem = table_name(config)
-    if out_name != "eval" and (RESULTS / f"{stem}.csv").exists():
-        holdout_check(
-            pd.read_csv(RESULTS / f"{stem}.csv"),
-            table,
-            out_name,
-            RESULTS / f"{stem}-{out_name}-check.md",
-            versus_sumo_pooled(config, ["eval", out_name]),
+    evaluate_all(config, eval_seed, policy, skip_evaluated=not args.eval, jobs=args.jobs)
+    table = tabulate(config, policy, eval_seed)
+    stem, own = table_name(config), table_suffix(config, policy, config["eval_seed"])
+    if eval_seed != config["eval_seed"] and (RESULTS / f"{stem}{own}.csv").exists():
+        # The same policies on the table's seeds and on these: each figure's shift, then SUMO's
+        # driver against them over both sets of seeds.
+        pooled = versus_sumo_pooled(
+            config,
+            [eval_folder(config, policy, config["eval_seed"]), eval_folder(config, policy, eval_seed)],
+            [sumo_folder(config, config["eval_seed"]), sumo_folder(config, eval_seed)],
         )
+        check = RESULTS / f"{stem}{table_suffix(config, policy, eval_seed)}-check.md"
+        holdout_check(pd.read_csv(RESULTS / f"{stem}{own}.csv"), table, f"seeds from {eval_seed}", check, pooled)
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
     )
