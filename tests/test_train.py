@@ -157,11 +157,14 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     assert progress["env_steps"].iloc[-1] >= 4000
     assert progress["env_steps"].is_monotonic_increasing
     assert np.isfinite(progress["policy_loss"]).all()
-    # best.pt is the first iteration with the best validation success; only every 2nd (and the last) validates.
+    # best.pt is the first validated policy with the best validation success; only every 2nd iteration
+    # (and the last) validates: before the end, the policy that sampled the iteration (validated
+    # while the learner updates), at the end the final policy.
     validated = progress.dropna(subset=["val_success_rate"])
     assert validated["iteration"].tolist() == [i for i in progress["iteration"] if i % 2 == 0 or i == len(progress)]
+    assert validated["val_updates"].tolist() == [i - 1 for i in validated["iteration"][:-1]] + [len(progress)]
     best = torch.load(out / "checkpoints" / "best.pt", weights_only=True)
-    assert best["iteration"] == validated.loc[validated["val_success_rate"].idxmax(), "iteration"]
+    assert best["iteration"] == validated.loc[validated["val_success_rate"].idxmax(), "val_updates"]
     for name in ("config.json", "checkpoints/latest.pt", "checkpoints/best.pt", "plots/learning_curves.png"):
         assert (out / name).is_file(), name
     _assert_tensorboard_is_progress(out)

@@ -99,6 +99,7 @@ class RayWorkerPool:
         self._actor_class = ray.remote(num_cpus=1, max_restarts=0)(_RolloutActor)
         self._actors: list = [None] * n_workers
         self._pids: list[int] = [0] * n_workers
+        self._futures: dict = {}  # submitted tasks not gathered yet: worker index by Ray future
         self.replaced = 0
         for index in range(n_workers):  # all actors start at once; then each reports its pid
             self._actors[index] = self._actor_class.remote(index, self.spec, self._files)
@@ -126,8 +127,16 @@ class RayWorkerPool:
         self._start(index)
 
     def collect(self, tasks: list[Task]) -> tuple[list[EpisodeRollout], float]:
+        self.submit(tasks)
+        return self.gather()
+
+    def submit(self, tasks: list[Task]) -> None:
+        assert not self._futures, "gather() the submitted tasks first"
+        self._futures = {self._actors[i].collect.remote(task): i for i, task in enumerate(tasks)}
+
+    def gather(self) -> tuple[list[EpisodeRollout], float]:
         ray = self._ray
-        futures = {self._actors[i].collect.remote(task): i for i, task in enumerate(tasks)}
+        futures, self._futures = self._futures, {}
         episodes: list[EpisodeRollout] = []
         wall = 0.0
         for future, index in futures.items():

@@ -6,13 +6,16 @@ iteration, appended and flushed) and TensorBoard event files with the same scala
 best.pt is the policy that did best in validation: every `validate_every` iterations (and at the
 end) the workers play `validation_episodes` episodes with mean actions on a fixed set of validation
 traffic seeds, used neither for training nor for evaluation, so checkpoints compete on
-the same traffic (the training episodes' own success rate is a noisy, flattering yardstick).
+the same traffic (the training episodes' own success rate is a noisy, flattering yardstick). A
+validation before the end plays the policy that sampled the iteration's batch while the learner
+updates on it, so the workers do not stand idle through the update; the last plays the final policy.
 `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it (a kill
 between the row and the checkpoint) are dropped, so no row repeats and none is lost.
 """
 
 from __future__ import annotations
 
+import copy
 import csv
 import dataclasses
 import json
@@ -30,7 +33,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from sfdpo_sumo.algos import ALGORITHMS, Algorithm, make_algorithm
+from sfdpo_sumo.algos import ALGORITHMS, make_algorithm
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
@@ -40,7 +43,7 @@ from sfdpo_sumo.options import check, option
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
-from sfdpo_sumo.train.workers import RolloutPool, Task, WorkerSpec, make_pool
+from sfdpo_sumo.train.workers import Task, WorkerSpec, make_pool
 
 if TYPE_CHECKING:
     from sfdpo_sumo.train.rollout import EpisodeRollout
@@ -155,22 +158,27 @@ def _episode_summary(episodes: list[EpisodeRollout]) -> dict[str, float]:
     return summary
 
 
-def _validate(pool: RolloutPool, algorithm: Algorithm, config: TrainConfig) -> dict[str, float]:
-    """Mean actions on the fixed validation seeds; the metrics averaged over the episodes."""
-    actor = algorithm.actor_state_dict()
+def _validation_tasks(actor: dict, config: TrainConfig) -> list[Task]:
+    """Mean actions of `actor` on the fixed validation seeds, split over the workers."""
     # Exactly seeds base .. base + V - 1 whatever the number of workers, so every validation (also
     # after a resume with other --workers) plays the same traffic.
     total, workers = config.validation_episodes, config.workers
     counts = [total // workers + (w < total % workers) for w in range(workers)]
     firsts = np.cumsum([0, *counts[:-1]])
-    tasks = [
+    return [
         Task(actor, 0, VALIDATION_SEED_BASE + int(first), act_seed=w, episodes=count, deterministic=True)
         for w, (first, count) in enumerate(zip(firsts, counts))
         if count > 0
     ]
-    episodes, _ = pool.collect(tasks)
-    if len(episodes) < total:  # a worker died: a score on less traffic is not comparable
-        log.warning("validation came back with %d of %d episodes; not scored", len(episodes), total)
+
+
+def _validation_score(episodes: list[EpisodeRollout], config: TrainConfig) -> dict[str, float]:
+    """The validation's metrics averaged over its episodes; none if a worker died (a score on less
+    traffic is not comparable)."""
+    if len(episodes) < config.validation_episodes:
+        log.warning(
+            "validation came back with %d of %d episodes; not scored", len(episodes), config.validation_episodes
+        )
         return {}
     summary = _episode_summary(episodes)
     return {f"val_{key}": summary[key] for key in VALIDATION_COLUMNS}
@@ -244,9 +252,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         log.info("resumed at iteration %d, %d env steps", iteration, env_steps)
     progress_csv = CsvAppender(out / "progress.csv")
 
-    def checkpoint(path: Path) -> None:
-        save_checkpoint(
-            path,
+    def snapshot() -> dict[str, Any]:
+        """Everything a checkpoint holds, as it is now (copied: the learner goes on updating)."""
+        return copy.deepcopy(
             {
                 "config": dataclasses.asdict(config),
                 "algorithm": algorithm.state_dict(),
@@ -257,8 +265,11 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                 "agent_steps": agent_steps,
                 "wall_s": wall_before + time.perf_counter() - start,
                 "best_success": best_success,
-            },
+            }
         )
+
+    def checkpoint(path: Path, state: dict[str, Any] | None = None) -> None:
+        save_checkpoint(path, state if state is not None else snapshot())
 
     start = time.perf_counter()
     pool = make_pool(spec, config.workers, config.backend, config.ray_address)
@@ -290,30 +301,46 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             if not episodes:
                 log.warning("iteration %d: no episode came back; sampling again", iteration)
                 continue
+            new_env_steps = sum(e.env_steps for e in episodes)
+            new_agent_steps = sum(e.agent_steps for e in episodes)
+            last = env_steps + new_env_steps >= config.steps
+            due = bool(config.validation_episodes) and ((iteration + 1) % config.validate_every == 0 or last)
+            # A validation due before the end plays the policy that sampled this batch, on the workers,
+            # while the learner updates (they would stand idle otherwise); the last one plays the final
+            # policy, after its update, so the run ends with the policy it leaves validated.
+            overlapped = due and not last
+            if overlapped:
+                validated = snapshot()
+                pool.submit(_validation_tasks(actor, config))
             batch = to_batch(episodes)
             update_start = time.perf_counter()
             stats = algorithm.update(batch)
             update_s = time.perf_counter() - update_start
             iteration += 1
-            new_env_steps = sum(e.env_steps for e in episodes)
-            new_agent_steps = sum(e.agent_steps for e in episodes)
             env_steps += new_env_steps
             agent_steps += new_agent_steps
             summary = _episode_summary(episodes)
             validation = {f"val_{key}": float("nan") for key in VALIDATION_COLUMNS}
-            last = env_steps >= config.steps
+            validation["val_updates"] = float("nan")
             interrupted = False
-            validate_s = 0.0
-            if config.validation_episodes and (iteration % config.validate_every == 0 or last):
+            validate_s = 0.0  # what the validation added to the iteration's time (its wait beyond the update)
+            if due:
                 try:
                     validate_start = time.perf_counter()
-                    validation.update(_validate(pool, algorithm, config))
+                    if overlapped:
+                        validation.update(_validation_score(pool.gather()[0], config))
+                    else:
+                        validated = snapshot()
+                        pool.submit(_validation_tasks(algorithm.actor_state_dict(), config))
+                        validation.update(_validation_score(pool.gather()[0], config))
+                    validation["val_updates"] = validated["iteration"]
                     validate_s = time.perf_counter() - validate_start
                 except KeyboardInterrupt:  # the row of this update is still written, then we stop
                     interrupted = True
                 score = validation["val_success_rate"]
             else:
                 score = summary["success_rate"] if not config.validation_episodes else float("nan")
+                validated = None
             row = {
                 "iteration": iteration,
                 "env_steps": env_steps,
@@ -336,7 +363,10 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                 raise KeyboardInterrupt
             if score > best_success:  # NaN (no validation this iteration) never is
                 best_success = score
-                checkpoint(best)
+                if validated is None:  # picked on training success (no validation): this update's policy
+                    checkpoint(best)
+                else:
+                    checkpoint(best, {**validated, "best_success": score})
             checkpoint(latest)
             bar.update(min(new_env_steps, config.steps - bar.n))
             bar.set_postfix(agent_steps_s=f"{row['agent_steps_per_s']:.0f}", success=f"{summary['success_rate']:.2f}")

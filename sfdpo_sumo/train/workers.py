@@ -65,6 +65,14 @@ class RolloutPool(Protocol):
         arrival order), and the longest wall time of a task."""
         ...
 
+    def submit(self, tasks: list[Task]) -> None:
+        """collect's first half: hand the tasks out and return at once (the trainer updates meanwhile)."""
+        ...
+
+    def gather(self) -> tuple[list[EpisodeRollout], float]:
+        """collect's second half: wait for the submitted tasks; what collect returns."""
+        ...
+
     def close(self) -> None: ...
 
 
@@ -132,6 +140,7 @@ class WorkerPool:
         self.spec = spec
         self._context = mp.get_context("spawn")
         self._workers: list[tuple[BaseProcess, Connection] | None] = [None] * n_workers
+        self._pending: dict[Connection, int] = {}  # submitted tasks not gathered yet: worker index by pipe
         self.replaced = 0
         for index in range(n_workers):
             self._start(index)
@@ -167,14 +176,21 @@ class WorkerPool:
 
     def collect(self, tasks: list[Task]) -> tuple[list[EpisodeRollout], float]:
         """Run one task per worker; return the episodes of those that finished and their max wall time."""
-        pending: dict[Connection, int] = {}
+        self.submit(tasks)
+        return self.gather()
+
+    def submit(self, tasks: list[Task]) -> None:
+        assert not self._pending, "gather() the submitted tasks first"
         for index, task in enumerate(tasks):
             process, connection = self._worker(index)
             try:
                 connection.send(task)
-                pending[connection] = index
+                self._pending[connection] = index
             except (BrokenPipeError, OSError):
                 self._replace(index, "was gone before its task")
+
+    def gather(self) -> tuple[list[EpisodeRollout], float]:
+        pending, self._pending = self._pending, {}
         results: dict[int, list[EpisodeRollout]] = {}
         wall = 0.0
         while pending:
