@@ -6,6 +6,7 @@ policy as reference, and write experiments/results/table1.{csv,md,png}.
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
     python experiments/table1/run.py --eval --policy best      # ... the other policy of each run
+    python experiments/table1/run.py --tabulate                # only the tables, from the committed evaluations
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
     python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
     python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
@@ -337,6 +338,23 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
     return table
 
 
+def write_tables(config: dict, policy: str, eval_seed: int) -> pd.DataFrame:
+    """The table of `policy` on the seeds from `eval_seed` (tabulate); on other seeds than the study's
+    also its -check.md: each figure's shift from the study's seeds, then SUMO's driver against the
+    same policies over both sets of seeds."""
+    table = tabulate(config, policy, eval_seed)
+    stem, own = table_name(config), table_suffix(config, policy, config["eval_seed"])
+    if eval_seed != config["eval_seed"] and (RESULTS / f"{stem}{own}.csv").exists():
+        pooled = versus_sumo_pooled(
+            config,
+            [eval_folder(config, policy, config["eval_seed"]), eval_folder(config, policy, eval_seed)],
+            [sumo_folder(config, config["eval_seed"]), sumo_folder(config, eval_seed)],
+        )
+        check = RESULTS / f"{stem}{table_suffix(config, policy, eval_seed)}-check.md"
+        holdout_check(pd.read_csv(RESULTS / f"{stem}{own}.csv"), table, f"seeds from {eval_seed}", check, pooled)
+    return table
+
+
 def table_name(config: dict) -> str:
     """table1 for the crossing (the paper's Table 1), table1-<scenario> for another scenario; a config's
     `table` names a side study of the same runs (more training seeds), so it writes its own files."""
@@ -607,6 +625,11 @@ def main() -> None:
         "the other one's tables add -best / -final to their names",
     )
     parser.add_argument(
+        "--tabulate",
+        action="store_true",
+        help="only write the tables from the committed evaluations (with --policy / --eval-seed: theirs)",
+    )
+    parser.add_argument(
         "--jobs", type=int, default=1, help="evaluations at a time, each its own process and SUMO (default 1)"
     )
     args = parser.parse_args()
@@ -627,28 +650,18 @@ def main() -> None:
         raise SystemExit(f"--seeds: {args.config.name} has seeds {config['seeds']}; the table reads only those")
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     policy = args.policy or protocol_policy(config)
-    if args.policy and not args.eval:
-        raise SystemExit("--policy re-evaluates the committed policies: use it with --eval")
+    if args.policy and not (args.eval or args.tabulate):
+        raise SystemExit("--policy re-evaluates or tabulates the committed policies: use it with --eval or --tabulate")
     if args.jobs < 1:
         raise SystemExit(f"--jobs {args.jobs}: give 1 or more evaluations at a time")
-    if not args.eval:
+    if not (args.eval or args.tabulate):
         for name in args.methods or config["methods"]:  # in the order asked for
             method = config["methods"][name]
             for seed in args.seeds or config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
-    evaluate_all(config, eval_seed, policy, skip_evaluated=not args.eval, jobs=args.jobs)
-    table = tabulate(config, policy, eval_seed)
-    stem, own = table_name(config), table_suffix(config, policy, config["eval_seed"])
-    if eval_seed != config["eval_seed"] and (RESULTS / f"{stem}{own}.csv").exists():
-        # The same policies on the table's seeds and on these: each figure's shift, then SUMO's
-        # driver against them over both sets of seeds.
-        pooled = versus_sumo_pooled(
-            config,
-            [eval_folder(config, policy, config["eval_seed"]), eval_folder(config, policy, eval_seed)],
-            [sumo_folder(config, config["eval_seed"]), sumo_folder(config, eval_seed)],
-        )
-        check = RESULTS / f"{stem}{table_suffix(config, policy, eval_seed)}-check.md"
-        holdout_check(pd.read_csv(RESULTS / f"{stem}{own}.csv"), table, f"seeds from {eval_seed}", check, pooled)
+    if not args.tabulate:
+        evaluate_all(config, eval_seed, policy, skip_evaluated=not args.eval, jobs=args.jobs)
+    table = write_tables(config, policy, eval_seed)
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
     )
