@@ -183,6 +183,27 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
 
 
 @pytest.mark.slow
+def test_validating_during_the_update_leaves_training_unchanged(tmp_path):
+    """The workers validate the policy that sampled a batch while the learner updates on it: the run
+    learns exactly what it learns with no validation at all (same losses, same final weights)."""
+    runs = {}
+    for name, extra in (("validated", ("--validate-every", "1", "--validation-episodes", "4")), ("none", ())):
+        out = tmp_path / name
+        extra = extra or ("--validation-episodes", "0")
+        done = subprocess.run(
+            _train_command(out, "ippo", 3000, *extra), capture_output=True, text=True, cwd=REPO, timeout=600
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs[name] = (_progress(out), torch.load(out / "checkpoints" / "latest.pt", weights_only=True))
+    (validated, with_validation), (plain, without) = runs["validated"], runs["none"]
+    assert validated["val_success_rate"].notna().all() and validated["val_updates"].tolist() == [0, 1, 3]
+    for column in ("env_steps", "agent_steps", "policy_loss", "value_loss", "success_rate"):
+        assert validated[column].tolist() == plain[column].tolist(), column
+    for key, weights in without["actor"]["policy"].items():
+        assert torch.equal(weights, with_validation["actor"]["policy"][key]), key
+
+
+@pytest.mark.slow
 def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(

@@ -200,6 +200,8 @@ def _train_and_evaluate(
         args.append("--resume")
     sh(*args)
     folder.mkdir(parents=True, exist_ok=True)
+    for stale in folder.glob("eval*"):  # a run trained again: evaluations of its earlier policies go
+        shutil.rmtree(stale)
     shutil.copy(run / "progress.csv", folder / "progress.csv")
     policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
     # The end of training too: where validation saturates early (the shield rows), best.pt is its first
@@ -235,6 +237,13 @@ def evaluate_args(config: dict, checkpoint: Path | None, eval_seed: int, out: Pa
     ]
 
 
+def evaluated(out: Path, episodes: int) -> bool:
+    """Whether `out` holds a whole evaluation: `evaluate` appends episodes.csv episode by episode, so
+    a killed one leaves fewer rows."""
+    table = out / "episodes.csv"
+    return table.exists() and len(pd.read_csv(table)) >= episodes
+
+
 def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool = False, jobs: int = 1) -> None:
     """Every committed `policy` file and SUMO's driver on the held-out seeds (skip_evaluated: only what
     has no evaluation yet), `jobs` evaluations at a time: each is one process with its own SUMO, and
@@ -245,13 +254,15 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
         for seed in config["seeds"]:
             folder = scenario / name / str(seed)
             checkpoint = folder / f"{policy}_policy.pt"
+            if not checkpoint.exists() and folder.exists():
+                print(f"warning: {_shown(folder)} has no {checkpoint.name}: its row leaves it out", file=sys.stderr)
             if checkpoint.exists():
                 commands.append(
                     evaluate_args(config, checkpoint, eval_seed, folder / eval_folder(config, policy, eval_seed))
                 )
     commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
     if skip_evaluated:
-        commands = [c for c in commands if not (Path(c[-1]) / "episodes.csv").exists()]
+        commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]
     if jobs <= 1:
         for command in commands:
             sh(*command)
@@ -261,14 +272,17 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
     def run(command: list[str]) -> subprocess.CompletedProcess:
         return subprocess.run([sys.executable, "-m", "sfdpo_sumo", *command], cwd=REPO, capture_output=True, text=True)
 
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(run, command): command for command in commands}
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    futures = {pool.submit(run, command): command for command in commands}
+    try:
         for done, future in enumerate(as_completed(futures), start=1):
             result, out = future.result(), _shown(Path(futures[future][-1]))
             if result.returncode != 0:
                 sys.stderr.write(result.stderr[-2000:])
                 raise SystemExit(f"error: the evaluation into {out} failed (above); rerun with --jobs 1")
             print(f"[{done}/{len(commands)}] {out}", flush=True)
+    finally:  # a failure or Ctrl-C starts none of the queued evaluations
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _shown(path: Path) -> Path:
@@ -462,8 +476,10 @@ def _markdown(table: pd.DataFrame, config: dict, path: Path, policy: str, eval_s
             if not pd.isna(row.get("success_vs_sumo", float("nan")))
             else ""
         )
+        short = row["method"] != "sumo" and row["runs"] < len(config["seeds"])  # a run without the policy
+        label = f"{row['method']} ({row['runs']} of {len(config['seeds'])} runs)" if short else row["method"]
         lines.append(
-            f"| {row['method']} | {_cell(row, 'success_rate', 1, True)} | {100 * row['success_rate_se']:.1f} | "
+            f"| {label} | {_cell(row, 'success_rate', 1, True)} | {100 * row['success_rate_se']:.1f} | "
             f"{versus} | {_paper(row, 'success_rate', 100)} | {_cell(row, 'disparity_ratio', 2)} | "
             f"{row['disparity_ratio_median']:.2f} | {_paper(row, 'disparity_ratio')} | {_cell(row, 'deadlocks', 2)} | "
             f"{_paper(row, 'deadlocks')} | {_cell(row, 'collisions', 2)} | {_cell(row, 'timeouts', 2)} | "

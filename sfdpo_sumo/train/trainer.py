@@ -106,7 +106,7 @@ def usable_cores() -> int:
 
 def learner_threads(workers: int, cores: int | None = None) -> int:
     """torch threads for the learner: its share of the usable cores beside the rollout workers (one
-    thread each, workers.build_worker). The learner updates while the workers wait, but other work
+    thread each, workers.build_worker). The learner updates while the workers wait or validate, and other work
     may share the cores: more threads than cores left per process made an update some 70 times
     slower on a busy 2-core machine (OpenMP threads spinning against each other), against ~30 %
     faster when idle. The thread count can change an update's last bits, so a run's results at a
@@ -282,6 +282,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         dynamic_ncols=True,
     )
     tensorboard: TensorBoardLog | None = None
+    updating = False
     try:
         tensorboard = TensorBoardLog(out, resumed_at=env_steps if resume else None)
         while env_steps < config.steps:
@@ -311,10 +312,12 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             overlapped = due and not last
             if overlapped:
                 validated = snapshot()
-                pool.submit(_validation_tasks(actor, config))
+                pool.submit(_validation_tasks(validated["actor"], config))
             batch = to_batch(episodes)
             update_start = time.perf_counter()
+            updating = True  # Ctrl-C now would leave a half-updated learner: latest.pt keeps the last whole one
             stats = algorithm.update(batch)
+            updating = False
             update_s = time.perf_counter() - update_start
             iteration += 1
             env_steps += new_env_steps
@@ -371,8 +374,11 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             bar.update(min(new_env_steps, config.steps - bar.n))
             bar.set_postfix(agent_steps_s=f"{row['agent_steps_per_s']:.0f}", success=f"{summary['success_rate']:.2f}")
     except KeyboardInterrupt:
-        checkpoint(latest)
-        log.info("interrupted at iteration %d; checkpoint saved", iteration)
+        if updating:
+            log.info("interrupted in the update of iteration %d; latest.pt keeps the one before", iteration + 1)
+        else:
+            checkpoint(latest)
+            log.info("interrupted at iteration %d; checkpoint saved", iteration)
         raise
     finally:
         if tensorboard is not None:
