@@ -310,6 +310,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             # while the learner updates (they would stand idle otherwise); the last one plays the final
             # policy, after its update, so the run ends with the policy it leaves validated.
             overlapped = due and not last
+            validated: dict[str, Any] | None = None  # the checkpoint state of the policy validated
             if overlapped:
                 validated = snapshot()
                 pool.submit(_validation_tasks(validated["actor"], config))
@@ -330,20 +331,19 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             if due:
                 try:
                     validate_start = time.perf_counter()
-                    if overlapped:
-                        validation.update(_validation_score(pool.gather()[0], config))
-                    else:
+                    if not overlapped:
                         validated = snapshot()
-                        pool.submit(_validation_tasks(algorithm.actor_state_dict(), config))
-                        validation.update(_validation_score(pool.gather()[0], config))
-                    validation["val_updates"] = validated["iteration"]
+                        pool.submit(_validation_tasks(validated["actor"], config))
+                    assert validated is not None
+                    scored = _validation_score(pool.gather()[0], config)
+                    if scored:  # none when a worker died: the row says nothing of this validation
+                        validation.update(scored, val_updates=validated["iteration"])
                     validate_s = time.perf_counter() - validate_start
                 except KeyboardInterrupt:  # the row of this update is still written, then we stop
                     interrupted = True
                 score = validation["val_success_rate"]
             else:
                 score = summary["success_rate"] if not config.validation_episodes else float("nan")
-                validated = None
             row = {
                 "iteration": iteration,
                 "env_steps": env_steps,
