@@ -15,7 +15,8 @@ STEPS ?=
 WORKERS ?= 2
 EVAL_EPISODES ?= 50
 RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
-CHECKPOINT ?= $(RUN)/checkpoints/best.pt
+# The final policy, as Table 1 evaluates it (experiments/table1/README.md); best.pt is the validation's pick.
+CHECKPOINT ?= $(RUN)/checkpoints/latest.pt
 LINT_PATHS := sfdpo_sumo tests experiments
 
 .PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks networks-check table1 table1-eval tune clean
@@ -57,7 +58,7 @@ test-fast: $(STAMP)
 # rows (README, Results). `make train TRAIN_SET=` trains the bare policy.
 TRAIN_SET ?= safety_shield=true conflict_zones=true shield_inside_foes=true
 
-# Trains ALGO on SCENARIO, then evaluates the best checkpoint on held-out traffic seeds (EVAL_SEED..).
+# Trains ALGO on SCENARIO, then evaluates its final policy (CHECKPOINT) on held-out traffic seeds (EVAL_SEED..).
 # A run folder that exists is resumed (with the settings it started with), so `make train` again continues it.
 train: $(STAMP)
 	$(PY) -m sfdpo_sumo train --scenario $(SCENARIO) --algo $(ALGO) $(if $(STEPS),--steps $(STEPS)) --seed $(SEED) \
