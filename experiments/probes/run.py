@@ -1,8 +1,10 @@
-"""One probe of the learning stack: train a variant, evaluate its best policy on held-out traffic.
+"""One probe of the learning stack: train a variant, evaluate its policy on held-out traffic.
 
     python experiments/probes/run.py NAME --algo ippo --seed 0 --steps 150000 [--algo-set K=V ...] [--set K=V ...]
+        [--scenario crossing-allav] [--policy best]
 
-Trains into runs/probes/NAME (resumed if it exists), evaluates checkpoints/best.pt with mean actions
+Trains into runs/probes/NAME (resumed if it exists), evaluates its final policy (checkpoints/latest.pt,
+as Table 1 does since session 23; `--policy best`: best.pt, as every probe before) with mean actions
 on 100 traffic seeds from 7000 (a development set: neither the training, validation nor Table 1
 seeds, 5000-5099 and 9000-9099), and appends one row to experiments/results/probes.csv. A probe whose
 row is there already is skipped, so a queue of probes can be rerun after a kill.
@@ -56,6 +58,8 @@ def main() -> None:
     parser.add_argument("--set", nargs="*", default=[])
     parser.add_argument("--note", default="")
     parser.add_argument("--checkpoint", type=Path, help="evaluate this policy instead of training one")
+    parser.add_argument("--scenario", default="crossing")
+    parser.add_argument("--policy", choices=("final", "best"), default="final", help="the policy evaluated")
     args = parser.parse_args()
     if TABLE.exists() and args.name in set(pd.read_csv(TABLE)["name"]):
         print(f"probe {args.name}: in {TABLE.name}, skipped")
@@ -66,6 +70,8 @@ def main() -> None:
         return
     train = [
         "train",
+        "--scenario",
+        args.scenario,
         "--algo",
         args.algo,
         "--seed",
@@ -83,7 +89,8 @@ def main() -> None:
         train.append("--resume")
     sh(*train)
     progress = pd.read_csv(run / "progress.csv")
-    evaluate(args, run, run / "checkpoints" / "best.pt", float(progress["wall_s"].iloc[-1]))
+    checkpoint = run / "checkpoints" / ("latest.pt" if args.policy == "final" else "best.pt")
+    evaluate(args, run, checkpoint, float(progress["wall_s"].iloc[-1]))
 
 
 def evaluate(args: argparse.Namespace, run: Path, checkpoint: Path, train_wall_s: float) -> None:
@@ -92,6 +99,8 @@ def evaluate(args: argparse.Namespace, run: Path, checkpoint: Path, train_wall_s
         "evaluate",
         "--checkpoint",
         str(checkpoint),
+        "--scenario",
+        args.scenario,
         "--episodes",
         str(DEV_EPISODES),
         "--seed",
