@@ -53,8 +53,13 @@ POLICIES = {
 }
 
 
+def cli(*args: str) -> list[str]:
+    """The command line of `python -m sfdpo_sumo ARGS` with this interpreter."""
+    return [sys.executable, "-m", "sfdpo_sumo", *args]
+
+
 def sh(*args: str) -> None:
-    subprocess.run([sys.executable, "-m", "sfdpo_sumo", *args], check=True, cwd=REPO)
+    subprocess.run(cli(*args), check=True, cwd=REPO)
 
 
 def protocol_policy(config: dict) -> str:
@@ -254,12 +259,12 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
         for seed in config["seeds"]:
             folder = scenario / name / str(seed)
             checkpoint = folder / f"{policy}_policy.pt"
-            if not checkpoint.exists() and folder.exists():
-                print(f"warning: {_shown(folder)} has no {checkpoint.name}: its row leaves it out", file=sys.stderr)
             if checkpoint.exists():
                 commands.append(
                     evaluate_args(config, checkpoint, eval_seed, folder / eval_folder(config, policy, eval_seed))
                 )
+            elif folder.exists():
+                print(f"warning: {_shown(folder)} has no {checkpoint.name}: its row leaves it out", file=sys.stderr)
     commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
     if skip_evaluated:
         commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]
@@ -270,7 +275,7 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
 
     # In parallel the evaluations' progress bars would interleave: one line per finished one instead.
     def run(command: list[str]) -> subprocess.CompletedProcess:
-        return subprocess.run([sys.executable, "-m", "sfdpo_sumo", *command], cwd=REPO, capture_output=True, text=True)
+        return subprocess.run(cli(*command), cwd=REPO, capture_output=True, text=True)
 
     pool = ThreadPoolExecutor(max_workers=jobs)
     futures = {pool.submit(run, command): command for command in commands}
