@@ -236,3 +236,44 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
         assert "final policy" in (results / "table1.md").read_text()
     for one, two in zip(frames[1], frames[2]):
         pd.testing.assert_frame_equal(one, two)
+
+
+def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, monkeypatch) -> None:
+    """Two processes of one study: when one finishes, it must not evaluate the run the other has just
+    trained and is evaluating (`evaluate` starts its folder afresh, so both would lose rows), nor an
+    evaluation another process is running."""
+    import shutil
+    import subprocess
+    import sys
+
+    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    config = {
+        "scenario": "crossing",
+        "eval_episodes": 1,
+        "eval_seed": 5000,
+        "policy": "final",
+        "methods": {"ippo-shield": {"algo": "ippo"}},
+        "seeds": [0, 1],
+    }
+    results = tmp_path / "results"
+    for seed in config["seeds"]:
+        run = results / "crossing" / "ippo-shield" / str(seed)
+        run.mkdir(parents=True)
+        shutil.copy(committed / "final_policy.pt", run)
+    monkeypatch.setattr(table1, "RESULTS", results)
+    monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
+    try:
+        training = tmp_path / "runs" / "ippo-shield-s0.lock"  # seed 0: the other process trains it
+        training.parent.mkdir(parents=True)
+        training.write_text(str(other.pid))
+        evaluating = results / "crossing" / "ippo-shield" / "1" / "eval-final.lock"  # seed 1: it evaluates it
+        evaluating.write_text(str(other.pid))
+        table1.evaluate_all(config, 5000, "final", skip_evaluated=True)
+    finally:
+        other.kill()
+        other.wait()
+    assert not (results / "crossing" / "ippo-shield" / "0" / "eval-final").exists()
+    assert not (results / "crossing" / "ippo-shield" / "1" / "eval-final").exists()
+    assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
+    assert evaluating.read_text() == str(other.pid), "another process's claim stays as it was"

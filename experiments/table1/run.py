@@ -32,8 +32,10 @@ import subprocess
 import sys
 import time
 import tomllib
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import torch
@@ -128,6 +130,32 @@ def claim(run: Path) -> bool:
     return True
 
 
+def release(run: Path) -> None:
+    run.with_name(run.name + ".lock").unlink(missing_ok=True)
+
+
+def run_folder(config: dict, name: str, seed: int) -> Path:
+    """Where a run trains (one folder per scenario: the two regimes' studies share method names)."""
+    return REPO / "runs" / "table1" / config["scenario"] / f"{name}-s{seed}"
+
+
+def held_elsewhere(run: Path) -> bool:
+    """Whether another live process holds `run`'s lock (claim), without taking it."""
+    try:
+        holder = int(run.with_name(run.name + ".lock").read_text().strip() or 0)
+    except (FileNotFoundError, ValueError):
+        return False
+    if holder in (0, os.getpid()):
+        return False
+    try:
+        os.kill(holder, 0)
+        return True
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+
+
 def refuse_other_settings(run: Path, algo_settings: dict, env_options: dict) -> None:
     """A run folder left by another version of the study (other tuned settings, other options)
     would be resumed with its own settings: stop, rather than put its policy in this table."""
@@ -142,8 +170,7 @@ def refuse_other_settings(run: Path, algo_settings: dict, env_options: dict) -> 
 
 def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = False) -> None:
     folder = RESULTS / config["scenario"] / name / str(seed)
-    # One folder per scenario: the crossing's and crossing-allav's studies share method names.
-    run = REPO / "runs" / "table1" / config["scenario"] / f"{name}-s{seed}"
+    run = run_folder(config, name, seed)
     # Done when the policy the table shows is committed: a run committed with best.pt alone is
     # trained again (the same seed and settings) for its final policy.
     done = folder / f"{protocol_policy(config)}_policy.pt"
@@ -157,7 +184,7 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
         if not done.exists():  # it may have finished while this one waited
             _train_and_evaluate(config, name, method, seed, folder, run, commit)
     finally:
-        run.with_name(run.name + ".lock").unlink(missing_ok=True)
+        release(run)
 
 
 def commit_folder(folder: Path, message: str, tries: int = 5) -> None:
@@ -259,7 +286,11 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
         for seed in config["seeds"]:
             folder = scenario / name / str(seed)
             checkpoint = folder / f"{policy}_policy.pt"
-            if checkpoint.exists():
+            if held_elsewhere(run_folder(config, name, seed)):
+                # Its trainer evaluates it once trained: a second evaluation into the same folder would
+                # delete the first one's rows as it goes (evaluate starts each folder afresh).
+                print(f"{name} seed {seed}: another process is training it; that one evaluates it")
+            elif checkpoint.exists():
                 commands.append(
                     evaluate_args(config, checkpoint, eval_seed, folder / eval_folder(config, policy, eval_seed))
                 )
@@ -268,20 +299,36 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
     commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
     if skip_evaluated:
         commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]
+
+    def claimed(command: list[str], runner: Callable[[list[str]], Any]) -> Any:
+        """Run one evaluation unless another process of the study is running it (None then)."""
+        out = Path(command[-1])
+        if not claim(out):
+            print(f"{_shown(out)}: another process is evaluating it, skipped")
+            return None
+        try:
+            if skip_evaluated and evaluated(out, config["eval_episodes"]):
+                return None  # it finished while this process waited
+            return runner(command)
+        finally:
+            release(out)
+
     if jobs <= 1:
         for command in commands:
-            sh(*command)
+            claimed(command, lambda c: sh(*c))
         return
 
     # In parallel the evaluations' progress bars would interleave: one line per finished one instead.
-    def run(command: list[str]) -> subprocess.CompletedProcess:
-        return subprocess.run(cli(*command), cwd=REPO, capture_output=True, text=True)
+    def run(command: list[str]) -> subprocess.CompletedProcess | None:
+        return claimed(command, lambda c: subprocess.run(cli(*c), cwd=REPO, capture_output=True, text=True))
 
     pool = ThreadPoolExecutor(max_workers=jobs)
     futures = {pool.submit(run, command): command for command in commands}
     try:
         for done, future in enumerate(as_completed(futures), start=1):
             result, out = future.result(), _shown(Path(futures[future][-1]))
+            if result is None:
+                continue
             if result.returncode != 0:
                 sys.stderr.write(result.stderr[-2000:])
                 raise SystemExit(f"error: the evaluation into {out} failed (above); rerun with --jobs 1")
