@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -215,6 +216,24 @@ def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
     assert process.wait(timeout=600) == 0, process.stderr.read()[-2000:]
     assert _progress(out)["env_steps"].iloc[-1] >= 5000
     assert "replaced" in (out / "train.log").read_text()
+
+
+def test_a_scenario_sumo_cannot_load_stops_training_in_one_line(tmp_path):
+    """The workers start SUMO, the trainer does not: their error must reach the user, not loop for ever."""
+    scenario = tmp_path / "broken"
+    shutil.copytree(REPO / "networks" / "crossing", scenario)
+    routes = scenario / "crossing.rou.xml"
+    routes.write_text(routes.read_text().replace('sigma="0.3"', 'sigma="fast"', 1))
+    result = subprocess.run(
+        [*_train_command(tmp_path / "run", "ippo", 200), "--scenario", str(scenario)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode != 0
+    last_line = result.stderr.strip().splitlines()[-1]
+    assert last_line.startswith("error: rollout worker") and "SUMO cannot load the scenario" in last_line, last_line
 
 
 @pytest.mark.slow

@@ -56,6 +56,9 @@ log = logging.getLogger("sfdpo_sumo.train")
 TRAIN_SEED_BASE = 1_000_000
 VALIDATION_SEED_BASE = 500_000
 SEEDS_PER_TASK = 1000
+# Iterations in a row in which every worker died before sending an episode: then training stops (a
+# worker that dies at every start, such as one whose scenario crashes SUMO, is not replaced for ever).
+MAX_EMPTY_ITERATIONS = 3
 EPISODE_COLUMNS = HEADLINE_METRICS
 VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio", "timeouts")
 BACKENDS = ("local", "ray")
@@ -283,6 +286,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
     )
     tensorboard: TensorBoardLog | None = None
     updating = False
+    empty_iterations = 0  # in a row: workers that die at once every time have a cause to fix
     try:
         tensorboard = TensorBoardLog(out, resumed_at=env_steps if resume else None)
         while env_steps < config.steps:
@@ -300,8 +304,15 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             ]
             episodes, sample_wall = pool.collect(tasks)
             if not episodes:
+                empty_iterations += 1
+                if empty_iterations >= MAX_EMPTY_ITERATIONS:
+                    raise UserError(
+                        f"every rollout worker died in {empty_iterations} iterations in a row without an "
+                        f"episode (their errors are printed above); fix the cause, then add --resume"
+                    )
                 log.warning("iteration %d: no episode came back; sampling again", iteration)
                 continue
+            empty_iterations = 0
             new_env_steps = sum(e.env_steps for e in episodes)
             new_agent_steps = sum(e.agent_steps for e in episodes)
             last = env_steps + new_env_steps >= config.steps

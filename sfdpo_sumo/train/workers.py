@@ -2,7 +2,9 @@
 
 Each iteration the trainer sends every worker the current actor weights, a number of env steps and
 a block of traffic seeds; the worker plays whole episodes until it has the steps and sends them
-back. A worker that dies is replaced and what it was collecting is dropped; training goes on.
+back. A worker that dies is replaced and what it was collecting is dropped; training goes on. A
+worker whose scenario SUMO cannot run (a UserError: a broken demand file, say) sends the message back
+instead, and the trainer stops with it: replacing that worker would only fail again.
 """
 
 from __future__ import annotations
@@ -47,6 +49,13 @@ class Task:
     act_seed: int  # seeds action sampling and LCF draws
     episodes: int = 0  # > 0: play exactly this many episodes instead (validation), whatever their steps
     deterministic: bool = False  # mean actions (validation), not samples
+
+
+@dataclass
+class WorkerFailure:
+    """What a worker sends instead of episodes when its scenario cannot run: the UserError's message."""
+
+    message: str
 
 
 class RolloutPool(Protocol):
@@ -119,18 +128,30 @@ def run_task(env: SumoDrivingEnv, algorithm: Algorithm, task: Task) -> tuple[lis
 
 
 def _worker_main(index: int, spec: WorkerSpec, connection: Connection) -> None:
+    from sfdpo_sumo.errors import UserError
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the trainer's to handle
-    env, algorithm = build_worker(index, spec)
+    env = None
     try:
+        env, algorithm = build_worker(index, spec)
         while True:
             task: Task | None = connection.recv()
             if task is None:
                 break
             connection.send(run_task(env, algorithm, task))
+    except UserError as error:
+        # A scenario SUMO cannot load fails at the first episode's reset, inside a task; a build error
+        # comes before any: either way the answer to the (next) task says why.
+        try:
+            if env is not None or connection.recv() is not None:
+                connection.send(WorkerFailure(str(error)))
+        except (EOFError, BrokenPipeError, OSError):
+            pass
     except (EOFError, KeyboardInterrupt, BrokenPipeError):
         pass
     finally:
-        env.close()
+        if env is not None:
+            env.close()
 
 
 class WorkerPool:
@@ -192,19 +213,30 @@ class WorkerPool:
     def gather(self) -> tuple[list[EpisodeRollout], float]:
         pending, self._pending = self._pending, {}
         results: dict[int, list[EpisodeRollout]] = {}
+        failures: dict[int, str] = {}
         wall = 0.0
         while pending:
             for connection in cast(list[Connection], wait(list(pending), timeout=5.0)):
                 index = pending.pop(connection)
                 try:
-                    results[index], seconds = connection.recv()
-                    wall = max(wall, seconds)
+                    answer = connection.recv()
                 except (EOFError, OSError, ConnectionResetError):
                     self._replace(index, "died")
+                    continue
+                if isinstance(answer, WorkerFailure):
+                    failures[index] = answer.message
+                    continue
+                results[index], seconds = answer
+                wall = max(wall, seconds)
             for connection, index in list(pending.items()):  # a killed worker may not close its pipe at once
                 if not self._worker(index)[0].is_alive():
                     pending.pop(connection)
                     self._replace(index, "died")
+        if failures:
+            from sfdpo_sumo.errors import UserError
+
+            index, message = min(failures.items())
+            raise UserError(f"rollout worker {index}: {message}")
         # In worker order, not arrival order: the same seed gives the same batch, row for row.
         episodes = [episode for index in sorted(results) for episode in results[index]]
         return episodes, wall
