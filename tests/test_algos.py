@@ -381,3 +381,23 @@ def test_set_progress_runs_the_rate_and_std_schedules(name):
     steady.set_progress(0.5)
     assert steady.optimizers["ppo"].param_groups[0]["lr"] == 1e-3
     torch.testing.assert_close(steady.policy.log_std.detach(), before)
+
+
+@pytest.mark.parametrize("per_network", [False, True])
+def test_clip_per_network_keeps_the_critics_error_out_of_the_policy_step(per_network):
+    """With one joint gradient-norm clip, a critic far off its returns shrinks the policy's step; with
+    clip_per_network the policy takes the same step whatever the critics' error."""
+    from sfdpo_sumo.algos.ppo import CriticTarget
+
+    policies = []
+    for return_scale in (1.0, 1000.0):
+        algo = make_algorithm("ippo", OBS_DIM, F, M, seed=3, clip_per_network=per_network, **SMALL)
+        batch = make_batch(algo)
+        x = algo.policy_input(batch.obs, batch.context)
+        with torch.no_grad():
+            values = algo.critic(x)
+        returns = torch.linspace(-1.0, 1.0, len(values)) * return_scale
+        advantages = torch.linspace(-1.0, 1.0, len(values)).roll(7)
+        algo.ppo_epochs(x, batch.actions, batch.logp, advantages, [CriticTarget(algo.critic, x, values, returns)])
+        policies.append(torch.cat([p.detach().flatten() for p in algo.policy.parameters()]))
+    assert torch.equal(policies[0], policies[1]) == per_network

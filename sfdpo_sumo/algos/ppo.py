@@ -33,6 +33,12 @@ class PPOConfig:
     minibatch_size: int = 512
     hidden_sizes: tuple[int, ...] = (128, 128)
     max_grad_norm: float = 0.5
+    # False: one gradient-norm clip over the policy and the critics together (CleanRL's, for a shared
+    # trunk). With separate networks and unnormalised returns the critics' gradient is the larger one
+    # (on a crossing batch of the IPPO seed-0 policy: median 2.7 against the policy's 1.9), so the
+    # joint clip shrinks the policy's step most in the minibatches whose returns the critic misjudges
+    # most, those with a crash. True: the policy and the critics each clipped to max_grad_norm alone.
+    clip_per_network: bool = False
     # 0.0 as in CleanRL's continuous PPO and RLlib's default (CoPO's base): the learned log-std
     # already explores, and a bonus on a state-independent std only inflates it.
     entropy_coef: float = 0.0
@@ -319,6 +325,12 @@ class Algorithm:
         """
         cfg = self.config
         params = [p for group in self.optimizer.param_groups for p in group["params"]]
+        policy_ids = {id(p) for p in self.policy.parameters()}
+        clip_groups = (
+            [[p for p in params if id(p) in policy_ids], [p for p in params if id(p) not in policy_ids]]
+            if cfg.clip_per_network
+            else [params]
+        )
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}
         n_updates = 0
         for _ in range(cfg.epochs):
@@ -336,7 +348,8 @@ class Algorithm:
                 loss = pg_loss - cfg.entropy_coef * ent + cfg.value_coef * v_loss
                 self.optimizer.zero_grad()
                 loss.backward()
-                nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
+                for group in clip_groups:
+                    nn.utils.clip_grad_norm_(group, cfg.max_grad_norm)
                 self.optimizer.step()
                 totals["policy_loss"] += pg_loss.item()
                 totals["value_loss"] += v_loss.item()
