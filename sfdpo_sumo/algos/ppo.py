@@ -35,9 +35,10 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     # False: one gradient-norm clip over the policy and the critics together (CleanRL's, for a shared
     # trunk). With separate networks and unnormalised returns the critics' gradient is the larger one
-    # (on a crossing batch of the IPPO seed-0 policy: median 2.7 against the policy's 1.9), so the
-    # joint clip shrinks the policy's step most in the minibatches whose returns the critic misjudges
-    # most, those with a crash. True: the policy and the critics each clipped to max_grad_norm alone.
+    # (experiments/probes/grad_norms.py on Table 1's IPPO seed-0 run: median 2.7 against the policy's
+    # 1.9), so the joint clip shrinks the policy's step most in the minibatches whose returns the
+    # critic misjudges most. True: the policy and the critics each clipped to max_grad_norm alone.
+    # Measured (experiments/README.md): no gain for IPPO or SFDPO on the crossing, so not the default.
     clip_per_network: bool = False
     # 0.0 as in CleanRL's continuous PPO and RLlib's default (CoPO's base): the learned log-std
     # already explores, and a bonus on a state-independent std only inflates it.
