@@ -277,3 +277,29 @@ def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, mo
     assert not (results / "crossing" / "ippo-shield" / "1" / "eval-final").exists()
     assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
     assert evaluating.read_text() == str(other.pid), "another process's claim stays as it was"
+
+
+def test_table1_leaves_out_an_evaluation_short_of_its_episodes(tmp_path: Path, monkeypatch) -> None:
+    """An evaluation another process is still writing (or one killed) is not tabled as if whole."""
+    import shutil
+
+    committed = REPO / "experiments" / "results" / "crossing"
+    config = {
+        "scenario": "crossing",
+        "eval_episodes": 100,
+        "eval_seed": 5000,
+        "policy": "final",
+        "methods": {"ippo-shield": {"algo": "ippo"}},
+        "seeds": [0, 1],
+        "steps": 150000,
+        "workers": 2,
+    }
+    results = tmp_path / "results"
+    for seed in config["seeds"]:
+        shutil.copytree(committed / "ippo-shield" / str(seed), results / "crossing" / "ippo-shield" / str(seed))
+    shutil.copytree(committed / "sumo", results / "crossing" / "sumo")
+    short = results / "crossing" / "ippo-shield" / "1" / "eval-final" / "episodes.csv"
+    pd.read_csv(short).head(40).to_csv(short, index=False)
+    monkeypatch.setattr(table1, "RESULTS", results)
+    table = table1.tabulate(config).set_index("method")
+    assert table.loc["ippo-shield", "runs"] == 1 and table.loc["ippo-shield", "episodes"] == 100

@@ -52,13 +52,16 @@ def main() -> None:
     steps: list[tuple[float, float, float]] = []  # policy norm, critics' norm, factor on the policy
     clip = torch.nn.utils.clip_grad_norm_
 
+    every = [p for group in algo.optimizer.param_groups for p in group["params"]]
+
     def observed_clip(params, max_norm, *rest, **options):
         params = list(params)
-        grads = [(id(p) in policy_ids, p.grad) for p in params if p.grad is not None]
+        # Both norms from every parameter: with clip_per_network each call sees one network's alone.
+        grads = [(id(p) in policy_ids, p.grad) for p in every if p.grad is not None]
         policy = float(torch.sqrt(sum((g**2).sum() for own, g in grads if own) or torch.zeros(())))
         critics = float(torch.sqrt(sum((g**2).sum() for own, g in grads if not own) or torch.zeros(())))
         total = clip(params, max_norm, *rest, **options)
-        if policy > 0:  # the policy's own group (or the joint one); not the critics' group alone
+        if any(id(p) in policy_ids for p in params):  # the policy's own call (or the joint one)
             steps.append((policy, critics, min(1.0, max_norm / (float(total) + 1e-6))))
         return total
 

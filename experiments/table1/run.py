@@ -116,22 +116,41 @@ def claim(run: Path) -> bool:
     try:
         descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
     except FileExistsError:
-        holder = int(lock.read_text().strip() or 0)
-        try:
-            os.kill(holder, 0)  # signal 0: only asks whether the process exists
+        if lock_holder(run) is not None:
             return False
-        except ProcessLookupError:
-            lock.unlink(missing_ok=True)
-            return claim(run)
-        except PermissionError:
-            return False  # alive, another user's
+        lock.unlink(missing_ok=True)  # released meanwhile, or left by a process that is gone
+        return claim(run)
     os.write(descriptor, str(os.getpid()).encode())
     os.close(descriptor)
     return True
 
 
+def lock_holder(run: Path) -> int | None:
+    """The live process that holds `run`'s lock (this one's pid included), or None: no lock, or its
+    process is gone. A lock just created and not yet written counts as held (pid 0)."""
+    try:
+        holder = int(run.with_name(run.name + ".lock").read_text().strip() or 0)
+    except (FileNotFoundError, ValueError):
+        return None
+    if holder == 0:
+        return 0
+    try:
+        os.kill(holder, 0)  # signal 0: only asks whether the process exists
+    except ProcessLookupError:
+        return None
+    except PermissionError:
+        pass  # alive, another user's
+    return holder
+
+
 def release(run: Path) -> None:
     run.with_name(run.name + ".lock").unlink(missing_ok=True)
+
+
+def evaluation_lock(out: Path) -> Path:
+    """What an evaluation into `out` is claimed as: a path under the ignored runs/ tree, so that no lock
+    file lands in the committed results folder."""
+    return REPO / "runs" / "locks" / out.relative_to(REPO) if out.is_relative_to(REPO) else out
 
 
 def run_folder(config: dict, name: str, seed: int) -> Path:
@@ -141,19 +160,7 @@ def run_folder(config: dict, name: str, seed: int) -> Path:
 
 def held_elsewhere(run: Path) -> bool:
     """Whether another live process holds `run`'s lock (claim), without taking it."""
-    try:
-        holder = int(run.with_name(run.name + ".lock").read_text().strip() or 0)
-    except (FileNotFoundError, ValueError):
-        return False
-    if holder in (0, os.getpid()):
-        return False
-    try:
-        os.kill(holder, 0)
-        return True
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
+    return lock_holder(run) not in (None, os.getpid())
 
 
 def refuse_other_settings(run: Path, algo_settings: dict, env_options: dict) -> None:
@@ -233,7 +240,8 @@ def _train_and_evaluate(
     sh(*args)
     folder.mkdir(parents=True, exist_ok=True)
     for stale in folder.glob("eval*"):  # a run trained again: evaluations of its earlier policies go
-        shutil.rmtree(stale)
+        if stale.is_dir():
+            shutil.rmtree(stale)
     shutil.copy(run / "progress.csv", folder / "progress.csv")
     policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
     # The end of training too: where validation saturates early (the shield rows), best.pt is its first
@@ -303,7 +311,8 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
     def claimed(command: list[str], runner: Callable[[list[str]], Any]) -> Any:
         """Run one evaluation unless another process of the study is running it (None then)."""
         out = Path(command[-1])
-        if not claim(out):
+        lock = evaluation_lock(out)
+        if not claim(lock):
             print(f"{_shown(out)}: another process is evaluating it, skipped")
             return None
         try:
@@ -311,7 +320,7 @@ def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool
                 return None  # it finished while this process waited
             return runner(command)
         finally:
-            release(out)
+            release(lock)
 
     if jobs <= 1:
         for command in commands:
@@ -360,6 +369,10 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
             folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
             episodes = folder / evaluation / "episodes.csv"
             if not episodes.exists():
+                continue
+            if not evaluated(folder / evaluation, config["eval_episodes"]):
+                # Being written by another process of the study, or killed: that process tabulates it.
+                print(f"warning: {_shown(folder / evaluation)} is short of its episodes: its row leaves it out")
                 continue
             frame_episodes = pd.read_csv(episodes)
             means = frame_episodes[list(METRICS)].mean()
