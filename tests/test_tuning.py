@@ -201,15 +201,11 @@ def test_table1_names_follow_its_policy() -> None:
         assert table1.protocol_policy(study) == "final", name
 
 
-def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch) -> None:
-    """`--jobs 2` runs the evaluations side by side (each its own process and SUMO): the same episodes
-    as one at a time, SUMO's driver's included, and the table names the policy it shows."""
-    import shutil
-
-    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
-    config = {
+def _shield_study(eval_episodes: int) -> dict:
+    """A Table 1 study of the crossing's ippo-shield runs 0 and 1 (committed), final policies."""
+    return {
         "scenario": "crossing",
-        "eval_episodes": 2,
+        "eval_episodes": eval_episodes,
         "eval_seed": 5000,
         "policy": "final",
         "methods": {"ippo-shield": {"algo": "ippo"}},
@@ -217,6 +213,15 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
         "steps": 150000,
         "workers": 2,
     }
+
+
+def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch) -> None:
+    """`--jobs 2` runs the evaluations side by side (each its own process and SUMO): the same episodes
+    as one at a time, SUMO's driver's included, and the table names the policy it shows."""
+    import shutil
+
+    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    config = _shield_study(eval_episodes=2)
     frames = {}
     for jobs in (1, 2):
         results = tmp_path / f"jobs{jobs}"
@@ -247,14 +252,7 @@ def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, mo
     import sys
 
     committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
-    config = {
-        "scenario": "crossing",
-        "eval_episodes": 1,
-        "eval_seed": 5000,
-        "policy": "final",
-        "methods": {"ippo-shield": {"algo": "ippo"}},
-        "seeds": [0, 1],
-    }
+    config = _shield_study(eval_episodes=1)
     results = tmp_path / "results"
     for seed in config["seeds"]:
         run = results / "crossing" / "ippo-shield" / str(seed)
@@ -284,16 +282,7 @@ def test_table1_leaves_out_an_evaluation_short_of_its_episodes(tmp_path: Path, m
     import shutil
 
     committed = REPO / "experiments" / "results" / "crossing"
-    config = {
-        "scenario": "crossing",
-        "eval_episodes": 100,
-        "eval_seed": 5000,
-        "policy": "final",
-        "methods": {"ippo-shield": {"algo": "ippo"}},
-        "seeds": [0, 1],
-        "steps": 150000,
-        "workers": 2,
-    }
+    config = _shield_study(eval_episodes=100)
     results = tmp_path / "results"
     for seed in config["seeds"]:
         shutil.copytree(committed / "ippo-shield" / str(seed), results / "crossing" / "ippo-shield" / str(seed))
