@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any, Protocol, cast
 
 import numpy as np
 
+from sfdpo_sumo.errors import UserError
+
 if TYPE_CHECKING:
     from sfdpo_sumo.algos import Algorithm
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
@@ -128,8 +130,6 @@ def run_task(env: SumoDrivingEnv, algorithm: Algorithm, task: Task) -> tuple[lis
 
 
 def _worker_main(index: int, spec: WorkerSpec, connection: Connection) -> None:
-    from sfdpo_sumo.errors import UserError
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the trainer's to handle
     env = None
     try:
@@ -233,8 +233,6 @@ class WorkerPool:
                     pending.pop(connection)
                     self._replace(index, "died")
         if failures:
-            from sfdpo_sumo.errors import UserError
-
             index, message = min(failures.items())
             raise UserError(f"rollout worker {index}: {message}")
         # In worker order, not arrival order: the same seed gives the same batch, row for row.
