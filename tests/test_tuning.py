@@ -105,6 +105,16 @@ def test_table1_merges_tuned_configs(tmp_path: Path) -> None:
         "social": False,
     }
     assert table1.algo_config(methods["copo"], tmp_path) == {}
+    # The study's own [algo_config] (the update passes of every method) over the tuned settings, under
+    # the method's.
+    assert config["algo_config"] == {"epochs": 6}
+    assert table1.algo_config(methods["sfdpo-no-meta"], tmp_path, study=config) == {
+        "lr": 0.0005,
+        "epochs": 6,
+        "meta": False,
+    }
+    assert table1.algo_config(methods["copo"], tmp_path, study=config) == {"epochs": 6}
+    assert table1.algo_config({"algo": "copo", "algo_config": {"epochs": 3}}, tmp_path, study=config) == {"epochs": 3}
 
 
 def test_export_is_what_table1_reads(settings, tmp_path: Path) -> None:

@@ -18,8 +18,9 @@ config's scenario names the table: table1.* for the crossing, table1-<scenario>.
 other policy's tables and other seeds' add -best / -final and -seed<N> (table1-best-seed9000.md).
 
 A method trains with its defaults unless experiments/table1/configs/<algo>.toml exists (the tuning
-study's best settings, experiments/tuning/run.py): its [algo_config] is merged under config.toml's
-own, so an ablation runs SFDPO's tuned settings with its switch.
+study's best settings, experiments/tuning/run.py): its [algo_config] is merged under the study's
+[algo_config] (the same for every method: the update passes per batch) and then the method's own, so
+an ablation runs SFDPO's tuned settings with its switch.
 """
 
 from __future__ import annotations
@@ -99,12 +100,14 @@ def policy_file(checkpoint: Path, target: Path) -> None:
     torch.save(keep, target)
 
 
-def algo_config(method: dict, configs: Path = CONFIGS) -> dict:
-    """The method's settings: its algorithm's tuned [algo_config] (configs/<algo>.toml, if any), updated
-    by config.toml's own algo_config, which wins on conflicts (an ablation keeps its switch)."""
+def algo_config(method: dict, configs: Path = CONFIGS, study: dict | None = None) -> dict:
+    """The method's settings: its algorithm's tuned [algo_config] (configs/<algo>.toml, if any), then
+    the study's own [algo_config], the same for every method (the update passes per batch), then the
+    method's algo_config; later wins on conflicts (an ablation keeps its switch)."""
     tuned = configs / f"{method['algo']}.toml"
     merged = tomllib.loads(tuned.read_text()).get("algo_config", {}) if tuned.exists() else {}
-    return {**merged, **method.get("algo_config", {})}
+    shared = (study or {}).get("algo_config", {})
+    return {**merged, **shared, **method.get("algo_config", {})}
 
 
 def claim(run: Path) -> bool:
@@ -229,7 +232,7 @@ def _train_and_evaluate(
         "--out",
         str(run),
     ]
-    settings = algo_config(method)
+    settings = algo_config(method, study=config)
     if settings:
         args += ["--algo-set", *(f"{k}={json.dumps(v)}" for k, v in settings.items())]
     if method.get("env_options"):  # scenario settings of this method's runs; evaluation reads them from the policy
