@@ -260,7 +260,7 @@ def _train_and_evaluate(
         )
     )
     if commit:  # a study spread over sittings keeps every finished run, whatever stops it later
-        commit_folder(folder, f"Table 1: {name} seed {seed} trained and evaluated")
+        commit_folder(folder, f"Table 1 ({config['scenario']}): {name} seed {seed} trained and evaluated")
 
 
 def evaluate_args(config: dict, checkpoint: Path | None, eval_seed: int, out: Path) -> list[str]:
