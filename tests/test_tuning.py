@@ -253,6 +253,25 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
         pd.testing.assert_frame_equal(one, two)
 
 
+def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypatch) -> None:
+    """`--eval --methods M`: M's runs and SUMO's driver are evaluated, the other methods' left as they are."""
+    import shutil
+
+    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    config = _shield_study(eval_episodes=1)
+    config["methods"] = {"ippo-shield": {"algo": "ippo"}, "other": {"algo": "ippo"}}
+    config["seeds"] = [0]
+    results = tmp_path / "results"
+    for name in config["methods"]:
+        (results / "crossing" / name / "0").mkdir(parents=True)
+        shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
+    monkeypatch.setattr(table1, "RESULTS", results)
+    table1.evaluate_all(config, 5000, "final", methods=["ippo-shield"])
+    assert len(pd.read_csv(results / "crossing" / "ippo-shield" / "0" / "eval-final" / "episodes.csv")) == 1
+    assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
+    assert not (results / "crossing" / "other" / "0" / "eval-final").exists()
+
+
 def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, monkeypatch) -> None:
     """Two processes of one study: when one finishes, it must not evaluate the run the other has just
     trained and is evaluating (`evaluate` starts its folder afresh, so both would lose rows), nor an

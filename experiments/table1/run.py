@@ -6,6 +6,7 @@ policy as reference, and write experiments/results/table1.{csv,md,png}.
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
     python experiments/table1/run.py --eval --policy best      # ... the other policy of each run
+    python experiments/table1/run.py --eval --eval-seed 9000 --methods sfdpo-shield   # ... of these methods
     python experiments/table1/run.py --tabulate                # only the tables, from the committed evaluations
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
     python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
@@ -287,13 +288,20 @@ def evaluated(out: Path, episodes: int) -> bool:
     return table.exists() and len(pd.read_csv(table)) >= episodes
 
 
-def evaluate_all(config: dict, eval_seed: int, policy: str, skip_evaluated: bool = False, jobs: int = 1) -> None:
-    """Every committed `policy` file and SUMO's driver on the held-out seeds (skip_evaluated: only what
-    has no evaluation yet), `jobs` evaluations at a time: each is one process with its own SUMO, and
-    its results depend on its seeds alone, not on what runs beside it."""
+def evaluate_all(
+    config: dict,
+    eval_seed: int,
+    policy: str,
+    skip_evaluated: bool = False,
+    jobs: int = 1,
+    methods: list[str] | None = None,
+) -> None:
+    """Every committed `policy` file (of `methods` only, if given) and SUMO's driver on the held-out
+    seeds (skip_evaluated: only what has no evaluation yet), `jobs` evaluations at a time: each is one
+    process with its own SUMO, and its results depend on its seeds alone, not on what runs beside it."""
     scenario = RESULTS / config["scenario"]
     commands = []
-    for name in config["methods"]:
+    for name in methods or config["methods"]:
         for seed in config["seeds"]:
             folder = scenario / name / str(seed)
             checkpoint = folder / f"{policy}_policy.pt"
@@ -693,7 +701,10 @@ def main() -> None:
     parser.add_argument("--eval-seed", type=int, default=None, help="first held-out traffic seed (default: config)")
     parser.add_argument("--commit", action="store_true", help="git-commit each run's results as it finishes")
     parser.add_argument(
-        "--methods", nargs="*", help="train only these methods, in this order (default: all of the config's)"
+        "--methods",
+        nargs="*",
+        help="train only these methods, in this order (default: all of the config's); with --eval: "
+        "re-evaluate only these (and SUMO's driver)",
     )
     parser.add_argument("--seeds", nargs="*", type=int, help="train only these seeds, in this order (default: all)")
     parser.add_argument(
@@ -744,7 +755,14 @@ def main() -> None:
             for seed in args.seeds or config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
     if not args.tabulate:
-        evaluate_all(config, eval_seed, policy, skip_evaluated=not args.eval, jobs=args.jobs)
+        evaluate_all(
+            config,
+            eval_seed,
+            policy,
+            skip_evaluated=not args.eval,
+            jobs=args.jobs,
+            methods=args.methods if args.eval else None,
+        )
     table = write_tables(config, policy, eval_seed)
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
