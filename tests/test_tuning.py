@@ -173,18 +173,33 @@ def test_a_split_table1_study_never_trains_one_run_twice(tmp_path: Path) -> None
 def test_table1_will_not_resume_a_run_with_other_settings(tmp_path: Path) -> None:
     """A run folder left by an earlier version of the study is resumed only with its own settings:
     with other tuned settings or options the study stops, in one line, instead of tabling it."""
-    import json
-
-    run = tmp_path / "ippo-s0"
-    run.mkdir()
     saved = {"algo_config": {"lr": 3e-4}, "env_options": {"gap_encoding": "tanh", "safety_shield": False}}
-    (run / "config.json").write_text(json.dumps({"config": saved}))
-    table1.refuse_other_settings(run, {"lr": 3e-4}, {})  # the same run: resumed
-    table1.refuse_other_settings(run, {"lr": 3e-4}, {"safety_shield": False})
+    run = tmp_path / "ippo-s0"
+    table1.refuse_other_settings(saved, run, {"lr": 3e-4}, {})  # the same run: resumed
+    table1.refuse_other_settings(saved, run, {"lr": 3e-4}, {"safety_shield": False})
     with pytest.raises(SystemExit, match="move it away"):
-        table1.refuse_other_settings(run, {"lr": 4e-4}, {})
+        table1.refuse_other_settings(saved, run, {"lr": 4e-4}, {})
     with pytest.raises(SystemExit, match="other settings"):
-        table1.refuse_other_settings(run, {"lr": 3e-4}, {"safety_shield": True})
+        table1.refuse_other_settings(saved, run, {"lr": 3e-4}, {"safety_shield": True})
+
+
+def test_table1_will_not_table_a_committed_run_of_another_protocol(tmp_path: Path, monkeypatch) -> None:
+    """A side study shares method folders with Table 1: a committed run is skipped only when it was
+    trained with what this study would train it with (the study's shared [algo_config] included)."""
+    import shutil
+
+    committed = REPO / "experiments" / "results" / "crossing" / "ippo" / "0"
+    folder = tmp_path / "crossing" / "ippo" / "0"
+    folder.mkdir(parents=True)
+    shutil.copy(committed / "final_policy.pt", folder)
+    monkeypatch.setattr(table1, "RESULTS", tmp_path)
+    config = table1.tomllib.loads((REPO / "experiments" / "table1" / "config.toml").read_text())
+    config["seeds"] = [0]
+    method = config["methods"]["ippo"]
+    table1.train_run(config, "ippo", method, 0)  # Table 1's own: committed, skipped
+    config["algo_config"] = {"epochs": 4}  # a study that gives every method 4 passes
+    with pytest.raises(SystemExit, match="other settings than this study's"):
+        table1.train_run(config, "ippo", method, 0)
 
 
 def test_table1_names_follow_its_policy() -> None:
@@ -241,6 +256,8 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
             shutil.copy(committed / "final_policy.pt", run)
             shutil.copy(committed / "progress.csv", run)
         monkeypatch.setattr(table1, "RESULTS", results)
+        # Not the real runs/ folder: a study training there must not make this test skip a run.
+        monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
         table1.evaluate_all(config, 5000, "final", jobs=jobs)
         frames[jobs] = [
             pd.read_csv(results / "crossing" / path / "episodes.csv")
@@ -266,6 +283,7 @@ def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypa
         (results / "crossing" / name / "0").mkdir(parents=True)
         shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
     monkeypatch.setattr(table1, "RESULTS", results)
+    monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
     table1.evaluate_all(config, 5000, "final", methods=["ippo-shield"])
     assert len(pd.read_csv(results / "crossing" / "ippo-shield" / "0" / "eval-final" / "episodes.csv")) == 1
     assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1

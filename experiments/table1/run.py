@@ -167,15 +167,16 @@ def held_elsewhere(run: Path) -> bool:
     return lock_holder(run) not in (None, os.getpid())
 
 
-def refuse_other_settings(run: Path, algo_settings: dict, env_options: dict) -> None:
-    """A run folder left by another version of the study (other tuned settings, other options)
-    would be resumed with its own settings: stop, rather than put its policy in this table."""
-    saved = json.loads((run / "config.json").read_text())["config"]
+def refuse_other_settings(saved: dict, where: Path, algo_settings: dict, env_options: dict) -> None:
+    """A run left by another version of the study (other tuned settings, other options; `saved`: its
+    training config) would be resumed with its own settings, or tabled as if it were this study's:
+    stop, rather than put its policy in this table."""
     env_saved = saved.get("env_options", {})
     if saved.get("algo_config", {}) != algo_settings or any(env_saved.get(k) != v for k, v in env_options.items()):
         raise SystemExit(
-            f"{run} holds a run with other settings than this study's ({saved.get('algo_config')}, "
-            f"{env_saved}); move it away to train this run afresh"
+            f"{where} holds a run with other settings than this study's ({saved.get('algo_config')}, "
+            f"{env_saved}); move it away (committed results: under experiments/results/archive/) to train "
+            "this run afresh"
         )
 
 
@@ -186,6 +187,10 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
     # trained again (the same seed and settings) for its final policy.
     done = folder / f"{protocol_policy(config)}_policy.pt"
     if done.exists():
+        # Side studies share method folders with Table 1: a committed run must be what this study
+        # would train, or its row would show another protocol under this one's name.
+        saved = torch.load(done, map_location="cpu", weights_only=True)["config"]
+        refuse_other_settings(saved, folder, algo_config(method, study=config), method.get("env_options", {}))
         print(f"{name} seed {seed}: committed, skipped")
         return
     if not claim(run):
@@ -239,7 +244,8 @@ def _train_and_evaluate(
     if method.get("env_options"):  # scenario settings of this method's runs; evaluation reads them from the policy
         args += ["--set", *(f"{k}={json.dumps(v)}" for k, v in method["env_options"].items())]
     if (run / "checkpoints" / "latest.pt").exists():
-        refuse_other_settings(run, settings, method.get("env_options", {}))
+        saved = json.loads((run / "config.json").read_text())["config"]
+        refuse_other_settings(saved, run, settings, method.get("env_options", {}))
         args.append("--resume")
     sh(*args)
     folder.mkdir(parents=True, exist_ok=True)
@@ -295,14 +301,16 @@ def evaluate_all(
     skip_evaluated: bool = False,
     jobs: int = 1,
     methods: list[str] | None = None,
+    seeds: list[int] | None = None,
 ) -> None:
-    """Every committed `policy` file (of `methods` only, if given) and SUMO's driver on the held-out
-    seeds (skip_evaluated: only what has no evaluation yet), `jobs` evaluations at a time: each is one
-    process with its own SUMO, and its results depend on its seeds alone, not on what runs beside it."""
+    """Every committed `policy` file (of `methods` and `seeds` only, if given) and SUMO's driver on the
+    held-out seeds (skip_evaluated: only what has no evaluation yet), `jobs` evaluations at a time: each
+    is one process with its own SUMO, and its results depend on its seeds alone, not on what runs
+    beside it."""
     scenario = RESULTS / config["scenario"]
     commands = []
     for name in methods or config["methods"]:
-        for seed in config["seeds"]:
+        for seed in seeds or config["seeds"]:
             folder = scenario / name / str(seed)
             checkpoint = folder / f"{policy}_policy.pt"
             if held_elsewhere(run_folder(config, name, seed)):
@@ -479,7 +487,10 @@ def versus_sumo_pooled(config: dict, out_names: list[str], sumo_outs: list[str])
         "|---|---|---|---|---|",
     ]
     for name in config["methods"]:
-        method = pd.concat([success_by_traffic_seed(config, name, out) for out in out_names])
+        per_set = [success_by_traffic_seed(config, name, out) for out in out_names]
+        if any(part.empty for part in per_set):
+            continue  # not evaluated on every set: "both sets" would be one
+        method = pd.concat(per_set)
         difference = (method - sumo).dropna()
         if len(difference) < 2:
             continue
@@ -523,12 +534,14 @@ def _paper(row: pd.Series, metric: str, scale: float = 1.0) -> str:
 
 
 def _markdown(table: pd.DataFrame, config: dict, path: Path, policy: str, eval_seed: int) -> None:
+    side = f" ({config['table']}, a side study)" if "table" in config else ""
+    paper = " Paper values (its Table 1) beside ours." if config.get("paper") else ""
     lines = [
-        f"# Table 1 on the {config['scenario']}",
+        f"# Table 1 on the {config['scenario']}{side}",
         "",
         f"{POLICIES[policy].capitalize()} on held-out traffic seeds from {eval_seed}: {config['eval_episodes']} "
         f"episodes per run; mean ± std over {len(config['seeds'])} training seeds ({config['steps']} env steps each, "
-        f"{config['workers']} workers). Paper values (its Table 1) beside ours.",
+        f"{config['workers']} workers).{paper}",
         "",
         "Success, disparity and the rest: mean ± std over training seeds of each run's episode mean; "
         "`se`: the standard error of the success rate over all the method's episodes (the evaluation's own "
@@ -706,7 +719,9 @@ def main() -> None:
         help="train only these methods, in this order (default: all of the config's); with --eval: "
         "re-evaluate only these (and SUMO's driver)",
     )
-    parser.add_argument("--seeds", nargs="*", type=int, help="train only these seeds, in this order (default: all)")
+    parser.add_argument(
+        "--seeds", nargs="*", type=int, help="train (with --eval: re-evaluate) only these seeds (default: all)"
+    )
     parser.add_argument(
         "--config", type=Path, default=HERE / "config.toml", help="the study (default: the crossing's config.toml)"
     )
@@ -762,6 +777,7 @@ def main() -> None:
             skip_evaluated=not args.eval,
             jobs=args.jobs,
             methods=args.methods if args.eval else None,
+            seeds=args.seeds if args.eval else None,
         )
     table = write_tables(config, policy, eval_seed)
     print(
