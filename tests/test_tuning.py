@@ -240,6 +240,12 @@ def _shield_study(eval_episodes: int) -> dict:
     }
 
 
+def _runs_under(tmp_path: Path, monkeypatch) -> None:
+    """Run folders (and their locks) under tmp_path, not the real runs/: a study training there must
+    not make a test skip a run."""
+    monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
+
+
 def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch) -> None:
     """`--jobs 2` runs the evaluations side by side (each its own process and SUMO): the same episodes
     as one at a time, SUMO's driver's included, and the table names the policy it shows."""
@@ -256,8 +262,7 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
             shutil.copy(committed / "final_policy.pt", run)
             shutil.copy(committed / "progress.csv", run)
         monkeypatch.setattr(table1, "RESULTS", results)
-        # Not the real runs/ folder: a study training there must not make this test skip a run.
-        monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
+        _runs_under(tmp_path, monkeypatch)
         table1.evaluate_all(config, 5000, "final", jobs=jobs)
         frames[jobs] = [
             pd.read_csv(results / "crossing" / path / "episodes.csv")
@@ -283,7 +288,7 @@ def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypa
         (results / "crossing" / name / "0").mkdir(parents=True)
         shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
     monkeypatch.setattr(table1, "RESULTS", results)
-    monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
+    _runs_under(tmp_path, monkeypatch)
     table1.evaluate_all(config, 5000, "final", methods=["ippo-shield"])
     assert len(pd.read_csv(results / "crossing" / "ippo-shield" / "0" / "eval-final" / "episodes.csv")) == 1
     assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
@@ -306,7 +311,7 @@ def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, mo
         run.mkdir(parents=True)
         shutil.copy(committed / "final_policy.pt", run)
     monkeypatch.setattr(table1, "RESULTS", results)
-    monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
+    _runs_under(tmp_path, monkeypatch)
     other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
     try:
         training = tmp_path / "runs" / "ippo-shield-s0.lock"  # seed 0: the other process trains it
