@@ -392,14 +392,14 @@ def test_the_shield_brakes_for_the_line_only_when_a_decision_would_commit_to_an_
     speed, dist, go_pet, acceleration = (cases[:, i].copy() for i in range(4))
     rows = np.arange(len(cases))
     vetoed = shield(acceleration, rows, speed, dist, go_pet, 1.0, decel, dt, 0.0)
-    assert vetoed == 2
+    assert vetoed.tolist() == [True, False, False, False, True]
     assert acceleration[0] == pytest.approx(-(10.0**2) / (2 * 30.0))  # stops exactly at the line
     assert acceleration[1:4].tolist() == [4.0, 4.0, 4.0] and acceleration[4] == 0.0
     # With a margin the stop aims that far short of the line; an AV inside the margin, short of the
     # line and able to stop before it, is still held rather than taken for committed.
     speed, dist, go_pet = np.array([10.0, 1.0]), np.array([30.0, 0.3]), np.array([-1.0, -1.0])
     acceleration = np.array([4.0, 1.0])
-    assert shield(acceleration, np.arange(2), speed, dist, go_pet, 1.0, decel, dt, 0.5) == 2
+    assert shield(acceleration, np.arange(2), speed, dist, go_pet, 1.0, decel, dt, 0.5).all()
     assert acceleration[0] == pytest.approx(-(10.0**2) / (2 * 29.5)) and acceleration[1] == pytest.approx(-1.0)
 
 
@@ -417,6 +417,37 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     assert crashes[False] >= 6 and crashes[True] <= crashes[False] // 2, crashes  # 8 and 2 when written
     assert all(m["shield_interventions"] > 0 for m in results[True])
     assert all(m["shield_interventions"] == 0 for m in results[False])
+
+
+def test_shield_cost_charges_exactly_the_decisions_the_shield_changed():
+    """The cost changes rewards only: the same traffic, the same shielded driving, and the safety
+    feature lower by shield_cost on as many agent-steps as the shield vetoed, and on no others."""
+    safety = FEATURES.index("safety")
+    runs = {}
+    for cost in (0.0, 0.7):
+        env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True, shield_cost=cost)
+        features, interventions = [], 0
+        try:
+            for seed in range(3):
+                env.reset(seed=seed)
+                while env.agents:
+                    _, _, _, _, infos = env.step(constant((1.0, 0.0))(env.agents))
+                    features += [infos[a]["feature_vector"][safety] for a in sorted(infos)]
+                interventions += env.shield_interventions
+        finally:
+            env.close()
+        runs[cost] = np.array(features), interventions
+    (free, vetoes), (charged, vetoes_charged) = runs[0.0], runs[0.7]
+    assert vetoes == vetoes_charged > 0 and free.shape == charged.shape
+    difference = free - charged
+    assert np.isclose(difference, 0.7).sum() == vetoes and np.isclose(difference, 0.0).sum() == len(free) - vetoes
+
+
+def test_shield_cost_needs_the_shield():
+    with pytest.raises(UserError, match="safety_shield=true"):
+        make_env("crossing", shield_cost=0.5)
+    with pytest.raises(UserError, match="from 0 to 1"):
+        make_env("crossing", safety_shield=True, shield_cost=2.0)
 
 
 def test_the_shield_holds_avs_before_the_line_not_just_past_it():

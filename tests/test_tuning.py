@@ -344,3 +344,29 @@ def test_table1_leaves_out_an_evaluation_short_of_its_episodes(tmp_path: Path, m
     monkeypatch.setattr(table1, "RESULTS", results)
     table = table1.tabulate(config).set_index("method")
     assert table.loc["ippo-shield", "runs"] == 1 and table.loc["ippo-shield", "episodes"] == 100
+
+
+def test_table1_evaluates_with_a_methods_eval_options(tmp_path: Path, monkeypatch) -> None:
+    """`eval_options` (config-shield-taught.toml): a policy trained with the shield is evaluated
+    without it, its own settings otherwise."""
+    import json
+    import shutil
+
+    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    config = _shield_study(eval_episodes=1)
+    off = {"safety_shield": False, "shield_inside_foes": False}
+    config["methods"] = {"taught": {"algo": "ippo", "eval_options": off}, "shielded": {"algo": "ippo"}}
+    config["seeds"] = [0]
+    results = tmp_path / "results"
+    for name in config["methods"]:
+        (results / "crossing" / name / "0").mkdir(parents=True)
+        shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
+    monkeypatch.setattr(table1, "RESULTS", results)
+    _runs_under(tmp_path, monkeypatch)
+    table1.evaluate_all(config, 5000, "final")
+    used = {
+        name: json.loads((results / "crossing" / name / "0" / "eval-final" / "evaluation.json").read_text())["options"]
+        for name in config["methods"]
+    }
+    assert used["taught"]["safety_shield"] is False and used["taught"]["conflict_zones"] is True
+    assert used["shielded"]["safety_shield"] is True

@@ -1,7 +1,7 @@
 """One probe of the learning stack: train a variant, evaluate its policy on held-out traffic.
 
     python experiments/probes/run.py NAME --algo ippo --seed 0 --steps 150000 [--algo-set K=V ...] [--set K=V ...]
-        [--scenario crossing-allav] [--policy best]
+        [--eval-set K=V ...] [--scenario crossing-allav] [--policy best]
 
 Trains into runs/probes/NAME (resumed if it exists), evaluates its final policy (checkpoints/latest.pt,
 as Table 1 does since session 23; `--policy best`: best.pt, as every probe before) with mean actions
@@ -56,6 +56,7 @@ def main() -> None:
     parser.add_argument("--steps-per-iteration", type=int, default=2000)
     parser.add_argument("--algo-set", nargs="*", default=[])
     parser.add_argument("--set", nargs="*", default=[])
+    parser.add_argument("--eval-set", nargs="*", default=[], help="settings for the evaluation only, over --set's")
     parser.add_argument("--note", default="")
     parser.add_argument("--checkpoint", type=Path, help="evaluate this policy instead of training one")
     parser.add_argument("--scenario", default="crossing")
@@ -107,7 +108,7 @@ def evaluate(args: argparse.Namespace, run: Path, checkpoint: Path, train_wall_s
         str(DEV_SEED),
         "--out",
         str(evaluation),
-        *(["--set", *args.set] if args.set else []),
+        *(["--set", *args.set, *args.eval_set] if args.set or args.eval_set else []),
     )
     row = {
         "name": args.name,
@@ -115,7 +116,8 @@ def evaluate(args: argparse.Namespace, run: Path, checkpoint: Path, train_wall_s
         "seed": args.seed,
         "steps": args.steps,
         "algo_set": " ".join(args.algo_set),
-        "set": " ".join(args.set),
+        # The CSV's columns stay as they are: evaluation-only settings join the training's after a bar.
+        "set": " ".join(args.set) + (f" | evaluated with {' '.join(args.eval_set)}" if args.eval_set else ""),
         **{k: round(float(v), 4) for k, v in summarise(pd.read_csv(evaluation / "episodes.csv")).items()},
         "train_wall_s": round(train_wall_s, 1),
         "note": args.note,

@@ -264,15 +264,20 @@ def _train_and_evaluate(
             folder / f"{policy}_policy.pt",
             config["eval_seed"],
             folder / eval_folder(config, policy, config["eval_seed"]),
+            method.get("eval_options"),
         )
     )
     if commit:  # a study spread over sittings keeps every finished run, whatever stops it later
         commit_folder(folder, f"Table 1 ({config['scenario']}): {name} seed {seed} trained and evaluated")
 
 
-def evaluate_args(config: dict, checkpoint: Path | None, eval_seed: int, out: Path) -> list[str]:
-    """The `evaluate` command of one policy file (None: SUMO's driver) on the held-out seeds."""
+def evaluate_args(
+    config: dict, checkpoint: Path | None, eval_seed: int, out: Path, options: dict | None = None
+) -> list[str]:
+    """The `evaluate` command of one policy file (None: SUMO's driver) on the held-out seeds; options:
+    scenario settings over the policy's own (a method's `eval_options`). The output folder comes last."""
     policy = ["--checkpoint", str(checkpoint)] if checkpoint is not None else ["--policy", "sumo"]
+    settings = ["--set", *(f"{k}={json.dumps(v)}" for k, v in options.items())] if options else []
     return [
         "evaluate",
         *policy,
@@ -282,6 +287,7 @@ def evaluate_args(config: dict, checkpoint: Path | None, eval_seed: int, out: Pa
         str(config["eval_episodes"]),
         "--seed",
         str(eval_seed),
+        *settings,
         "--out",
         str(out),
     ]
@@ -318,8 +324,9 @@ def evaluate_all(
                 # delete the first one's rows as it goes (evaluate starts each folder afresh).
                 print(f"{name} seed {seed}: another process is training it; that one evaluates it")
             elif checkpoint.exists():
+                out = folder / eval_folder(config, policy, eval_seed)
                 commands.append(
-                    evaluate_args(config, checkpoint, eval_seed, folder / eval_folder(config, policy, eval_seed))
+                    evaluate_args(config, checkpoint, eval_seed, out, config["methods"][name].get("eval_options"))
                 )
             elif folder.exists():
                 print(f"warning: {_shown(folder)} has no {checkpoint.name}: its row leaves it out", file=sys.stderr)

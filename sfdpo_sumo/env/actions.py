@@ -40,7 +40,8 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
 
 @njit(cache=True)
 def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt, margin):
-    """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns how many.
+    """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns which
+    (a boolean per agent).
 
     room[i]: metres agent i may still drive and stop short of the vehicles it must give way to (to
     the junction's entry; inf: no limit, as inside the junction). An AV is committed once it
@@ -51,7 +52,7 @@ def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt, ma
     outside the junction). AVs already committed keep their action: braking then would leave them
     standing in the other's way; one inside the margin, not yet past the line, is still held.
     """
-    vetoed = 0
+    vetoed = np.zeros(rows.size, np.bool_)
     for i in range(rows.size):
         r = rows[i]
         v, d, a = speed[r], room[i], acceleration[i]
@@ -70,5 +71,5 @@ def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt, ma
             continue  # it could still stop short of the aim at the next decision
         stop = -v * v / (2.0 * aim) if aim > STOP_LINE_MIN else -v / dt
         acceleration[i] = max(min(a, stop), -decel)
-        vetoed += 1
+        vetoed[i] = True
     return vetoed

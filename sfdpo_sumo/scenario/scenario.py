@@ -103,6 +103,12 @@ class Settings:
     # junction (too close to stop, or in it) on a predicted PET under 1 s with a vehicle ego must give
     # way to (features.priority_conflict_severity). 0: no such cost.
     conflict_cost: float = 0.0
+    # In the safety feature, per decision the safety shield changed (a veto of an acceleration that
+    # would have committed the AV to an unsafe gap). The shield then acts as a teacher: each attempt
+    # to force a gap costs, where without it only the rarer crash does, so a policy trained with it
+    # can be run without the shield. 0: no such cost. At most 1: SFDPO reads a safety feature at
+    # -2.5 or below as a crash (sfdpo_sumo/algos/sfdpo.py).
+    shield_cost: float = 0.0
     # How the observation encodes the junction's safety margins (PETs, stopping margin): "tanh"
     # (steepest where the decision flips) or "linear" (value / scale, like every other field; what
     # runs before the option saw). With "linear", +-0.5 s of PET was +-0.05 of the input, and 85 % of
@@ -181,6 +187,7 @@ class Settings:
             "timeout_penalty",
             "time_cost",
             "conflict_cost",
+            "shield_cost",
             "time_limit_margin",
             "shield_pet",
             "shield_stop_margin",
@@ -193,6 +200,10 @@ class Settings:
                 raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
         if self.shield_inside_foes and not self.safety_shield:
             raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
+        if self.shield_cost > 1:
+            raise UserError(f"option shield_cost={self.shield_cost!r} must be a number from 0 to 1")
+        if self.shield_cost and not self.safety_shield:
+            raise UserError("option shield_cost is the safety shield's; set safety_shield=true too")
         if self.shield_coordination and not self.safety_shield:
             raise UserError("option shield_coordination=true is part of the safety shield; set safety_shield=true too")
         if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
