@@ -476,16 +476,21 @@ def test_the_shield_holds_avs_before_the_line_not_just_past_it():
 
 
 def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction():
-    """speedMode: the shield adds SUMO's safe speed (bit 0); shield_inside_foes clears bit 5, so SUMO
-    keeps an AV from driving into a vehicle already inside the junction, while foes still approaching
-    stay the learner's (bit 3 off throughout)."""
+    """speedMode: the shield adds SUMO's safe speed (bit 0) unless shield_safe_speed is off;
+    shield_inside_foes clears bit 5, so SUMO keeps an AV from driving into a vehicle already inside
+    the junction, while foes still approaching stay the learner's (bit 3 off throughout)."""
     from sfdpo_sumo.errors import UserError
     from sfdpo_sumo.sim.kernel import AV_SPEED_MODE
 
-    expected = {(False, False): 0b100110, (True, False): 0b100111, (True, True): 0b000111}
-    assert AV_SPEED_MODE == expected[False, False]
-    for (shielded, inside), mode in expected.items():
-        env = make_env("crossing", safety_shield=shielded, shield_inside_foes=inside)
+    expected = {
+        (False, False, True): 0b100110,
+        (True, False, True): 0b100111,
+        (True, True, True): 0b000111,
+        (True, False, False): 0b100110,
+    }
+    assert AV_SPEED_MODE == expected[False, False, True]
+    for (shielded, inside, safe_speed), mode in expected.items():
+        env = make_env("crossing", safety_shield=shielded, shield_inside_foes=inside, shield_safe_speed=safe_speed)
         try:
             env.reset(seed=0)
             assert env.agents and {env.kernel.connection.vehicle.getSpeedMode(a) for a in env.agents} == {mode}

@@ -786,10 +786,12 @@ class SumoDrivingEnv(ParallelEnv):
 
 def av_speed_mode(settings: Settings) -> int:
     """The AVs' SUMO speedMode: physical bounds only, and with the safety shield SUMO's safe speed
-    behind the leader, and with shield_inside_foes its care for vehicles already in the junction."""
+    behind the leader (unless shield_safe_speed is off), and with shield_inside_foes its care for
+    vehicles already in the junction."""
     mode = AV_SPEED_MODE
     if settings.safety_shield:
-        mode |= SAFE_SPEED_BIT
+        if settings.shield_safe_speed:
+            mode |= SAFE_SPEED_BIT
         if settings.shield_inside_foes:
             mode &= ~IGNORE_FOES_INSIDE_BIT
     return mode

@@ -128,6 +128,11 @@ class Settings:
     # where the shield no longer acts, and the policy drove it on into the vehicles it had been held
     # for (experiments/README.md).
     shield_stop_margin: float = 0.5
+    # With the shield SUMO also keeps the AV to a safe speed behind its leader (speedMode bit 0). False:
+    # the learner follows its leader alone, as without the shield, while the shield still holds it
+    # at the line: a shield that teaches (shield_cost) a policy run without it afterwards must not
+    # do its car following, or that policy rear-ends its leaders once alone (experiments/README.md).
+    shield_safe_speed: bool = True
     # The shield also minds the vehicles already inside the junction, whoever has the right of way: it
     # holds an AV at the line for one that has entered (its go-now PET under `shield_pet`), and SUMO
     # keeps the AV from driving into one once both are inside (speedMode bit 5 off, sim/kernel.py), as
@@ -195,7 +200,13 @@ class Settings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise UserError(f"option {name}={value!r} must be a number >= 0")
-        for name in ("safety_shield", "shield_inside_foes", "shield_coordination", "conflict_zones"):
+        for name in (
+            "safety_shield",
+            "shield_inside_foes",
+            "shield_coordination",
+            "conflict_zones",
+            "shield_safe_speed",
+        ):
             if not isinstance(getattr(self, name), bool):
                 raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
         if self.shield_inside_foes and not self.safety_shield:

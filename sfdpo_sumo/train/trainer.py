@@ -59,7 +59,8 @@ SEEDS_PER_TASK = 1000
 # Iterations in a row in which every worker died before sending an episode: then training stops (a
 # worker that dies at every start, such as one whose scenario crashes SUMO, is not replaced for ever).
 MAX_EMPTY_ITERATIONS = 3
-EPISODE_COLUMNS = HEADLINE_METRICS
+# and how often the safety shield stepped in: with shield_cost the count the policy is taught to bring down
+EPISODE_COLUMNS = (*HEADLINE_METRICS, "shield_interventions")
 VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio", "timeouts")
 BACKENDS = ("local", "ray")
 
