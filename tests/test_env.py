@@ -421,11 +421,18 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
 
 def test_shield_cost_charges_exactly_the_decisions_the_shield_changed():
     """The cost changes rewards only: the same traffic, the same shielded driving, and the safety
-    feature lower by shield_cost on as many agent-steps as the shield vetoed, and on no others."""
+    feature lower by shield_cost on as many agent-steps as the shield vetoed, and on no others;
+    scaled, by a part of it on those same steps."""
     safety = FEATURES.index("safety")
     runs = {}
-    for cost in (0.0, 0.7):
-        env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True, shield_cost=cost)
+    for cost, scaled in ((0.0, False), (0.7, False), (0.7, True)):
+        env = make_env(
+            "crossing",
+            av_routes=("N_S", "S_N"),
+            safety_shield=True,
+            shield_cost=cost,
+            shield_cost_scaled=scaled,
+        )
         features, interventions = [], 0
         try:
             for seed in range(3):
@@ -436,11 +443,15 @@ def test_shield_cost_charges_exactly_the_decisions_the_shield_changed():
                 interventions += env.shield_interventions
         finally:
             env.close()
-        runs[cost] = np.array(features), interventions
-    (free, vetoes), (charged, vetoes_charged) = runs[0.0], runs[0.7]
-    assert vetoes == vetoes_charged > 0 and free.shape == charged.shape
+        runs[cost, scaled] = np.array(features), interventions
+    (free, vetoes), (charged, vetoes_charged), (scaled_charge, vetoes_scaled) = runs.values()
+    assert vetoes == vetoes_charged == vetoes_scaled > 0 and free.shape == charged.shape == scaled_charge.shape
     difference = free - charged
     assert np.isclose(difference, 0.7).sum() == vetoes and np.isclose(difference, 0.0).sum() == len(free) - vetoes
+    part = free - scaled_charge
+    on_vetoes = ~np.isclose(part, 0.0)
+    assert on_vetoes.sum() == vetoes and (on_vetoes == np.isclose(difference, 0.7)).all()
+    assert (part[on_vetoes] > 0).all() and (part[on_vetoes] < 0.7).all()
 
 
 def test_shield_cost_needs_the_shield():

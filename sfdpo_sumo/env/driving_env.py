@@ -197,7 +197,7 @@ class SumoDrivingEnv(ParallelEnv):
         # per agent: the other agents it gives way to, and its go-now PET with each should it go too
         self._shield_start_pet: dict[str, dict[str, float]] = {}
         self.shield_interventions = 0  # decisions the safety shield changed in this episode
-        self._shield_vetoed: set[str] = set()  # the agents whose latest decision the shield changed
+        self._shield_charge: dict[str, float] = {}  # shield_cost of the agents whose latest decision it changed
         self._done = False
         newcomers, latest = self._advance_until_agents()
         assert latest is not None  # an AV is always due within the horizon (Settings.validate)
@@ -269,8 +269,9 @@ class SumoDrivingEnv(ParallelEnv):
             for agent_features in features.values():
                 agent_features[PROGRESS] -= s.time_cost * s.decision_interval
         if s.shield_cost:  # the decision the shield changed costs its agent, crash or not
-            for agent in self._shield_vetoed.intersection(features):
-                features[agent][SAFETY] -= s.shield_cost
+            for agent, charge in self._shield_charge.items():
+                if agent in features:
+                    features[agent][SAFETY] -= charge
         if s.timeout_penalty:
             for agent, result in outcome.items():
                 if result == "timeout":
@@ -654,9 +655,18 @@ class SumoDrivingEnv(ParallelEnv):
                 for i, agent in enumerate(live):
                     foes = self._shield_start_pet.get(agent, {})
                     go_pet[i] = min([go_pet[i], *(pet for foe, pet in foes.items() if foe in going)])
+            requested = acceleration.copy()
             vetoed = held(acceleration, yield_go_pet=go_pet)
             self.shield_interventions += int(vetoed.sum())
-            self._shield_vetoed = {agent for agent, hit in zip(live, vetoed) if hit}
+            # What each veto costs its agent: the same for every one, or the share of the AV's whole
+            # acceleration range it cut (a launch into the gap costs most, a nudge while waiting little).
+            cut = (
+                (requested - acceleration) / (self._accel_max + self._decel)
+                if self.settings.shield_cost_scaled
+                else 1.0
+            )
+            cost = self.settings.shield_cost * np.broadcast_to(cut, requested.shape)
+            self._shield_charge = {live[i]: float(cost[i]) for i in np.flatnonzero(vetoed)}
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:

@@ -109,6 +109,11 @@ class Settings:
     # can be run without the shield. 0: no such cost. At most 1: SFDPO reads a safety feature at
     # -2.5 or below as a crash (sfdpo_sumo/algos/sfdpo.py).
     shield_cost: float = 0.0
+    # True: each veto costs shield_cost times the share of the AV's acceleration range (max accel +
+    # comfortable decel) the shield took away, not shield_cost whole. Charged whole, the vetoes of
+    # exploration's small pushes at the line taught AVs to wait back from it, and they timed out
+    # (experiments/README.md).
+    shield_cost_scaled: bool = False
     # How the observation encodes the junction's safety margins (PETs, stopping margin): "tanh"
     # (steepest where the decision flips) or "linear" (value / scale, like every other field; what
     # runs before the option saw). With "linear", +-0.5 s of PET was +-0.05 of the input, and 85 % of
@@ -206,6 +211,7 @@ class Settings:
             "shield_coordination",
             "conflict_zones",
             "shield_safe_speed",
+            "shield_cost_scaled",
         ):
             if not isinstance(getattr(self, name), bool):
                 raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
