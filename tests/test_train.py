@@ -97,6 +97,43 @@ def test_rollout_batch_from_real_episode_is_valid():
         env.close()
 
 
+@pytest.mark.parametrize("algo", ["ippo", "sfdpo"])
+def test_learn_shield_actions_records_the_throttle_the_shield_drove_with(algo):
+    """The same episodes with and without learn_shield_actions (the record changes, not the driving):
+    the rows differ exactly where the shield vetoed, and there hold its throttle (a brake), the
+    sampled lane intent and the log-prob of that action under the acting policy."""
+    env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True)
+    played, vetoes = {}, 0
+    try:
+        for learn in (False, True):
+            algorithm = make_algorithm(
+                algo, env.obs_size, len(FEATURES), N_OBJECTIVE, seed=0, learn_shield_actions=learn
+            )
+            with torch.no_grad():  # pushing on: minor-road AVs launch into the priority traffic
+                algorithm.policy.mean[-1].bias[0] = 1.0
+            algorithm.generator.manual_seed(3)
+            played[learn] = [play_episode(env, algorithm, seed, np.random.default_rng(3)) for seed in range(3)]
+            vetoes = sum(e.metrics["shield_interventions"] for e in played[False])
+    finally:
+        env.close()
+
+    def arrays(learn: bool, name: str) -> np.ndarray:
+        return np.concatenate([e.arrays[name] for e in played[learn]])
+
+    plain, learned = arrays(False, "actions"), arrays(True, "actions")
+    assert vetoes > 0 and plain.shape == learned.shape
+    for name in ("obs", "features", "done"):  # the same traffic, the same driving
+        np.testing.assert_array_equal(arrays(False, name), arrays(True, name))
+    changed = (plain != learned).any(axis=1)
+    assert changed.sum() == vetoes
+    assert (learned[changed, 0] <= 0).all() and (plain[changed, 0] > learned[changed, 0]).all()
+    np.testing.assert_array_equal(plain[:, 1], learned[:, 1])
+    obs, context, logp = arrays(True, "obs"), arrays(True, "context"), arrays(True, "logp")
+    np.testing.assert_allclose(
+        logp[changed], algorithm.log_prob(obs[changed], context[changed], learned[changed]), rtol=1e-5, atol=1e-5
+    )
+
+
 # A fixed-seed CoPO rollout (sums and absolute sums of its arrays), recorded before the env's state,
 # its named layouts and the CLI were refactored (issue 15), and again when left turns became one
 # movement through both internal pieces (observations, features and groups of left-turners and
@@ -114,6 +151,7 @@ RECORDED_ROLLOUT = {
     "step_id": ((147,), 3164.0, 3164.0),
     "neighbours": ((147, 1), 3634.0, 3812.0),
     "group": ((147, 4), 21090.0, 21700.0),
+    "shielded": ((147,), 0.0, 0.0),  # no shield in this episode
 }
 
 

@@ -163,6 +163,7 @@ class CoPO(Algorithm):
                 CriticTarget(self.critic_nei, x, v_nei, ret_nei),
                 CriticTarget(self.critic_global, x, v_global, ret_global),
             ],
+            b.shielded,
         )
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
 

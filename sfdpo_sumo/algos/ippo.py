@@ -42,7 +42,12 @@ class IPPO(Algorithm):
             advantages, returns = gae(reward, values, b.done, cfg.gamma, cfg.gae_lambda)
 
         stats = self.ppo_epochs(
-            x, b.actions, b.logp, self.prepare_advantages(advantages), [CriticTarget(self.critic, x, values, returns)]
+            x,
+            b.actions,
+            b.logp,
+            self.prepare_advantages(advantages),
+            [CriticTarget(self.critic, x, values, returns)],
+            b.shielded,
         )
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
         stats["reward_mean"] = reward.mean().item()

@@ -64,6 +64,18 @@ class PPOConfig:
     # The PPO optimiser's rate falls linearly from lr to 0 over the run (CleanRL's anneal_lr): late
     # updates refine the policy rather than move it. Method-specific rates (LCF, Omega) keep theirs.
     anneal_lr: bool = False
+    # With the safety shield in training: a row the shield vetoed records the throttle the vehicle
+    # drove with (and its log-prob under the acting policy), not the policy's sample, so PPO credits
+    # the outcome to what was done. With the sample, a launch into an unsafe gap was credited with the
+    # shield's safe stop, and the policy learnt to lean on the shield: run without it, the shield
+    # rows' policies crash 1.16 times per episode (experiments/README.md).
+    learn_shield_actions: bool = False
+    # With learn_shield_actions, the weight of a behaviour-cloning term that pulls the policy's mean
+    # throttle towards the shield's on the rows it vetoed (squared error, summed over those rows and
+    # divided by the minibatch's size, as the surrogate's mean is). Where the shield acts, every
+    # sample that would commit is replaced by the same brake, so their advantages are about equal
+    # and PPO alone has nothing to learn there; the shield is the expert on exactly those states.
+    shield_imitation: float = 0.0
     device: str = "cpu"
 
     def __post_init__(self) -> None:
@@ -80,6 +92,7 @@ class PPOConfig:
             "entropy_coef": self.entropy_coef >= 0,
             "value_coef": self.value_coef >= 0,
             "value_clip": self.value_clip >= 0,
+            "shield_imitation": self.shield_imitation >= 0 and (self.learn_shield_actions or not self.shield_imitation),
         }
         for name, ok in checks.items():
             if not ok:
@@ -311,6 +324,15 @@ class Algorithm:
             actions = mean + std * noise
         return actions.cpu().numpy(), gaussian_log_prob(mean, std, actions).cpu().numpy()
 
+    @torch.inference_mode()
+    def log_prob(self, obs: np.ndarray, context: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """Log-probs [A] of given actions [A, 2] under the acting policy (as `act` computes its own)."""
+        obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
+        ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
+        mean, std = self.policy.mean_and_std(self.policy_input(obs_t, ctx_t.reshape(obs_t.shape[0], self.context_dim)))
+        actions_t = torch.as_tensor(np.asarray(actions), dtype=torch.float32, device=self.device)
+        return gaussian_log_prob(mean, std, actions_t).cpu().numpy()
+
     # --- the PPO update shared by all methods ------------------------------------------------
     def ppo_epochs(
         self,
@@ -319,8 +341,10 @@ class Algorithm:
         logp_old: Tensor,
         advantages: Tensor,
         critics: Sequence[CriticTarget],
+        shielded: Tensor | None = None,
     ) -> dict[str, float]:
-        """`epochs` passes of shuffled minibatches on clipped surrogate + value losses.
+        """`epochs` passes of shuffled minibatches on clipped surrogate + value losses (+ the
+        shield's behaviour cloning on the `shielded` rows, with shield_imitation).
 
         advantages are used as given (callers normalise them where the config says so).
         """
@@ -333,6 +357,8 @@ class Algorithm:
             else [params]
         )
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}
+        if cfg.shield_imitation:
+            totals["shield_imitation_loss"] = 0.0  # a column in every row of progress.csv
         n_updates = 0
         for _ in range(cfg.epochs):
             for idx in minibatch_indices(len(actions), cfg.minibatch_size, self.generator):
@@ -347,6 +373,10 @@ class Algorithm:
                     torch.zeros((), device=self.device),
                 )
                 loss = pg_loss - cfg.entropy_coef * ent + cfg.value_coef * v_loss
+                if cfg.shield_imitation and shielded is not None:
+                    cloned = (shielded[idx] * (dist.loc[:, 0] - actions[idx, 0]) ** 2).sum() / len(idx)
+                    loss = loss + cfg.shield_imitation * cloned
+                    totals["shield_imitation_loss"] += cloned.item()
                 self.optimizer.zero_grad()
                 loss.backward()
                 for group in clip_groups:

@@ -516,13 +516,20 @@ class SFDPO(Algorithm):
 
     # --- 3. object level ----------------------------------------------------------------------
     def ppo_passes(
-        self, passes: int, x: Tensor, actions: Tensor, logp: Tensor, advantages: Tensor, critics: list[CriticTarget]
+        self,
+        passes: int,
+        x: Tensor,
+        actions: Tensor,
+        logp: Tensor,
+        advantages: Tensor,
+        critics: list[CriticTarget],
+        shielded: Tensor | None = None,
     ) -> dict[str, float]:
         """`ppo_epochs` for `passes` passes (it reads the count from the config, so lend it that)."""
         epochs = self.config.epochs
         self.config.epochs = passes
         try:
-            return self.ppo_epochs(x, actions, logp, advantages, critics)
+            return self.ppo_epochs(x, actions, logp, advantages, critics, shielded)
         finally:
             self.config.epochs = epochs
 
@@ -545,17 +552,19 @@ class SFDPO(Algorithm):
             critics.append(CriticTarget(self.social_critic, prep.x, prep.v_s, prep.ret_s))
         personal_passes = -(-cfg.epochs // 2) if cfg.social else cfg.epochs
         personal = self.ppo_passes(
-            personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p), critics
+            personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p), critics, b.shielded
         )
         stats["loss_p"] = personal["policy_loss"]
         stats["value_loss"] = personal["value_loss"]
         stats["entropy"] = personal["entropy"]
         stats["policy_loss"] = personal["policy_loss"]
+        if cfg.shield_imitation:
+            stats["shield_imitation_loss"] = personal["shield_imitation_loss"]
         if cfg.social:
             assert prep.adv_s is not None and prep.r_s is not None  # prepared whenever cfg.social
             social_passes = cfg.epochs - personal_passes
             social = self.ppo_passes(
-                social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s), critics
+                social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s), critics, b.shielded
             )
             stats["loss_s"] = social["policy_loss"]
             stats["value_loss"] = (
@@ -566,6 +575,11 @@ class SFDPO(Algorithm):
                 personal_passes * personal["policy_loss"] + social_passes * social["policy_loss"]
             ) / cfg.epochs
             stats["social_reward_mean"] = prep.r_s.mean().item()
+            if cfg.shield_imitation:
+                stats["shield_imitation_loss"] = (
+                    personal_passes * personal["shield_imitation_loss"]
+                    + social_passes * social["shield_imitation_loss"]
+                ) / cfg.epochs
         if self.safety is not None:
             stats["crash_rows"] = float(collided(b.features, b.done, self.safety).sum().item())
 

@@ -198,6 +198,7 @@ class SumoDrivingEnv(ParallelEnv):
         self._shield_start_pet: dict[str, dict[str, float]] = {}
         self.shield_interventions = 0  # decisions the safety shield changed in this episode
         self._shield_charge: dict[str, float] = {}  # shield_cost of the agents whose latest decision it changed
+        self._shield_throttle: dict[str, float] = {}  # and the throttle it gave them instead
         self._done = False
         newcomers, latest = self._advance_until_agents()
         assert latest is not None  # an AV is always due within the horizon (Settings.validate)
@@ -214,6 +215,7 @@ class SumoDrivingEnv(ParallelEnv):
             raise RuntimeError("step() called after the episode ended; call reset() first")
         live = list(self.agents)
         action = self._action_array(actions, live)
+        self._shield_charge, self._shield_throttle = {}, {}  # this decision's, set by _actuate
         if self.settings.av_control == "learner" and live:
             self._actuate(self.step_state, live, action)
         newcomers, collisions = self._advance(self.settings.steps_per_decision)
@@ -316,6 +318,8 @@ class SumoDrivingEnv(ParallelEnv):
             }
             if agent in outcome:
                 info["outcome"] = outcome[agent]
+            if agent in self._shield_throttle:  # the safety shield drove it with this throttle instead
+                info["shield_throttle"] = self._shield_throttle[agent]
             infos[agent] = info
         return observations, rewards, terminations, truncations, infos
 
@@ -667,6 +671,10 @@ class SumoDrivingEnv(ParallelEnv):
             )
             cost = self.settings.shield_cost * np.broadcast_to(cut, requested.shape)
             self._shield_charge = {live[i]: float(cost[i]) for i in np.flatnonzero(vetoed)}
+            # The throttle (a[0]) the vetoed vehicles drove with instead of their own, for learners
+            # that learn from what was done (PPOConfig.learn_shield_actions).
+            executed = acceleration / np.where(acceleration >= 0.0, self._accel_max, self._decel)
+            self._shield_throttle = {live[i]: float(executed[i]) for i in np.flatnonzero(vetoed)}
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:
