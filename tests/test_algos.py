@@ -408,22 +408,23 @@ def test_shield_imitation_pulls_the_mean_throttle_towards_the_shields_on_its_row
     """On the rows the shield vetoed (their throttle the shield's brake, -0.8) the cloning term moves
     the policy's mean throttle there; without it the same updates leave it near where it was."""
     means = {}
-    for weight in (0.0, 5.0):
+    for weight, recorded in ((0.0, True), (5.0, True), (5.0, False)):
         settings = dict(SMALL, lr=3e-3, learn_shield_actions=True, shield_imitation=weight)
         algo = make_algorithm(name, OBS_DIM, F, M, seed=0, **settings)
         batch = make_batch(algo)
         shielded = torch.zeros(len(batch))
         shielded[::3] = 1.0
         batch.actions[shielded > 0, 0] = -0.8
-        batch.shielded = shielded
+        batch.shielded = shielded if recorded else None
         for _ in range(30):
             algo.update(batch)
         x = algo.policy_input(batch.obs, batch.context)
         with torch.no_grad():
-            means[weight] = float(algo.policy.mean_and_std(x)[0][shielded > 0, 0].mean())
-    assert means[5.0] < -0.6 and means[5.0] < means[0.0] - 0.2, means
+            means[weight, recorded] = float(algo.policy.mean_and_std(x)[0][shielded > 0, 0].mean())
+    assert means[5.0, True] < -0.6 and means[5.0, True] < means[0.0, True] - 0.2, means
+    assert means[5.0, False] == means[0.0, True]  # no record, no cloning: the same updates bit for bit
 
 
 def test_shield_imitation_needs_the_shields_actions():
-    with pytest.raises(ValueError, match="shield_imitation"):
+    with pytest.raises(ValueError, match="needs learn_shield_actions"):
         make_algorithm("ippo", OBS_DIM, F, M, seed=0, shield_imitation=1.0)

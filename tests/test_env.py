@@ -433,25 +433,25 @@ def test_shield_cost_charges_exactly_the_decisions_the_shield_changed():
             shield_cost=cost,
             shield_cost_scaled=scaled,
         )
-        features, interventions = [], 0
+        features, changed, interventions = [], [], 0
         try:
             for seed in range(3):
                 env.reset(seed=seed)
                 while env.agents:
                     _, _, _, _, infos = env.step(constant((1.0, 0.0))(env.agents))
                     features += [infos[a]["feature_vector"][safety] for a in sorted(infos)]
+                    changed += ["shield_throttle" in infos[a] for a in sorted(infos)]  # the agents it braked
                 interventions += env.shield_interventions
         finally:
             env.close()
-        runs[cost, scaled] = np.array(features), interventions
-    (free, vetoes), (charged, vetoes_charged), (scaled_charge, vetoes_scaled) = runs.values()
-    assert vetoes == vetoes_charged == vetoes_scaled > 0 and free.shape == charged.shape == scaled_charge.shape
-    difference = free - charged
-    assert np.isclose(difference, 0.7).sum() == vetoes and np.isclose(difference, 0.0).sum() == len(free) - vetoes
+        runs[cost, scaled] = np.array(features), np.array(changed), interventions
+    (free, braked, vetoes), (charged, braked_charged, _), (scaled_charge, _, _) = runs.values()
+    assert vetoes > 0 and braked.sum() == vetoes and (braked == braked_charged).all()
+    assert free.shape == charged.shape == scaled_charge.shape
+    difference = free - charged  # 0.7 on exactly the agent-steps the shield braked, 0 on the others
+    assert np.isclose(difference[braked], 0.7).all() and np.isclose(difference[~braked], 0.0).all()
     part = free - scaled_charge
-    on_vetoes = ~np.isclose(part, 0.0)
-    assert on_vetoes.sum() == vetoes and (on_vetoes == np.isclose(difference, 0.7)).all()
-    assert (part[on_vetoes] > 0).all() and (part[on_vetoes] < 0.7).all()
+    assert np.isclose(part[~braked], 0.0).all() and (part[braked] > 0).all() and (part[braked] < 0.7).all()
 
 
 def test_shield_cost_needs_the_shield():

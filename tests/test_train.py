@@ -128,10 +128,13 @@ def test_learn_shield_actions_records_the_throttle_the_shield_drove_with(algo):
     assert changed.sum() == vetoes
     assert (learned[changed, 0] <= 0).all() and (plain[changed, 0] > learned[changed, 0]).all()
     np.testing.assert_array_equal(plain[:, 1], learned[:, 1])
+    assert (arrays(True, "shielded") == changed).all() and not arrays(False, "shielded").any()
     obs, context, logp = arrays(True, "obs"), arrays(True, "context"), arrays(True, "logp")
-    np.testing.assert_allclose(
-        logp[changed], algorithm.log_prob(obs[changed], context[changed], learned[changed]), rtol=1e-5, atol=1e-5
-    )
+    np.testing.assert_array_equal(logp[~changed], arrays(False, "logp")[~changed])
+    with torch.no_grad():  # through the policy's distribution, not the acting path
+        x = algorithm.policy_input(torch.as_tensor(obs[changed]), torch.as_tensor(context[changed]))
+        expected = algorithm.policy(x).log_prob(torch.as_tensor(learned[changed])).sum(-1).numpy()
+    np.testing.assert_allclose(logp[changed], expected, rtol=1e-5, atol=1e-5)
 
 
 # A fixed-seed CoPO rollout (sums and absolute sums of its arrays), recorded before the env's state,

@@ -370,3 +370,12 @@ def test_table1_evaluates_with_a_methods_eval_options(tmp_path: Path, monkeypatc
     }
     assert used["taught"]["safety_shield"] is False and used["taught"]["conflict_zones"] is True
     assert used["shielded"]["safety_shield"] is True
+
+
+def test_table1_evaluate_args_put_a_methods_settings_before_the_output_folder(tmp_path: Path) -> None:
+    """The runner reads an evaluation's folder from the command's last argument."""
+    config = {"scenario": "crossing", "eval_episodes": 3}
+    command = table1.evaluate_args(config, tmp_path / "p.pt", 5000, tmp_path / "out", {"safety_shield": False})
+    assert command[-2:] == ["--out", str(tmp_path / "out")]
+    assert command[command.index("--set") + 1] == "safety_shield=false"
+    assert "--set" not in table1.evaluate_args(config, None, 5000, tmp_path / "out")

@@ -92,11 +92,16 @@ class PPOConfig:
             "entropy_coef": self.entropy_coef >= 0,
             "value_coef": self.value_coef >= 0,
             "value_clip": self.value_clip >= 0,
-            "shield_imitation": self.shield_imitation >= 0 and (self.learn_shield_actions or not self.shield_imitation),
+            "shield_imitation": self.shield_imitation >= 0,
         }
         for name, ok in checks.items():
             if not ok:
                 raise ValueError(f"{type(self).__name__}.{name} has an invalid value: {getattr(self, name)!r}")
+        if self.shield_imitation and not self.learn_shield_actions:
+            raise ValueError(
+                f"{type(self).__name__}.shield_imitation needs learn_shield_actions=true: it clones the throttle "
+                "the shield drove with, which only those rows record"
+            )
 
 
 # ---------------------------------------------------------------------------------------------

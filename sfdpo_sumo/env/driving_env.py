@@ -670,11 +670,14 @@ class SumoDrivingEnv(ParallelEnv):
                 else 1.0
             )
             cost = self.settings.shield_cost * np.broadcast_to(cut, requested.shape)
-            self._shield_charge = {live[i]: float(cost[i]) for i in np.flatnonzero(vetoed)}
+            # A veto may leave the request as it was (an AV at the line already braking hard): only
+            # the decisions it changed are charged and recorded.
+            changed = np.flatnonzero(vetoed & (acceleration < requested))
+            self._shield_charge = {live[i]: float(cost[i]) for i in changed}
             # The throttle (a[0]) the vetoed vehicles drove with instead of their own, for learners
             # that learn from what was done (PPOConfig.learn_shield_actions).
             executed = acceleration / np.where(acceleration >= 0.0, self._accel_max, self._decel)
-            self._shield_throttle = {live[i]: float(executed[i]) for i in np.flatnonzero(vetoed)}
+            self._shield_throttle = {live[i]: float(executed[i]) for i in changed}
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:

@@ -35,7 +35,7 @@ class Row(NamedTuple):
     done: bool  # its last step: terminated or truncated
     neighbours: list[str]  # other agents within neighbour_radius when it acted
     group: list[str]  # its interaction group when it acted, itself included
-    shielded: bool  # the safety shield vetoed its sample (action: the shield's throttle, if learnt from)
+    shielded: bool  # with learn_shield_actions: the shield vetoed its sample, and action holds its throttle
 
 
 @dataclass
@@ -89,7 +89,7 @@ def play_episode(
                     done=terminations[agent] or truncations[agent],
                     neighbours=last_info[agent]["neighbours"],
                     group=last_info[agent]["group"],
-                    shielded="shield_throttle" in info,
+                    shielded=learn_shield_actions and "shield_throttle" in info,
                 )
             )
         last_info.update(infos)
