@@ -278,3 +278,18 @@ def test_weights_are_drawn_per_agent_and_evaluation_uses_the_mean():
     # Mean actions go with Omega's mean weights: the context's noise is ignored.
     mean_action, _ = algo.act(obs[:3], context[:3], deterministic=True)
     np.testing.assert_array_equal(mean_action, algo.act(obs[:3], np.zeros_like(context[:3]), deterministic=True)[0])
+
+
+def test_gradient_agreement_between_minibatches_and_batches_is_reported():
+    """Cosines in [-1, 1]; the first update has no batch before it (0); on a problem whose fair
+    weights are fixed, the preference gradient keeps its direction from batch to batch."""
+    algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL)
+    persona = np.tile(np.stack([YIELDER, OTHER]), (256, 1))
+    persona_w = np.zeros_like(persona)
+    persona_w[:, PROGRESS] = 1.0
+    rng = np.random.default_rng(0)
+    stats = [algo.update(group_batch(algo, persona, persona_w, 2, yielding_outcome, rng)) for _ in range(2)]
+    keys = [f"{part}_grad_agreement{which}" for part in ("meta", "prefer") for which in ("", "_batches")]
+    assert stats[0]["meta_grad_agreement_batches"] == stats[0]["prefer_grad_agreement_batches"] == 0.0
+    assert all(-1.0 <= s[k] <= 1.0 for s in stats for k in keys)
+    assert stats[1]["prefer_grad_agreement_batches"] > 0.5

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import torch
@@ -316,6 +317,9 @@ class SFDPO(Algorithm):
     # --- neural networks ------------------------------------------------------------------------
     def build(self) -> None:
         cfg = self.config
+        # Omega's summed meta- and preference gradients of the last update, for their agreement
+        # with the next one's (progress only: not saved, so a resumed run's first update reads 0).
+        self._last_batch_gradient: dict[str, Tensor] = {}
         names = cfg.feature_names
         if names is None:
             names = (
@@ -475,7 +479,17 @@ class SFDPO(Algorithm):
 
     def meta_update(self, b: RolloutBatch, prep: Prepared) -> dict[str, float]:
         cfg = self.config
-        keys = ("meta_loss", "prefer_loss", "meta_grad_norm", "prefer_grad_norm", "meta_prefer_cosine")
+        keys = (
+            "meta_loss",
+            "prefer_loss",
+            "meta_grad_norm",
+            "prefer_grad_norm",
+            "meta_prefer_cosine",
+            "meta_grad_agreement",
+            "prefer_grad_agreement",
+            "meta_grad_agreement_batches",
+            "prefer_grad_agreement_batches",
+        )
         totals = dict.fromkeys(keys, 0.0)
         if not (cfg.meta or cfg.social):
             return totals  # both ablations: Omega has no objective and stays fixed
@@ -486,6 +500,12 @@ class SFDPO(Algorithm):
             grads = torch.autograd.grad(loss, params, allow_unused=True)
             return [torch.zeros_like(p) if g is None else g for p, g in zip(params, grads)]
 
+        # Whether the two parts point the same way from one minibatch to the next and from one batch
+        # to the next (cosines): a gradient that holds its direction moves Omega, one whose direction
+        # is noise averages out under Adam however large its norm.
+        cosine = partial(nn.functional.cosine_similarity, dim=0, eps=1e-12)
+        previous: dict[str, Tensor] = {}
+        summed = {part: params[0].new_zeros(sum(p.numel() for p in params)) for part in ("meta", "prefer")}
         n_steps = 0
         for _ in range(cfg.meta_epochs):
             for outer, inner in self.meta_minibatches(len(b)):
@@ -504,15 +524,24 @@ class SFDPO(Algorithm):
                 flat_prefer = torch.cat([g.flatten() for g in g_prefer])
                 totals["meta_grad_norm"] += flat_meta.norm().item()
                 totals["prefer_grad_norm"] += flat_prefer.norm().item()
-                totals["meta_prefer_cosine"] += nn.functional.cosine_similarity(
-                    flat_meta, flat_prefer, dim=0, eps=1e-12
-                ).item()
+                totals["meta_prefer_cosine"] += cosine(flat_meta, flat_prefer).item()
+                for part, flat in (("meta", flat_meta), ("prefer", flat_prefer)):
+                    if part in previous:  # the first step has none: its share is left to the others
+                        totals[f"{part}_grad_agreement"] += cosine(flat, previous[part]).item()
+                    previous[part] = flat
+                    summed[part] += flat
                 for p, gm, gp in zip(params, g_meta, g_prefer):
                     p.grad = gm + gp
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
                 self.optimizers["omega"].step()
                 n_steps += 1
-        return {k: v / n_steps for k, v in totals.items()}
+        stats = {k: v / n_steps for k, v in totals.items()}
+        for part in ("meta", "prefer"):
+            stats[f"{part}_grad_agreement"] = totals[f"{part}_grad_agreement"] / max(n_steps - 1, 1)
+            last = self._last_batch_gradient.get(part)
+            stats[f"{part}_grad_agreement_batches"] = cosine(summed[part], last).item() if last is not None else 0.0
+            self._last_batch_gradient[part] = summed[part]
+        return stats
 
     # --- 3. object level ----------------------------------------------------------------------
     def ppo_passes(
