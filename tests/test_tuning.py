@@ -275,20 +275,27 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
         pd.testing.assert_frame_equal(one, two)
 
 
-def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypatch) -> None:
-    """`--eval --methods M`: M's runs and SUMO's driver are evaluated, the other methods' left as they are."""
+def _committed_policy_as(methods: dict, tmp_path: Path, monkeypatch) -> tuple[dict, Path]:
+    """A one-seed, one-episode shield study whose `methods` each hold a copy of the committed
+    ippo-shield seed-0 final policy, its results and run folders under tmp_path."""
     import shutil
 
     committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
     config = _shield_study(eval_episodes=1)
-    config["methods"] = {"ippo-shield": {"algo": "ippo"}, "other": {"algo": "ippo"}}
-    config["seeds"] = [0]
+    config["methods"], config["seeds"] = methods, [0]
     results = tmp_path / "results"
-    for name in config["methods"]:
+    for name in methods:
         (results / "crossing" / name / "0").mkdir(parents=True)
         shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
     monkeypatch.setattr(table1, "RESULTS", results)
     _runs_under(tmp_path, monkeypatch)
+    return config, results
+
+
+def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypatch) -> None:
+    """`--eval --methods M`: M's runs and SUMO's driver are evaluated, the other methods' left as they are."""
+    methods = {"ippo-shield": {"algo": "ippo"}, "other": {"algo": "ippo"}}
+    config, results = _committed_policy_as(methods, tmp_path, monkeypatch)
     table1.evaluate_all(config, 5000, "final", methods=["ippo-shield"])
     assert len(pd.read_csv(results / "crossing" / "ippo-shield" / "0" / "eval-final" / "episodes.csv")) == 1
     assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
@@ -350,19 +357,10 @@ def test_table1_evaluates_with_a_methods_eval_options(tmp_path: Path, monkeypatc
     """`eval_options` (config-shield-taught.toml): a policy trained with the shield is evaluated
     without it, its own settings otherwise."""
     import json
-    import shutil
 
-    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
-    config = _shield_study(eval_episodes=1)
     off = {"safety_shield": False, "shield_inside_foes": False}
-    config["methods"] = {"taught": {"algo": "ippo", "eval_options": off}, "shielded": {"algo": "ippo"}}
-    config["seeds"] = [0]
-    results = tmp_path / "results"
-    for name in config["methods"]:
-        (results / "crossing" / name / "0").mkdir(parents=True)
-        shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
-    monkeypatch.setattr(table1, "RESULTS", results)
-    _runs_under(tmp_path, monkeypatch)
+    methods = {"taught": {"algo": "ippo", "eval_options": off}, "shielded": {"algo": "ippo"}}
+    config, results = _committed_policy_as(methods, tmp_path, monkeypatch)
     table1.evaluate_all(config, 5000, "final")
     used = {
         name: json.loads((results / "crossing" / name / "0" / "eval-final" / "evaluation.json").read_text())["options"]
