@@ -316,12 +316,7 @@ class Algorithm:
         autograd bookkeeping (inference mode) and no distribution object (`gaussian_log_prob` gives
         the value `log_prob(self.policy(x), actions)` gives, bit for bit).
         """
-        obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
-        if obs_t.dim() != 2 or obs_t.shape[1] != self.obs_dim:
-            raise ValueError(f"act: obs must be [A, {self.obs_dim}], got {tuple(obs_t.shape)}")
-        ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
-        ctx_t = ctx_t.reshape(obs_t.shape[0], self.context_dim)
-        mean, std = self.policy.mean_and_std(self.policy_input(obs_t, ctx_t))
+        mean, std = self._acting_mean_and_std(obs, context)
         if deterministic:
             actions = mean
         else:
@@ -332,11 +327,18 @@ class Algorithm:
     @torch.inference_mode()
     def log_prob(self, obs: np.ndarray, context: np.ndarray, actions: np.ndarray) -> np.ndarray:
         """Log-probs [A] of given actions [A, 2] under the acting policy (as `act` computes its own)."""
-        obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
-        ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
-        mean, std = self.policy.mean_and_std(self.policy_input(obs_t, ctx_t.reshape(obs_t.shape[0], self.context_dim)))
+        mean, std = self._acting_mean_and_std(obs, context)
         actions_t = torch.as_tensor(np.asarray(actions), dtype=torch.float32, device=self.device)
         return gaussian_log_prob(mean, std, actions_t).cpu().numpy()
+
+    def _acting_mean_and_std(self, obs: np.ndarray, context: np.ndarray) -> tuple[Tensor, Tensor]:
+        """The acting policy's Gaussian for these agents (act and log_prob, in inference mode)."""
+        obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
+        if obs_t.dim() != 2 or obs_t.shape[1] != self.obs_dim:
+            raise ValueError(f"act: obs must be [A, {self.obs_dim}], got {tuple(obs_t.shape)}")
+        ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
+        ctx_t = ctx_t.reshape(obs_t.shape[0], self.context_dim)
+        return self.policy.mean_and_std(self.policy_input(obs_t, ctx_t))
 
     # --- the PPO update shared by all methods ------------------------------------------------
     def ppo_epochs(
