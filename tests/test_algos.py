@@ -428,3 +428,45 @@ def test_shield_imitation_pulls_the_mean_throttle_towards_the_shields_on_its_row
 def test_shield_imitation_needs_the_shields_actions():
     with pytest.raises(ValueError, match="needs learn_shield_actions"):
         make_algorithm("ippo", OBS_DIM, F, M, seed=0, shield_imitation=1.0)
+
+
+def test_normalised_critic_keeps_its_predictions_while_its_statistics_follow_the_targets():
+    from sfdpo_sumo.algos.models import Critic
+
+    torch.manual_seed(0)
+    critic = Critic(OBS_DIM, (16,), out_dim=3, normalized=True)
+    x = torch.randn(64, OBS_DIM)
+    targets = torch.randn(500, 3) * torch.tensor([30.0, 0.5, 0.0]) + torch.tensor([-10.0, 2.0, 0.0])
+    before = critic(x)
+    for _ in range(40):  # the same batch: the running statistics converge to its own
+        critic.fit_target_scale(targets)
+    torch.testing.assert_close(critic(x), before, rtol=1e-4, atol=1e-4)
+    torch.testing.assert_close(critic.target_mean, targets.mean(0), rtol=1e-3, atol=1e-3)
+    expected_std = targets.std(0, unbiased=False).clamp(min=Critic.MIN_TARGET_STD)
+    torch.testing.assert_close(critic.target_std, expected_std, rtol=1e-3, atol=1e-3)
+    plain = Critic(OBS_DIM, (16,), out_dim=3)
+    plain.fit_target_scale(targets)  # a no-op without normalisation
+    assert plain.target_scale() is None and "target_std" not in plain.state_dict()
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_value_norm_measures_every_critics_error_in_its_targets_std(name):
+    """value_norm: one update fits every critic's statistics to its returns, and the value loss is
+    the error in those units, so returns 1000 times larger give a loss of the same size (not the
+    same: the untrained critic's raw outputs are not scaled with them); without it the loss grows
+    with the returns' square."""
+    losses = {}
+    for norm in (False, True):
+        for scale in (1.0, 1000.0):
+            algo = make_algorithm(name, OBS_DIM, F, M, seed=0, value_norm=norm, value_clip=0.0, **SMALL)
+            batch = make_batch(algo)
+            batch.features = batch.features * scale
+            stats = algo.update(batch)
+            losses[norm, scale] = stats["value_loss"]
+            critics = list(algo.learner_modules().values())
+            assert all(c.normalized == norm for c in critics)
+            if norm:
+                assert all(bool((c.batches_fitted == 1).all()) for c in critics)
+                assert all(bool((c.target_std > 0.1 * scale).all()) for c in critics)
+    assert losses[False, 1000.0] > 1e4 * losses[False, 1.0]
+    assert 0.5 < losses[True, 1000.0] / losses[True, 1.0] < 2.0, losses

@@ -18,7 +18,7 @@ from torch import Tensor, nn
 from torch.func import functional_call, jvp
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, step_mean
-from sfdpo_sumo.algos.models import Critic, log_prob
+from sfdpo_sumo.algos.models import log_prob
 from sfdpo_sumo.algos.ppo import (
     Algorithm,
     CriticTarget,
@@ -106,13 +106,12 @@ class CoPO(Algorithm):
         return torch.cat([obs, context / HALF_PI], dim=-1)  # LCF seen in [-1, 1]
 
     def build(self) -> None:
-        hidden = self.config.hidden_sizes
         self.policy = self.make_policy()
         # Three local critics on the policy input (obs + LCF), as their model without a
         # centralised critic: individual, neighbourhood and global returns.
-        self.critic_ind = Critic(self.policy_input_dim, hidden)
-        self.critic_nei = Critic(self.policy_input_dim, hidden)
-        self.critic_global = Critic(self.policy_input_dim, hidden)
+        self.critic_ind = self.make_critic()
+        self.critic_nei = self.make_critic()
+        self.critic_global = self.make_critic()
         self.lcf = LCFDistribution(self.config.initial_lcf_std)
 
     def build_optimizers(self) -> None:
@@ -153,18 +152,13 @@ class CoPO(Algorithm):
 
         # pi_old's parameters, for the meta-gradient (the policy has no buffers).
         old_params = {name: p.detach().clone() for name, p in self.policy.named_parameters()}
-        stats = self.ppo_epochs(
-            x,
-            b.actions,
-            b.logp,
-            self.prepare_advantages(coordinated),
-            [
-                CriticTarget(self.critic_ind, x, v_ind, ret_ind),
-                CriticTarget(self.critic_nei, x, v_nei, ret_nei),
-                CriticTarget(self.critic_global, x, v_global, ret_global),
-            ],
-            b.shielded,
-        )
+        critics = [
+            CriticTarget(self.critic_ind, x, v_ind, ret_ind),
+            CriticTarget(self.critic_nei, x, v_nei, ret_nei),
+            CriticTarget(self.critic_global, x, v_global, ret_global),
+        ]
+        self.fit_value_scales(critics)
+        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(coordinated), critics, b.shielded)
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
 
         stats.update(

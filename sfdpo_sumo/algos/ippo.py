@@ -8,7 +8,6 @@ import torch
 from torch import nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.models import Critic
 from sfdpo_sumo.algos.ppo import Algorithm, CriticTarget, PPOConfig, gae
 
 
@@ -23,9 +22,8 @@ class IPPO(Algorithm):
     config: IPPOConfig
 
     def build(self) -> None:
-        hidden = self.config.hidden_sizes
         self.policy = self.make_policy()
-        self.critic = Critic(self.policy_input_dim, hidden)
+        self.critic = self.make_critic()
 
     def learner_modules(self) -> dict[str, nn.Module]:
         return {"critic": self.critic}
@@ -41,14 +39,9 @@ class IPPO(Algorithm):
             values = self.critic(x)
             advantages, returns = gae(reward, values, b.done, cfg.gamma, cfg.gae_lambda)
 
-        stats = self.ppo_epochs(
-            x,
-            b.actions,
-            b.logp,
-            self.prepare_advantages(advantages),
-            [CriticTarget(self.critic, x, values, returns)],
-            b.shielded,
-        )
+        critics = [CriticTarget(self.critic, x, values, returns)]
+        self.fit_value_scales(critics)
+        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(advantages), critics, b.shielded)
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
         stats["reward_mean"] = reward.mean().item()
         return stats

@@ -16,7 +16,7 @@ import torch
 from torch import Tensor, nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.models import GaussianPolicy, entropy, gaussian_log_prob, log_prob
+from sfdpo_sumo.algos.models import Critic, GaussianPolicy, entropy, gaussian_log_prob, log_prob
 
 ACTION_DIM = 2  # the env's Box(-1, 1, (2,)): longitudinal acceleration, lane intent
 
@@ -49,6 +49,12 @@ class PPOConfig:
     # returns are tens of units.
     value_clip: float = 10.0
     normalize_advantages: bool = True
+    # Return normalisation for every critic (Pop-Art's output-preserving kind, models.Critic): each
+    # learns its targets in units of their running std, so a crash's return (25-40 in returns of a
+    # few units otherwise) weighs in the loss as many stds as it is, whatever the reward's scale,
+    # and the critics' gradients no longer dominate the joint gradient-norm clip. value_clip stays in
+    # return units; progress.csv's value_loss is then in normalised units.
+    value_norm: bool = False
     # std = e^-0.5 ~ 0.6: wide enough to explore [-1, 1], narrow enough that most samples are not
     # clipped by the env (CleanRL's 0.0 puts a third of them outside the box).
     init_log_std: float = -0.5
@@ -164,12 +170,18 @@ def clipped_surrogate(logp: Tensor, logp_old: Tensor, advantages: Tensor, clip: 
     return -surrogate.mean()
 
 
-def clipped_value_loss(v: Tensor, v_old: Tensor, target: Tensor, clip: float) -> Tensor:
-    """Squared error, pessimistic over the value clipped to v_old +- clip (clip 0: plain MSE)."""
+def clipped_value_loss(v: Tensor, v_old: Tensor, target: Tensor, clip: float, scale: Tensor | None = None) -> Tensor:
+    """Squared error, pessimistic over the value clipped to v_old +- clip (clip 0: plain MSE).
+
+    scale: the targets' std (per output column): errors are measured in stds, as a normalised
+    critic's own output is.
+    """
     loss = (v - target) ** 2
     if clip > 0:
         v_clipped = v_old + (v - v_old).clamp(-clip, clip)
         loss = torch.max(loss, (v_clipped - target) ** 2)
+    if scale is not None:
+        loss = loss / scale**2
     return loss.mean()
 
 
@@ -189,7 +201,7 @@ def minibatch_indices(n: int, size: int, generator: torch.Generator) -> Iterator
 class CriticTarget:
     """One critic trained alongside the policy in `ppo_epochs`: its inputs, old predictions, targets."""
 
-    critic: nn.Module
+    critic: Critic
     inputs: Tensor
     old_values: Tensor
     returns: Tensor
@@ -290,6 +302,16 @@ class Algorithm:
             policy.log_std.requires_grad_(False)  # set by set_progress, not by the optimiser
         return policy
 
+    def make_critic(self, out_dim: int = 1) -> Critic:
+        """A critic on the policy's input, the same size for every method (normalised with value_norm)."""
+        return Critic(self.policy_input_dim, self.config.hidden_sizes, out_dim, normalized=self.config.value_norm)
+
+    def fit_value_scales(self, critics: Sequence[CriticTarget]) -> None:
+        """Move each normalised critic's statistics towards this batch's returns (value_norm);
+        called once per update, before its passes, so every pass measures errors alike."""
+        for target in critics:
+            target.critic.fit_target_scale(target.returns)
+
     def set_progress(self, fraction: float) -> None:
         """Tell the learner how far the run is (0 at the start, 1 at the end): the rate and std schedules."""
         cfg = self.config
@@ -374,7 +396,13 @@ class Algorithm:
                 ent = entropy(dist).mean()
                 v_loss = sum(
                     (
-                        clipped_value_loss(c.critic(c.inputs[idx]), c.old_values[idx], c.returns[idx], cfg.value_clip)
+                        clipped_value_loss(
+                            c.critic(c.inputs[idx]),
+                            c.old_values[idx],
+                            c.returns[idx],
+                            cfg.value_clip,
+                            c.critic.target_scale(),
+                        )
                         for c in critics
                     ),
                     torch.zeros((), device=self.device),

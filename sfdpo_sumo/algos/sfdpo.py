@@ -47,7 +47,7 @@ from torch.distributions import Normal
 from torch.func import functional_call
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, members_with_self
-from sfdpo_sumo.algos.models import Critic, log_prob, mlp
+from sfdpo_sumo.algos.models import log_prob, mlp
 from sfdpo_sumo.algos.ppo import (
     Algorithm,
     CriticTarget,
@@ -343,9 +343,9 @@ class SFDPO(Algorithm):
         self.policy = self.make_policy()
         # Successor features of the current policy: they depend on w through the policy, so the
         # critic sees the same input as the policy. Same sizes as the other methods' critics.
-        self.feature_critic = Critic(self.policy_input_dim, cfg.hidden_sizes, out_dim=self.feature_dim)
+        self.feature_critic = self.make_critic(out_dim=self.feature_dim)
         if cfg.social:
-            self.social_critic = Critic(self.policy_input_dim, cfg.hidden_sizes)
+            self.social_critic = self.make_critic()
 
     def build_optimizers(self) -> None:
         # eps 1e-8, not the object level's 1e-5: Omega's gradients are small (norms ~1e-3 over ~4700
@@ -579,6 +579,7 @@ class SFDPO(Algorithm):
         if cfg.social:
             assert prep.v_s is not None and prep.ret_s is not None  # prepared whenever cfg.social
             critics.append(CriticTarget(self.social_critic, prep.x, prep.v_s, prep.ret_s))
+        self.fit_value_scales(critics)
         personal_passes = -(-cfg.epochs // 2) if cfg.social else cfg.epochs
         personal = self.ppo_passes(
             personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p), critics, b.shielded
