@@ -470,3 +470,31 @@ def test_value_norm_measures_every_critics_error_in_its_targets_std(name):
                 assert all(bool((c.target_std > 0.1 * scale).all()) for c in critics)
     assert losses[False, 1000.0] > 1e4 * losses[False, 1.0]
     assert 0.5 < losses[True, 1000.0] / losses[True, 1.0] < 2.0, losses
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_average_from_keeps_the_mean_of_the_actors_weights_after_the_updates_past_it(name):
+    algo = make_algorithm(name, OBS_DIM, F, M, seed=0, average_from=0.5, **SMALL)
+    batch = make_batch(algo)
+    flat = lambda state: torch.cat([v.flatten() for s in state.values() for v in s.values()])  # noqa: E731
+    after = []
+    for fraction in (0.0, 0.4, 0.5, 0.9):
+        algo.set_progress(fraction)
+        algo.update(batch)
+        algo.after_update()
+        after.append(flat(algo.actor_state_dict()))
+        if fraction < 0.5:  # before average_from: checkpoints keep the current weights
+            assert torch.equal(flat(algo.evaluation_actor_state_dict()), after[-1])
+    assert algo.averaged_updates == 2
+    torch.testing.assert_close(flat(algo.evaluation_actor_state_dict()), (after[2] + after[3]) / 2)
+    assert not torch.equal(flat(algo.evaluation_actor_state_dict()), after[3])
+
+    restored = make_algorithm(name, OBS_DIM, F, M, seed=1, average_from=0.5, **SMALL)
+    restored.load_state_dict(algo.state_dict())  # a resumed run goes on with the same average
+    assert restored.averaged_updates == 2
+    assert torch.equal(flat(restored.evaluation_actor_state_dict()), flat(algo.evaluation_actor_state_dict()))
+
+
+def test_average_from_must_lie_in_the_run():
+    with pytest.raises(ValueError, match="average_from"):
+        make_algorithm("ippo", OBS_DIM, F, M, seed=0, average_from=1.0)

@@ -70,6 +70,12 @@ class PPOConfig:
     # The PPO optimiser's rate falls linearly from lr to 0 over the run (CleanRL's anneal_lr): late
     # updates refine the policy rather than move it. Method-specific rates (LCF, Omega) keep theirs.
     anneal_lr: bool = False
+    # From this fraction of the run on (None: never), the policy that checkpoints keep for evaluation
+    # and validation is the running uniform average of the actor's weights after each update
+    # (stochastic weight averaging); the workers still act, and PPO still learns, with the current
+    # weights. The last iterates of a plateaued PPO run scatter around the policy it converged to,
+    # and Table 1 evaluates whichever one the run ended on.
+    average_from: float | None = None
     # With the safety shield in training: a row the shield vetoed records the throttle the vehicle
     # drove with (and its log-prob under the acting policy), not the policy's sample, so PPO credits
     # the outcome to what was done. With the sample, a launch into an unsafe gap was credited with the
@@ -99,6 +105,7 @@ class PPOConfig:
             "value_coef": self.value_coef >= 0,
             "value_clip": self.value_clip >= 0,
             "shield_imitation": self.shield_imitation >= 0,
+            "average_from": self.average_from is None or 0 <= self.average_from < 1,
         }
         for name, ok in checks.items():
             if not ok:
@@ -257,6 +264,9 @@ class Algorithm:
             "ppo": torch.optim.Adam(ppo_params, lr=self.config.lr, eps=1e-5)
         }
         self.build_optimizers()
+        self.progress = 0.0  # the run's fraction done, from set_progress
+        self.averaged_updates = 0  # updates in the evaluation policy's average (average_from)
+        self.averaged_actor: dict[str, Any] | None = None
 
     # --- to be provided by subclasses --------------------------------------------------------
     policy: GaussianPolicy
@@ -316,6 +326,7 @@ class Algorithm:
         """Tell the learner how far the run is (0 at the start, 1 at the end): the rate and std schedules."""
         cfg = self.config
         fraction = min(max(float(fraction), 0.0), 1.0)
+        self.progress = fraction
         if cfg.anneal_lr:
             for group in self.optimizers["ppo"].param_groups:
                 group["lr"] = cfg.lr * (1.0 - fraction)
@@ -439,6 +450,31 @@ class Algorithm:
     def actor_state_dict(self) -> dict[str, Any]:
         return {name: m.state_dict() for name, m in self.actor_modules().items()}
 
+    @torch.no_grad()
+    def after_update(self) -> None:
+        """Called by the trainer after each update: adds the new weights to the evaluation policy's
+        average once the run is past average_from (set_progress says how far it is)."""
+        start = self.config.average_from
+        if start is None or self.progress < start:
+            return
+        current = self.actor_state_dict()
+        self.averaged_updates += 1
+        if self.averaged_actor is None:
+            self.averaged_actor = {name: {k: v.clone() for k, v in s.items()} for name, s in current.items()}
+            return
+        weight = 1.0 / self.averaged_updates
+        for name, module_state in current.items():
+            for key, value in module_state.items():
+                if value.is_floating_point():
+                    self.averaged_actor[name][key].lerp_(value, weight)
+
+    def evaluation_actor_state_dict(self) -> dict[str, Any]:
+        """The actor that checkpoints keep for evaluation: the average (average_from) once it has
+        begun, else the current weights."""
+        if self.averaged_actor is None:
+            return self.actor_state_dict()
+        return {name: {k: v.clone() for k, v in s.items()} for name, s in self.averaged_actor.items()}
+
     def load_actor_state_dict(self, state: dict[str, Any]) -> None:
         modules = self.actor_modules()
         if set(state) != set(modules):
@@ -454,6 +490,7 @@ class Algorithm:
             "learner": {name: m.state_dict() for name, m in self.learner_modules().items()},
             "optimizers": {name: o.state_dict() for name, o in self.optimizers.items()},
             "generator": self.generator.get_state(),
+            "average": {"updates": self.averaged_updates, "actor": self.averaged_actor},
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -471,6 +508,8 @@ class Algorithm:
         for name, o in self.optimizers.items():
             o.load_state_dict(state["optimizers"][name])
         self.generator.set_state(state["generator"])
+        average = state.get("average", {"updates": 0, "actor": None})  # none in checkpoints from before it
+        self.averaged_updates, self.averaged_actor = int(average["updates"]), average["actor"]
 
 
 def config_field_names(config_class: type[PPOConfig]) -> list[str]:

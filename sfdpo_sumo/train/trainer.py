@@ -262,7 +262,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             {
                 "config": dataclasses.asdict(config),
                 "algorithm": algorithm.state_dict(),
-                "actor": algorithm.actor_state_dict(),
+                "actor": algorithm.evaluation_actor_state_dict(),  # the current weights, or their average
                 "obs_dim": obs_dim,
                 "iteration": iteration,
                 "env_steps": env_steps,
@@ -330,6 +330,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             update_start = time.perf_counter()
             updating = True  # Ctrl-C now would leave a half-updated learner: latest.pt keeps the last whole one
             stats = algorithm.update(batch)
+            algorithm.after_update()
             updating = False
             update_s = time.perf_counter() - update_start
             iteration += 1
