@@ -25,10 +25,14 @@ CLOSING_MIN = 0.1  # m/s; slower closing is not a threat (TTC stays inf)
 
 class Neighbourhood(NamedTuple):
     """Per agent and neighbour slot; slots past the agent's neighbours are absent (row -1, zeros).
-    The compiled pass returns it as it is."""
+
+    The compiled pass returns the fields in 7 arrays, one per shape and type, and the fields are
+    views of their rows, in the order below: numba boxes every array it hands to Python, at about a
+    microsecond apiece, and there are 31 fields. So the order of the fields is that layout's.
+    """
 
     rows: np.ndarray  # [A, K] the neighbours' rows in the VehicleState, -1 padded
-    present: np.ndarray  # [A, K] bool
+    # [A, K] floats:
     distance: np.ndarray  # [A, K]
     forward: np.ndarray  # [A, K] m ahead of ego (ego frame)
     left: np.ndarray  # [A, K] m to ego's left
@@ -36,40 +40,47 @@ class Neighbourhood(NamedTuple):
     rel_left_speed: np.ndarray
     heading_cos: np.ndarray  # [A, K] relative heading
     heading_sin: np.ndarray
+    pet: np.ndarray  # [A, K] s, predicted post-encroachment time with ego at its junction (inf: no conflict)
+    ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
+    # [A, K] booleans:
+    present: np.ndarray  # [A, K]
     conflict: np.ndarray  # [A, K] paths conflict at the same next junction
     has_right_of_way: np.ndarray  # [A, K] conflicting, and ego must give way to it (SUMO's right of way)
-    pet: np.ndarray  # [A, K] s, predicted post-encroachment time with ego at its junction (inf: no conflict)
     ahead_in_lane: np.ndarray  # [A, K] in ego's lane (same edge and lane index) and ahead of it
     relevant: np.ndarray  # [A, K] ego's leader in its lane, or conflicting
     yields_to_ego: np.ndarray  # [A, K] follower in ego's lane, or conflicting: its braking may be ego's doing
-    ttc: np.ndarray  # [A, K] s, inf where not closing or not relevant
+    # [A, A] floats:
     agent_distance: np.ndarray  # [A, A] distances between agents (inf beyond the radius)
-    agent_conflict: np.ndarray  # [A, A] agents whose paths conflict at their (same) next junction
     # [A, A] ego's go-now PET with another agent it must give way to (inf: none), that agent taken to
     # set off now at full acceleration too (the earlier of that and its held pace's arrival): what
     # the shield holds ego for when that agent's own decision is to go (shield_coordination). Its
     # clearance stays the held pace's: one setting off from rest is taken to leave late (cautious).
     agent_yield_start_pet: np.ndarray
-    # Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its next junction:
-    # [A] s until the soonest of them reaches the junction (with zones: its zone with ego; 0 if in it)
+    # [A, A] booleans:
+    agent_conflict: np.ndarray  # [A, A] agents whose paths conflict at their (same) next junction
+    # [A] floats. Over ALL vehicles (not only the K nearest) whose path conflicts with ego's at its
+    # next junction: s until the soonest of them reaches the junction (with zones: its zone with ego;
+    # 0 if in it), and the tightest predicted post-encroachment time with any of them.
     conflict_time: np.ndarray
-    conflict_inside: np.ndarray  # [A] one of them is inside the junction now
-    conflict_pet: np.ndarray  # [A] s, the tightest predicted post-encroachment time with any of them
+    conflict_pet: np.ndarray
     # The same over those of them that ego must give way to:
-    yield_time: np.ndarray  # [A]
-    yield_inside: np.ndarray  # [A]
-    yield_pet: np.ndarray  # [A]
+    yield_time: np.ndarray
+    yield_pet: np.ndarray
     # The same two PETs had ego set off now at full acceleration (up to the speed limit) rather than
     # hold its speed: what a gap is worth to a vehicle that stands or creeps at the stop line.
-    conflict_go_pet: np.ndarray  # [A]
-    yield_go_pet: np.ndarray  # [A]
+    conflict_go_pet: np.ndarray
+    yield_go_pet: np.ndarray
     # The go-now PET over those of them inside the junction now, whichever has the right of way: one
     # that has entered no longer gives way (SUMO's drivers wait for it too). The shield's, not an input.
-    inside_go_pet: np.ndarray  # [A]
+    inside_go_pet: np.ndarray
     # Ego's leader as SUMO sees it along the route (across the junction, however crowded):
-    leader_gap: np.ndarray  # [A] m bumper to bumper, inf: none within the leader range
-    leader_closing: np.ndarray  # [A] m/s, ego's speed minus the leader's
-    leader_ttc: np.ndarray  # [A] s, inf when not closing
+    leader_gap: np.ndarray  # m bumper to bumper, inf: none within the leader range
+    leader_closing: np.ndarray  # m/s, ego's speed minus the leader's
+    leader_ttc: np.ndarray  # s, inf when not closing
+    # [A] booleans: one of the conflicting vehicles is inside the junction now; one of those ego must
+    # give way to is.
+    conflict_inside: np.ndarray
+    yield_inside: np.ndarray
 
     def take(self, selection: np.ndarray) -> Neighbourhood:
         """The same neighbourhood for a subset of its agents."""
@@ -99,7 +110,7 @@ def neighbourhood(
         path_length, path_speed, zone_entry, zone_exit = _NO_ZONES
     else:
         path_length, path_speed, zone_entry, zone_exit = zones
-    return _neighbourhood(
+    index, pair_float, pair_bool, agent_float, agent_conflict, ego_float, ego_bool = _neighbourhood(
         state.x,
         state.y,
         state.speed,
@@ -125,6 +136,7 @@ def neighbourhood(
         zone_entry,
         zone_exit,
     )
+    return Neighbourhood._make((index, *pair_float, *pair_bool, *agent_float, agent_conflict, *ego_float, *ego_bool))
 
 
 _NO_ZONES = (np.zeros(1), np.ones(1), np.zeros((1, 1)), np.zeros((1, 1)))
@@ -232,36 +244,26 @@ def _neighbourhood(
     start_with = np.full(n, np.inf)  # its go-now PET with each it gives way to, that one going now too
 
     index = np.full((a, k), -1, np.int64)
-    present = np.zeros((a, k), np.bool_)
-    dist = np.zeros((a, k))
-    forward = np.zeros((a, k))
-    left = np.zeros((a, k))
-    rel_forward = np.zeros((a, k))
-    rel_left = np.zeros((a, k))
-    heading_cos = np.zeros((a, k))
-    heading_sin = np.zeros((a, k))
-    conflict = np.zeros((a, k), np.bool_)
-    has_right_of_way = np.zeros((a, k), np.bool_)
-    pet = np.full((a, k), np.inf)
-    ahead_in_lane = np.zeros((a, k), np.bool_)
-    relevant = np.zeros((a, k), np.bool_)
-    yields = np.zeros((a, k), np.bool_)
-    ttc = np.full((a, k), np.inf)
-    agent_distance = np.empty((a, a))
+    # The outputs, in Neighbourhood's layout (the order of its fields).
+    pair_float = np.zeros((9, a, k))
+    pair_bool = np.zeros((6, a, k), np.bool_)
+    agent_float = np.full((2, a, a), np.inf)  # agent_distance is set in full below
     agent_conflict = np.zeros((a, a), np.bool_)
-    agent_yield_start_pet = np.full((a, a), np.inf)
-    conflict_time = np.full(a, np.inf)
-    conflict_inside = np.zeros(a, np.bool_)
-    yield_time = np.full(a, np.inf)
-    yield_inside = np.zeros(a, np.bool_)
-    conflict_pet = np.full(a, np.inf)
-    yield_pet = np.full(a, np.inf)
-    conflict_go_pet = np.full(a, np.inf)
-    yield_go_pet = np.full(a, np.inf)
-    inside_go_pet = np.full(a, np.inf)
-    ego_leader_gap = np.full(a, np.inf)
-    ego_leader_closing = np.zeros(a)
-    ego_leader_ttc = np.full(a, np.inf)
+    ego_float = np.full((10, a), np.inf)
+    ego_bool = np.zeros((2, a), np.bool_)
+    dist, forward, left = pair_float[0], pair_float[1], pair_float[2]
+    rel_forward, rel_left, heading_cos, heading_sin = pair_float[3], pair_float[4], pair_float[5], pair_float[6]
+    pet, ttc = pair_float[7], pair_float[8]
+    pet[:] = np.inf
+    ttc[:] = np.inf
+    present, conflict, has_right_of_way = pair_bool[0], pair_bool[1], pair_bool[2]
+    ahead_in_lane, relevant, yields = pair_bool[3], pair_bool[4], pair_bool[5]
+    agent_distance, agent_yield_start_pet = agent_float[0], agent_float[1]
+    conflict_time, conflict_pet, yield_time, yield_pet = ego_float[0], ego_float[1], ego_float[2], ego_float[3]
+    conflict_go_pet, yield_go_pet, inside_go_pet = ego_float[4], ego_float[5], ego_float[6]
+    ego_leader_gap, ego_leader_closing, ego_leader_ttc = ego_float[7], ego_float[8], ego_float[9]
+    ego_leader_closing[:] = 0.0
+    conflict_inside, yield_inside = ego_bool[0], ego_bool[1]
     distance = np.empty(n)
     taken = np.zeros(n, np.bool_)
     for i in range(a):
@@ -363,36 +365,4 @@ def _neighbourhood(
             closing = -(relative * relative_velocity.conjugate()).real / max(best_distance, 1e-6)
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
-    return Neighbourhood(
-        rows=index,
-        present=present,
-        distance=dist,
-        forward=forward,
-        left=left,
-        rel_forward_speed=rel_forward,
-        rel_left_speed=rel_left,
-        heading_cos=heading_cos,
-        heading_sin=heading_sin,
-        conflict=conflict,
-        has_right_of_way=has_right_of_way,
-        pet=pet,
-        ahead_in_lane=ahead_in_lane,
-        relevant=relevant,
-        yields_to_ego=yields,
-        ttc=ttc,
-        agent_distance=agent_distance,
-        agent_conflict=agent_conflict,
-        agent_yield_start_pet=agent_yield_start_pet,
-        conflict_time=conflict_time,
-        conflict_inside=conflict_inside,
-        conflict_pet=conflict_pet,
-        yield_time=yield_time,
-        yield_inside=yield_inside,
-        yield_pet=yield_pet,
-        conflict_go_pet=conflict_go_pet,
-        yield_go_pet=yield_go_pet,
-        inside_go_pet=inside_go_pet,
-        leader_gap=ego_leader_gap,
-        leader_closing=ego_leader_closing,
-        leader_ttc=ego_leader_ttc,
-    )
+    return index, pair_float, pair_bool, agent_float, agent_conflict, ego_float, ego_bool
