@@ -4,8 +4,8 @@ Vehicles get a slot on departure; persistent facts (kind, route plan, departure,
 since) live in slot-indexed arrays, and one compiled pass over the vehicles (`_derive`) turns a
 step's bulk read into route geometry, standing times and signal states.
 
-The compiled pass takes its inputs in small named structures (NamedTuples) and returns a
-TrafficView. numba types a NamedTuple argument in Python, some microseconds a call, and a plain
+The compiled pass takes its inputs in small named structures (NamedTuples) and returns the arrays
+of a TrafficView. numba types a NamedTuple argument in Python, some microseconds a call, and a plain
 tuple in C: so the structures go in as plain tuples and are named again inside the compiled code,
 where that costs nothing.
 """
@@ -23,27 +23,36 @@ from sfdpo_sumo.sim.kernel import RED, STANDING_SPEED, VehicleState
 
 
 class TrafficView(NamedTuple):
-    """Derived per-vehicle quantities for the rows of one VehicleState."""
+    """Derived per-vehicle quantities for the rows of one VehicleState.
+
+    The compiled pass returns the per-vehicle fields in 3 arrays, one per type, and the fields are
+    views of their rows, in the order below (numba boxes every array it hands to Python, at about a
+    microsecond apiece): the order of the fields is that layout's.
+    """
 
     slot: np.ndarray
-    is_av: np.ndarray
+    road_code: np.ndarray  # equal codes = same edge (or internal lane) this step
+    # floats:
     route_pos: np.ndarray  # m along the route
     dist_to_entry: np.ndarray  # m to the next junction's entry (0 inside it, inf without one)
     dist_to_exit: np.ndarray
     dist_to_goal: np.ndarray
-    next_junction: np.ndarray  # junction index, -1 once all are crossed
-    next_movement: np.ndarray  # movement index through it, -1 if none
-    direction: np.ndarray  # 0 left, 1 straight, 2 right, -1 none
-    in_junction: np.ndarray
-    lane_mask: np.ndarray  # bitmask of lanes of the current edge from which the route continues
-    road_code: np.ndarray  # equal codes = same edge (or internal lane) this step
     speed_limit: np.ndarray  # m/s on the current edge (the network's highest inside junctions)
     standing_for: np.ndarray  # s standing still (< 0.1 m/s)
     progress: np.ndarray  # m along the route since the previous read (0 on the first)
     previous_accel: np.ndarray  # m/s^2 at the previous read
-    crossed_junctions: np.ndarray  # junctions some vehicle left since the last step (may repeat)
     signal_distance: np.ndarray  # m to the next traffic light (inf: none ahead)
+    # integers:
+    next_junction: np.ndarray  # junction index, -1 once all are crossed
+    next_movement: np.ndarray  # movement index through it, -1 if none
+    direction: np.ndarray  # 0 left, 1 straight, 2 right, -1 none
+    lane_mask: np.ndarray  # bitmask of lanes of the current edge from which the route continues
     signal_state: np.ndarray  # GREEN / YELLOW / RED of the next signal on the route, -1 none
+    # booleans:
+    is_av: np.ndarray
+    in_junction: np.ndarray
+    # of their own lengths:
+    crossed_junctions: np.ndarray  # junctions some vehicle left since the last step (may repeat)
     ran_red: np.ndarray  # rows that entered a junction against red since the previous read
 
 
@@ -172,7 +181,7 @@ class Traffic:
         )
         signals = self._no_signals if movement_signal is None else movement_signal
         plans = self.plans
-        return _derive(
+        floats, integers, booleans, crossed, ran_red = _derive(
             state.time,
             slot,
             road_code,
@@ -190,6 +199,7 @@ class Traffic:
             movement_signal is not None,
             tuple(self.memory),
         )
+        return TrafficView._make((slot, road_code, *floats, *integers, *booleans, crossed, ran_red))
 
     def records(self, now: float) -> list[dict]:
         """One record per vehicle seen this episode (AVs and HVs)."""
@@ -241,13 +251,18 @@ def _derive(
     the slot-indexed memory of earlier reads (updated in place)."""
     roads, plans, memory = RoadTable(*road_table), PlanTable(*plan_table), SlotMemory(*slot_memory)
     n = slot.size
-    route_pos, dist_to_entry, dist_to_exit, dist_to_goal = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    next_junction, movement = np.empty(n, np.int64), np.empty(n, np.int64)
-    direction, lane_mask = np.empty(n, np.int64), np.empty(n, np.int64)
-    in_junction = np.empty(n, np.bool_)
-    speed_limit, standing_for, progress, previous_accel = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    signal_state = np.full(n, -1, np.int64)
-    signal_distance = np.full(n, np.inf)
+    # The outputs, in TrafficView's layout (the order of its fields).
+    floats = np.empty((9, n))
+    integers = np.empty((5, n), np.int64)
+    booleans = np.empty((2, n), np.bool_)
+    route_pos, dist_to_entry, dist_to_exit, dist_to_goal = floats[0], floats[1], floats[2], floats[3]
+    speed_limit, standing_for, progress, previous_accel = floats[4], floats[5], floats[6], floats[7]
+    signal_distance = floats[8]
+    signal_distance[:] = np.inf
+    next_junction, movement, direction, lane_mask = integers[0], integers[1], integers[2], integers[3]
+    signal_state = integers[4]
+    signal_state[:] = -1
+    is_av, in_junction = booleans[0], booleans[1]
     crossed = np.empty(n * plans.exit.shape[1], np.int64)  # a vehicle may leave several junctions at once
     ran_red = np.empty(n, np.int64)
     n_crossed = n_red = 0
@@ -304,25 +319,6 @@ def _derive(
                 memory.red_light_violations[s] += 1
             memory.last_signal[s] = -1 if inside else state
             memory.last_movement[s] = -1 if inside else m
-    return TrafficView(
-        slot=slot,
-        is_av=is_av_of_slot[slot],
-        route_pos=route_pos,
-        dist_to_entry=dist_to_entry,
-        dist_to_exit=dist_to_exit,
-        dist_to_goal=dist_to_goal,
-        next_junction=next_junction,
-        next_movement=movement,
-        direction=direction,
-        in_junction=in_junction,
-        lane_mask=lane_mask,
-        road_code=road_code,
-        speed_limit=speed_limit,
-        standing_for=standing_for,
-        progress=progress,
-        previous_accel=previous_accel,
-        crossed_junctions=crossed[:n_crossed].copy(),
-        signal_distance=signal_distance,
-        signal_state=signal_state,
-        ran_red=ran_red[:n_red].copy(),
-    )
+    for i in range(n):
+        is_av[i] = is_av_of_slot[slot[i]]
+    return floats, integers, booleans, crossed[:n_crossed].copy(), ran_red[:n_red].copy()
