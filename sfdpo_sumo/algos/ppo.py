@@ -74,7 +74,8 @@ class PPOConfig:
     # and validation is the running uniform average of the actor's weights after each update
     # (stochastic weight averaging); the workers still act, and PPO still learns, with the current
     # weights. The last iterates of a plateaued PPO run scatter around the policy it converged to,
-    # and Table 1 evaluates whichever one the run ended on.
+    # and Table 1 evaluates whichever one the run ended on. The fraction is of the run's steps as
+    # the trainer has them now: a run resumed with another --steps starts averaging at its new share.
     average_from: float | None = None
     # With the safety shield in training: a row the shield vetoed records the throttle the vehicle
     # drove with (and its log-prob under the acting policy), not the policy's sample, so PPO credits
@@ -509,7 +510,13 @@ class Algorithm:
             o.load_state_dict(state["optimizers"][name])
         self.generator.set_state(state["generator"])
         average = state.get("average", {"updates": 0, "actor": None})  # none in checkpoints from before it
-        self.averaged_updates, self.averaged_actor = int(average["updates"]), average["actor"]
+        self.averaged_updates, saved = int(average["updates"]), average["actor"]
+        # Own copies on the learner's device (checkpoints are read onto the CPU).
+        self.averaged_actor = (
+            None
+            if saved is None
+            else {name: {k: v.detach().to(self.device).clone() for k, v in s.items()} for name, s in saved.items()}
+        )
 
 
 def config_field_names(config_class: type[PPOConfig]) -> list[str]:

@@ -9,6 +9,8 @@ traffic seeds, used neither for training nor for evaluation, so checkpoints comp
 the same traffic (the training episodes' own success rate is a noisy, flattering yardstick). A
 validation before the end plays the policy that sampled the iteration's batch while the learner
 updates on it, so the workers do not stand idle through the update; the last plays the final policy.
+(With `average_from` the policy a checkpoint keeps, and so the one validated, is the running average
+of the actor's weights, as it stood before the update.)
 `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it (a kill
 between the row and the checkpoint) are dropped, so no row repeats and none is lost.
 """
@@ -318,9 +320,10 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             new_agent_steps = sum(e.agent_steps for e in episodes)
             last = env_steps + new_env_steps >= config.steps
             due = bool(config.validation_episodes) and ((iteration + 1) % config.validate_every == 0 or last)
-            # A validation due before the end plays the policy that sampled this batch, on the workers,
-            # while the learner updates (they would stand idle otherwise); the last one plays the final
-            # policy, after its update, so the run ends with the policy it leaves validated.
+            # A validation due before the end plays the policy that sampled this batch (with
+            # average_from: the average as it stands before this update), on the workers, while the
+            # learner updates (they would stand idle otherwise); the last one plays the final policy,
+            # after its update, so the run ends with the policy it leaves validated.
             overlapped = due and not last
             validated: dict[str, Any] | None = None  # the checkpoint state of the policy validated
             if overlapped:
