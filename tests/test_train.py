@@ -225,13 +225,18 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
 
 
 @pytest.mark.slow
-def test_validating_during_the_update_leaves_training_unchanged(tmp_path):
+def test_validating_or_averaging_leaves_training_unchanged(tmp_path):
     """The workers validate the policy that sampled a batch while the learner updates on it: the run
-    learns exactly what it learns with no validation at all (same losses, same final weights)."""
+    learns exactly what it learns with no validation at all (same losses, same final weights). With
+    average_from the run learns the same weights too, and its checkpoints keep the average of the
+    actors after the updates past that fraction of the run."""
     runs = {}
-    for name, extra in (("validated", ("--validate-every", "1", "--validation-episodes", "4")), ("none", ())):
+    for name, extra in (
+        ("validated", ("--validate-every", "1", "--validation-episodes", "4")),
+        ("none", ("--validation-episodes", "0")),
+        ("averaged", ("--validation-episodes", "0", "--algo-set", "average_from=0.3")),
+    ):
         out = tmp_path / name
-        extra = extra or ("--validation-episodes", "0")
         done = subprocess.run(
             _train_command(out, "ippo", 3000, *extra), capture_output=True, text=True, cwd=REPO, timeout=600
         )
@@ -244,34 +249,17 @@ def test_validating_during_the_update_leaves_training_unchanged(tmp_path):
     for key, weights in without["actor"]["policy"].items():
         assert torch.equal(weights, with_validation["actor"]["policy"][key]), key
 
-
-@pytest.mark.slow
-def test_average_from_changes_what_checkpoints_keep_not_what_training_learns(tmp_path):
-    """With average_from the run learns the same weights (the same losses in every row), and its
-    checkpoints keep the average of the actors after the updates past that fraction of the run."""
-    runs = {}
-    for name, extra in (("plain", ()), ("averaged", ("--algo-set", "average_from=0.3"))):
-        out = tmp_path / name
-        done = subprocess.run(
-            _train_command(out, "ippo", 3000, "--validation-episodes", "0", *extra),
-            capture_output=True,
-            text=True,
-            cwd=REPO,
-            timeout=600,
-        )
-        assert done.returncode == 0, done.stderr[-2000:]
-        runs[name] = (_progress(out), torch.load(out / "checkpoints" / "latest.pt", weights_only=True))
-    (plain, plain_state), (averaged, averaged_state) = runs["plain"], runs["averaged"]
+    averaged, averaged_state = runs["averaged"]
     for column in ("env_steps", "policy_loss", "value_loss", "success_rate"):
         assert averaged[column].tolist() == plain[column].tolist(), column
     learner = averaged_state["algorithm"]
     past = sum(steps / 3000 >= 0.3 for steps in [0, *averaged["env_steps"].tolist()[:-1]])
     assert learner["average"]["updates"] == past >= 1
-    for key, weights in plain_state["actor"]["policy"].items():
+    for key, weights in without["actor"]["policy"].items():
         assert torch.equal(learner["actor"]["policy"][key], weights), key  # the learner's own weights
         assert torch.equal(averaged_state["actor"]["policy"][key], learner["average"]["actor"]["policy"][key])
     assert not torch.equal(
-        averaged_state["actor"]["policy"]["mean.0.weight"], plain_state["actor"]["policy"]["mean.0.weight"]
+        averaged_state["actor"]["policy"]["mean.0.weight"], without["actor"]["policy"]["mean.0.weight"]
     )
 
 
