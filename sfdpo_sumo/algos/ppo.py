@@ -51,9 +51,10 @@ class PPOConfig:
     normalize_advantages: bool = True
     # Return normalisation for every critic (Pop-Art's output-preserving kind, models.Critic): each
     # learns its targets in units of their running std, so a crash's return (25-40 in returns of a
-    # few units otherwise) weighs in the loss as many stds as it is, whatever the reward's scale,
-    # and the critics' gradients no longer dominate the joint gradient-norm clip. value_clip stays in
-    # return units; progress.csv's value_loss is then in normalised units.
+    # few units otherwise) weighs in the loss as many stds as it is, whatever the reward's scale.
+    # value_clip stays in return units; progress.csv's value_loss is then in normalised units.
+    # Measured (experiments/README.md): no gain for IPPO, a loss for SFDPO, whose feature targets
+    # have stds of 0.1-0.5, so normalising scales its critic's loss up; off by default.
     value_norm: bool = False
     # std = e^-0.5 ~ 0.6: wide enough to explore [-1, 1], narrow enough that most samples are not
     # clipped by the env (CleanRL's 0.0 puts a third of them outside the box).
@@ -76,6 +77,7 @@ class PPOConfig:
     # weights. The last iterates of a plateaued PPO run scatter around the policy it converged to,
     # and Table 1 evaluates whichever one the run ended on. The fraction is of the run's steps as
     # the trainer has them now: a run resumed with another --steps starts averaging at its new share.
+    # Measured (experiments/README.md): the average of the second half drives as the last iterate.
     average_from: float | None = None
     # With the safety shield in training: a row the shield vetoed records the throttle the vehicle
     # drove with (and its log-prob under the acting policy), not the policy's sample, so PPO credits
