@@ -97,6 +97,30 @@ def test_rollout_batch_from_real_episode_is_valid():
         env.close()
 
 
+def test_the_acting_context_a_rollout_makes_once_per_agent_holds_for_its_whole_episode():
+    """play_episode makes each agent's `acting_context` (SFDPO: Omega's weights) once, when the agent
+    appears: every decision of its trajectory would have made the same, and the log-probs the
+    rollout recorded are those of the plain acting path (which makes it at every decision)."""
+    env = make_env("crossing")
+    try:
+        for name in ("ippo", "copo", "sfdpo"):
+            algorithm = make_algorithm(name, env.obs_size, len(FEATURES), N_OBJECTIVE, seed=0)
+            for deterministic in (False, True):
+                episode = play_episode(
+                    env, algorithm, seed=7, rng=np.random.default_rng(0), deterministic=deterministic
+                )
+                obs, context, actions = (episode.arrays[k] for k in ("obs", "context", "actions"))
+                traj = episode.arrays["traj_id"]
+                made = algorithm.acting_context(obs, context, deterministic)
+                first_row = np.searchsorted(traj, traj)  # trajectories are contiguous and time-ordered
+                np.testing.assert_array_equal(made, made[first_row], err_msg=name)
+                if not deterministic:  # (mean actions' log-probs train nothing)
+                    plain = algorithm.log_prob(obs, context, actions)
+                    np.testing.assert_allclose(episode.arrays["logp"], plain, rtol=1e-5, atol=1e-5, err_msg=name)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("algo", ["ippo", "sfdpo"])
 def test_learn_shield_actions_records_the_throttle_the_shield_drove_with(algo):
     """The same episodes with and without learn_shield_actions (the record changes, not the driving):

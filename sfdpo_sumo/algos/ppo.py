@@ -345,14 +345,22 @@ class Algorithm:
         return self.optimizers["ppo"]
 
     @torch.inference_mode()
-    def act(self, obs: np.ndarray, context: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def act(
+        self,
+        obs: np.ndarray,
+        context: np.ndarray,
+        deterministic: bool = False,
+        acting_context: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Actions [A, 2] (unclipped Gaussian samples, or the mean) and their log-probs [A].
 
         Called once per decision with a handful of agents, so torch's per-call costs dominate: no
         autograd bookkeeping (inference mode) and no distribution object (`gaussian_log_prob` gives
-        the value `log_prob(self.policy(x), actions)` gives, bit for bit).
+        the value `log_prob(self.policy(x), actions)` gives, bit for bit). `acting_context`, where
+        given, is `self.acting_context(obs, context, deterministic)` made earlier (a rollout makes
+        it once per agent and episode), and then `context` is not read.
         """
-        mean, std = self._acting_mean_and_std(obs, context)
+        mean, std = self._acting_mean_and_std(obs, context, acting_context)
         if deterministic:
             actions = mean
         else:
@@ -367,14 +375,35 @@ class Algorithm:
         actions_t = torch.as_tensor(np.asarray(actions), dtype=torch.float32, device=self.device)
         return gaussian_log_prob(mean, std, actions_t).cpu().numpy()
 
-    def _acting_mean_and_std(self, obs: np.ndarray, context: np.ndarray) -> tuple[Tensor, Tensor]:
-        """The acting policy's Gaussian for these agents (act and log_prob, in inference mode)."""
+    @torch.inference_mode()
+    def acting_context(self, obs: np.ndarray, context: np.ndarray, deterministic: bool = False) -> np.ndarray:
+        """[A, policy_input_dim - obs_dim]: what the acting policy's input holds besides each agent's
+        observation (`policy_input`'s tail). It is made of the agent's context and, for SFDPO, the
+        persona that ends its observation, both fixed for its episode, through weights that stay as
+        they are while a rollout acts: so a rollout makes it once per agent when the agent appears
+        and hands it to `act`, instead of running it (SFDPO: Omega's MLP) at every decision."""
+        obs_t, ctx_t = self._acting_tensors(obs, context)
+        return self.policy_input(obs_t, ctx_t)[:, self.obs_dim :].cpu().numpy()
+
+    def _acting_tensors(self, obs: np.ndarray, context: np.ndarray) -> tuple[Tensor, Tensor]:
         obs_t = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.device)
         if obs_t.dim() != 2 or obs_t.shape[1] != self.obs_dim:
             raise ValueError(f"act: obs must be [A, {self.obs_dim}], got {tuple(obs_t.shape)}")
         ctx_t = torch.as_tensor(np.asarray(context), dtype=torch.float32, device=self.device)
-        ctx_t = ctx_t.reshape(obs_t.shape[0], self.context_dim)
-        return self.policy.mean_and_std(self.policy_input(obs_t, ctx_t))
+        return obs_t, ctx_t.reshape(obs_t.shape[0], self.context_dim)
+
+    def _acting_mean_and_std(
+        self, obs: np.ndarray, context: np.ndarray, acting_context: np.ndarray | None = None
+    ) -> tuple[Tensor, Tensor]:
+        """The acting policy's Gaussian for these agents (act and log_prob, in inference mode)."""
+        if acting_context is None:
+            return self.policy.mean_and_std(self.policy_input(*self._acting_tensors(obs, context)))
+        x = torch.as_tensor(np.concatenate([obs, acting_context], axis=1), dtype=torch.float32, device=self.device)
+        if x.shape[1] != self.policy_input_dim:
+            raise ValueError(
+                f"act: obs and acting_context must make [A, {self.policy_input_dim}], got {tuple(x.shape)}"
+            )
+        return self.policy.mean_and_std(x)
 
     # --- the PPO update shared by all methods ------------------------------------------------
     def ppo_epochs(

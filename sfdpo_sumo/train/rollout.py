@@ -58,6 +58,7 @@ def play_episode(
     # Rows as driven, where the shield vetoed the sample and the config asks for it (training only).
     learn_shield_actions = algorithm.config.learn_shield_actions and env.settings.safety_shield and not deterministic
     contexts: dict[str, np.ndarray] = {}
+    acting_contexts: dict[str, np.ndarray] = {}  # what the policy sees of each context (Algorithm.acting_context)
     last_info = dict(infos)
     rows: list[Row] = []
     t = 0
@@ -65,10 +66,14 @@ def play_episode(
         agents = list(env.agents)
         new = [a for a in agents if a not in contexts]
         if new:  # CoPO's LCF is drawn once per agent per episode, when it appears
-            contexts.update(zip(new, algorithm.sample_context(len(new), rng)))
+            drawn = algorithm.sample_context(len(new), rng).reshape(len(new), -1).astype(np.float32)
+            contexts.update(zip(new, drawn))
+            first_obs = np.stack([observations[a] for a in new])
+            acting_contexts.update(zip(new, algorithm.acting_context(first_obs, drawn, deterministic)))
         obs = np.stack([observations[a] for a in agents])
-        context = np.stack([contexts[a] for a in agents]).reshape(len(agents), -1).astype(np.float32)
-        actions, logp = algorithm.act(obs, context, deterministic=deterministic)
+        context = np.stack([contexts[a] for a in agents])
+        acting = np.stack([acting_contexts[a] for a in agents])
+        actions, logp = algorithm.act(obs, context, deterministic=deterministic, acting_context=acting)
         clipped = np.clip(actions, -1.0, 1.0)  # one call for all agents, not one per agent
         observations, _, terminations, truncations, infos = env.step(dict(zip(agents, clipped)))
         if learn_shield_actions:
