@@ -25,12 +25,13 @@ from pettingzoo import ParallelEnv
 
 from sfdpo_sumo.env.actions import commands, shield
 from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, priority_conflict_severity, terminal_features
+from sfdpo_sumo.env.junction_statistics import count_junctions
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
 from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, Settings, load_scenario
-from sfdpo_sumo.sim.deadlock import DeadlockDetector, count_near_junctions
+from sfdpo_sumo.sim.deadlock import DeadlockDetector
 from sfdpo_sumo.sim.kernel import (
     AV_SPEED_MODE,
     IGNORE_FOES_INSIDE_BIT,
@@ -534,10 +535,26 @@ class SumoDrivingEnv(ParallelEnv):
         deadlocks."""
         state = self.kernel.read()
         view = self.traffic.view(state, self._movement_signals() if self.network.signal_ids else None)
-        self._junction_statistics(state, view)
         standing_for = view.standing_for
         if self.network.signal_ids:  # waiting at a red (or yellow) light is the signal's doing, not a deadlock
             standing_for = np.where((view.signal_state >= YELLOW) & ~view.in_junction, 0.0, standing_for)
+        # Per junction: vehicles that crossed it, and the queue standing within deadlock_radius of it
+        # (junction_records), and the vehicles stuck there (the deadlock detector's), in one pass.
+        stuck = count_junctions(
+            view.next_junction,
+            view.dist_to_entry,
+            view.in_junction,
+            state.speed,
+            standing_for,
+            view.crossed_junctions,
+            STANDING_SPEED,
+            float(self.deadlocks.standing_time),
+            float(self.deadlocks.radius),  # the settings' deadlock_radius: the queues' too
+            float(self.settings.decision_interval),
+            self._junction_crossings,
+            self._junction_standing_s,
+            self._junction_max_queue,
+        )
         self.deadlocks.update(
             state.time,
             state.ids,
@@ -546,24 +563,9 @@ class SumoDrivingEnv(ParallelEnv):
             view.in_junction,
             standing_for,
             view.crossed_junctions,
+            stuck_per_junction=stuck,
         )
         return StepState(state, view, dict(zip(state.ids, range(len(state)))))
-
-    def _junction_statistics(self, state: VehicleState, view: TrafficView) -> None:
-        """Per junction: vehicles that crossed it, and the queue standing within deadlock_radius of it."""
-        n = len(self.network.junction_ids)
-        if view.crossed_junctions.size:
-            self._junction_crossings += np.bincount(view.crossed_junctions, minlength=n)
-        queue = count_near_junctions(
-            view.next_junction,
-            view.dist_to_entry,
-            view.in_junction,
-            state.speed < STANDING_SPEED,
-            float(self.settings.deadlock_radius),
-            n,
-        )
-        self._junction_standing_s += queue * self.settings.decision_interval
-        np.maximum(self._junction_max_queue, queue, out=self._junction_max_queue)
 
     def _movement_signals(self) -> np.ndarray:
         """GREEN / YELLOW / RED for every movement under a traffic light now, -1 for the others."""

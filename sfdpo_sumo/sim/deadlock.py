@@ -47,14 +47,26 @@ class DeadlockDetector:
         in_junction: np.ndarray,
         standing_for: np.ndarray,
         crossed: np.ndarray,
+        stuck_per_junction: np.ndarray | None = None,
     ) -> None:
-        """crossed: junction indices crossed since the last update (a vehicle left them)."""
+        """crossed: junction indices crossed since the last update (a vehicle left them).
+        stuck_per_junction: what `count_near_junctions` gives for the stuck vehicles of these arrays,
+        where the caller has counted it already (the env, with its junction statistics in one pass:
+        env/junction_statistics.py); counted here otherwise."""
         if crossed.size:
             self._last_crossing[crossed] = time
+        if stuck_per_junction is None:
+            stuck_per_junction = count_near_junctions(
+                next_junction,
+                dist_to_entry,
+                in_junction,
+                standing_for >= self.standing_time,
+                float(self.radius),
+                self.n_junctions,
+            )
+        if not self._open and stuck_per_junction.max(initial=0) < 2:
+            return  # the usual step: no junction has two vehicles stuck at it, and none is deadlocked
         stuck = standing_for >= self.standing_time
-        stuck_per_junction = count_near_junctions(
-            next_junction, dist_to_entry, in_junction, stuck, float(self.radius), self.n_junctions
-        )
         quiet = time - self._last_crossing >= self.standing_time
         active = (stuck_per_junction >= 2) & quiet
         for junction in np.flatnonzero(active).tolist():
@@ -78,3 +90,4 @@ def count_near_junctions(next_junction, dist_to_entry, in_junction, selected, ra
         if selected[i] and junction >= 0 and (dist_to_entry[i] <= radius or in_junction[i]):
             counts[junction] += 1
     return counts
+
