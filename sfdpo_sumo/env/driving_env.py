@@ -565,7 +565,7 @@ class SumoDrivingEnv(ParallelEnv):
             view.crossed_junctions,
             stuck_per_junction=stuck,
         )
-        return StepState(state, view, dict(zip(state.ids, range(len(state)))))
+        return StepState(state, view, state.rows)
 
     def _movement_signals(self) -> np.ndarray:
         """GREEN / YELLOW / RED for every movement under a traffic light now, -1 for the others."""

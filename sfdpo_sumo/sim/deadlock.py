@@ -64,7 +64,7 @@ class DeadlockDetector:
                 float(self.radius),
                 self.n_junctions,
             )
-        if not self._open and stuck_per_junction.max(initial=0) < 2:
+        if not self._open and max(stuck_per_junction.tolist(), default=0) < 2:
             return  # the usual step: no junction has two vehicles stuck at it, and none is deadlocked
         stuck = standing_for >= self.standing_time
         quiet = time - self._last_crossing >= self.standing_time
@@ -90,4 +90,3 @@ def count_near_junctions(next_junction, dist_to_entry, in_junction, selected, ra
         if selected[i] and junction >= 0 and (dist_to_entry[i] <= radius or in_junction[i]):
             counts[junction] += 1
     return counts
-

@@ -81,6 +81,7 @@ class VehicleState:
     # in these arrays (-1: none within the leader range) and the bumper-to-bumper gap to it (m).
     leader: np.ndarray
     leader_gap: np.ndarray
+    rows: dict[str, int]  # each vehicle id's row in these arrays
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -344,13 +345,16 @@ class SumoKernel:
         step_ms = round(self.step_length * 1000.0)
         for k in range(1, n_steps + 1):
             step()
+            departed, arrived = departed_ids(), arrived_ids()
+            if not (departed or arrived or colliding()):
+                continue  # most steps: nothing to record, so no clock to compute
             now = (start_ms + k * step_ms) / 1000.0
-            for vehicle_id in departed_ids():
+            for vehicle_id in departed:
                 subscribe(vehicle_id, variables)
                 events.departed[vehicle_id] = now
                 if on_departure is not None:
                     on_departure(vehicle_id, now)
-            for vehicle_id in arrived_ids():
+            for vehicle_id in arrived:
                 events.arrived[vehicle_id] = now
                 self._min_gap.pop(vehicle_id, None)
             if colliding():
@@ -374,17 +378,19 @@ class SumoKernel:
             dtype=np.float64,
         ).reshape(len(ids), 10)
         columns = np.ascontiguousarray(table.T)
-        leader = np.full(len(ids), -1, np.int64)
-        leader_gap = np.full(len(ids), np.inf)
+        row_of = dict(zip(ids, range(len(ids))))
+        # Built as lists and converted once: after a SUMO step each numpy call costs several times
+        # its warm cost (env/junction_statistics.py), and np.full is two of them behind a Python frame.
+        leader_rows, leader_gaps = [-1] * len(ids), [np.inf] * len(ids)
         if self._min_gap:
-            row_of = {vehicle_id: i for i, vehicle_id in enumerate(ids)}
             leader_var = self._av_variables[-1]
             for vehicle_id, min_gap in self._min_gap.items():
                 i = row_of.get(vehicle_id)
                 found = results[vehicle_id].get(leader_var) if i is not None else None
                 if found and found[0] in row_of:  # ("", -1.0) when there is none within range
-                    leader[i] = row_of[found[0]]
-                    leader_gap[i] = found[1] + min_gap
+                    leader_rows[i] = row_of[found[0]]
+                    leader_gaps[i] = found[1] + min_gap
+        leader, leader_gap = np.array(leader_rows, np.int64), np.array(leader_gaps, np.float64)
         return VehicleState(
             time=self.time,
             ids=ids,
@@ -401,6 +407,7 @@ class SumoKernel:
             road=[v[road_var] for v in values],
             leader=leader,
             leader_gap=leader_gap,
+            rows=row_of,
         )
 
     def signal_states(self) -> list[str]:
