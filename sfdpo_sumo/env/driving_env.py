@@ -13,6 +13,7 @@ SUMO inserts it (`possible_agents`: the episode's AVs so far).
 from __future__ import annotations
 
 import hashlib
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -305,7 +306,7 @@ class SumoDrivingEnv(ParallelEnv):
         for agent in acting:
             f = features.get(agent, np.zeros(len(FEATURES)))
             w = self._agent_weights[agent]
-            rewards[agent] = float(w @ f)
+            rewards[agent] = float(w.dot(f))  # w @ f's value (the same dot), at half its call cost
             terminations[agent] = outcome.get(agent) in ENDED
             truncations[agent] = outcome.get(agent) == "timeout"
             info = {
@@ -608,7 +609,7 @@ class SumoDrivingEnv(ParallelEnv):
                 f"action for {bad} must have 2 entries (acceleration, lane intent), "
                 f"got {np.asarray(actions[bad]).shape}"
             ) from None
-        if not np.isfinite(action).all():
+        if not math.isfinite(action.sum()) and not np.isfinite(action).all():  # one numpy call, not two, if finite
             bad = live[int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])]
             raise ValueError(
                 f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); the policy produced NaN or inf"
@@ -757,17 +758,15 @@ class SumoDrivingEnv(ParallelEnv):
         self, agents: list[str], r: np.ndarray, now: StepState, near: Neighbourhood
     ) -> dict[str, np.ndarray]:
         state, view = now.vehicles, now.view
-        safe = np.maximum(near.rows, 0)
         s = self.settings
         b = driving_features(
-            view.progress[r],
-            state.accel[r],
-            view.previous_accel[r],
+            r,
+            view.progress,
+            state.accel,
+            view.previous_accel,
+            state.speed,
             self._decel,
             near,
-            state.speed[safe],
-            state.accel[safe],
-            state.speed[r],
             s.ttc_threshold,
             s.decision_interval,
         )

@@ -35,30 +35,32 @@ PROGRESS, COMFORT, SAFETY, COURTESY, HARMONY = (
 
 
 def driving_features(
+    rows: np.ndarray,
     progress_m: np.ndarray,
     accel: np.ndarray,
     previous_accel: np.ndarray,
+    speed: np.ndarray,
     decel: float,
     near: Neighbourhood,
-    neighbour_speed: np.ndarray,
-    neighbour_accel: np.ndarray,
-    ego_speed: np.ndarray,
     ttc_threshold: float,
     dt: float,
 ) -> np.ndarray:
-    """Features of agents still driving after the step (no collision, no arrival)."""
+    """Features of agents still driving after the step (no collision, no arrival): the agents at
+    `rows` of the read's per-vehicle arrays (progress, accel, previous accel, speed), their
+    neighbours at `near.rows`. The compiled pass indexes the arrays itself: after a SUMO step each
+    numpy call costs several times its warm cost (env/junction_statistics.py)."""
     return _driving_features(
-        np.asarray(progress_m, dtype=np.float64),
-        np.asarray(accel, dtype=np.float64),
-        np.asarray(previous_accel, dtype=np.float64),
+        rows,
+        progress_m,
+        accel,
+        previous_accel,
+        speed,
         float(decel),
+        near.rows,
         near.ttc,
         near.leader_ttc,
         near.yields_to_ego,
         near.present,
-        np.ascontiguousarray(neighbour_speed, dtype=np.float64),
-        np.ascontiguousarray(neighbour_accel, dtype=np.float64),
-        np.asarray(ego_speed, dtype=np.float64),
         float(ttc_threshold),
         float(dt),
     )
@@ -66,38 +68,40 @@ def driving_features(
 
 @njit(cache=True)
 def _driving_features(
+    rows,
     progress_m,
     accel,
     previous_accel,
+    speed,
     decel,
+    neighbour_rows,
     ttc,
     leader_ttc,
     yields_to_ego,
     present,
-    neighbour_speed,
-    neighbour_accel,
-    ego_speed,
     ttc_threshold,
     dt,
 ):
     a, k = ttc.shape
     b = np.zeros((a, N_FEATURES))
     for i in range(a):
-        b[i, PROGRESS] = progress_m[i] / PROGRESS_SCALE
-        jerk = (accel[i] - previous_accel[i]) / dt
-        b[i, COMFORT] = -COMFORT_RATE * dt * ((accel[i] / decel) ** 2 + 0.5 * (jerk / decel) ** 2)
+        r = rows[i]
+        b[i, PROGRESS] = progress_m[r] / PROGRESS_SCALE
+        jerk = (accel[r] - previous_accel[r]) / dt
+        b[i, COMFORT] = -COMFORT_RATE * dt * ((accel[r] / decel) ** 2 + 0.5 * (jerk / decel) ** 2)
         min_ttc, braking, speed_sum, count = leader_ttc[i], 0.0, 0.0, 0
         for slot in range(k):
+            other = max(neighbour_rows[i, slot], 0)  # an empty slot (-1) reads row 0, and uses none of it
             min_ttc = min(min_ttc, ttc[i, slot])
             if yields_to_ego[i, slot]:  # hard braking of a neighbour that gives way to ego
-                braking = max(braking, min(max((-neighbour_accel[i, slot] - HARD_BRAKING) / BRAKING_SCALE, 0.0), 1.0))
+                braking = max(braking, min(max((-accel[other] - HARD_BRAKING) / BRAKING_SCALE, 0.0), 1.0))
             if present[i, slot]:
-                speed_sum += neighbour_speed[i, slot]
+                speed_sum += speed[other]
                 count += 1
         b[i, SAFETY] = -TTC_RATE * dt * min(max(1.0 - min_ttc / ttc_threshold, 0.0), 1.0)
         b[i, COURTESY] = -COURTESY_RATE * dt * braking
         if count > 0:
-            b[i, HARMONY] = -HARMONY_RATE * dt * abs(ego_speed[i] - speed_sum / count) / 20.0
+            b[i, HARMONY] = -HARMONY_RATE * dt * abs(speed[r] - speed_sum / count) / 20.0
     return b
 
 
