@@ -707,9 +707,6 @@ class SumoDrivingEnv(ParallelEnv):
         state, view = now.vehicles, now.view
         ids = [state.ids[i] for i in rows]
         weights = np.array([self._agent_weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
-        slots = view.slot[rows]
-        # Time in the network as a fraction of the AV's own limit (its route's, Scenario.time_limits).
-        time_in = (state.time - self.traffic.depart[slots]) / np.array([self._time_limit[a] for a in ids])
         if s.safety_shield:
             held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield_inside_foes else near.yield_go_pet
             self._shield_go_pet.update(zip(ids, held_for.tolist()))
@@ -717,7 +714,7 @@ class SumoDrivingEnv(ParallelEnv):
                 for i, agent in enumerate(ids):
                     finite = np.flatnonzero(np.isfinite(near.agent_yield_start_pet[i]))
                     self._shield_start_pet[agent] = {ids[k]: float(near.agent_yield_start_pet[i, k]) for k in finite}
-        route_length = self.traffic.plans.length[self.traffic.plan[slots]]
+        traffic = self.traffic
         return build_observations(
             state,
             view,
@@ -727,8 +724,11 @@ class SumoDrivingEnv(ParallelEnv):
             self.network.max_lanes,
             s.observation_radius,
             1.0,
-            time_in,
-            route_length,
+            # Time in the network as a fraction of the AV's own limit (its route's, Scenario.time_limits).
+            np.array([self._time_limit[a] for a in ids]),
+            traffic.depart,
+            traffic.plan,
+            traffic.plans.length,
             self._decel,
             s.gap_encoding,
         )

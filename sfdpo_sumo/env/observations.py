@@ -137,12 +137,18 @@ def build_observations(
     max_lanes: int,
     radius: float,
     max_time: float,
-    time_in_network: np.ndarray,
-    route_length: np.ndarray,
+    time_limit: np.ndarray,
+    depart: np.ndarray,
+    plan: np.ndarray,
+    plan_length: np.ndarray,
     decel: float,
     gap_encoding: str = "linear",
 ) -> np.ndarray:
-    """gap_encoding: "linear" divides the junction's safety margins (PETs, stopping margin) by their
+    """time_limit [A]: how long each agent may spend in the network (s); depart and plan: per traffic
+    slot (Traffic's), plan_length per route plan. The ego's time in the network (as a fraction of its
+    limit) and its route's length come from these in the compiled pass, which indexes them itself:
+    after a SUMO step each numpy call costs several times its warm cost (env/junction_statistics.py).
+    gap_encoding: "linear" divides the junction's safety margins (PETs, stopping margin) by their
     scales like every other field; "tanh" squashes them with tanh around the threshold that
     decides (a PET of 0 s, a margin of 0 m), so +-0.5 s reads as +-0.24 rather than +-0.05."""
     if gap_encoding not in GAP_ENCODINGS:
@@ -191,8 +197,12 @@ def build_observations(
         float(max(max_lanes - 1, 1)),
         float(radius),
         float(max_time),
-        np.asarray(time_in_network, dtype=np.float64),
-        np.asarray(route_length, dtype=np.float64),
+        float(state.time),
+        view.slot,
+        np.asarray(time_limit, dtype=np.float64),
+        depart,
+        plan,
+        plan_length,
         float(decel),
         gap_encoding == "tanh",
     )
@@ -251,8 +261,12 @@ def _observations(
     top_lane,
     radius,
     max_time,
-    time_in_network,
-    route_length,
+    time,
+    vehicle_slot,
+    time_limit,
+    depart,
+    plan,
+    plan_length,
     decel,
     tanh_gap,
 ):
@@ -271,12 +285,13 @@ def _observations(
         row[EGO_DIST_TO_ENTRY] = dist_to_entry[r] / JUNCTION_DISTANCE_SCALE
         row[EGO_DIST_TO_EXIT] = dist_to_exit[r] / JUNCTION_DISTANCE_SCALE
         row[EGO_IN_JUNCTION] = in_junction[r]
-        row[EGO_DIST_TO_GOAL] = dist_to_goal[r] / max(route_length[i], 1.0)
+        ego_slot = vehicle_slot[r]  # its traffic slot
+        row[EGO_DIST_TO_GOAL] = dist_to_goal[r] / max(plan_length[plan[ego_slot]], 1.0)
         if 0 <= direction[r] <= 2:  # left, straight, right
             row[EGO_TURN_LEFT + direction[r]] = 1.0
         row[EGO_CAN_CHANGE_LEFT] = (mask >> (lane + 1)) & 1
         row[EGO_CAN_CHANGE_RIGHT] = lane > 0 and ((mask >> max(lane - 1, 0)) & 1) == 1
-        row[EGO_TIME_IN_NETWORK] = time_in_network[i] / max_time
+        row[EGO_TIME_IN_NETWORK] = (time - depart[ego_slot]) / time_limit[i] / max_time
         # The car ahead on ego's route (SUMO's leader) and the most urgent conflict, spelled out: with
         # safe-speed checks off, following and yielding are the policy's job, and these make them learnable.
         min_ttc = min(TTC_OBSERVED, leader_ttc[i])

@@ -386,7 +386,9 @@ class SumoKernel:
             leader_var = self._av_variables[-1]
             for vehicle_id, min_gap in self._min_gap.items():
                 i = row_of.get(vehicle_id)
-                found = results[vehicle_id].get(leader_var) if i is not None else None
+                if i is None:
+                    continue
+                found = results[vehicle_id].get(leader_var)
                 if found and found[0] in row_of:  # ("", -1.0) when there is none within range
                     leader_rows[i] = row_of[found[0]]
                     leader_gaps[i] = found[1] + min_gap
