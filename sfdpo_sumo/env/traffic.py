@@ -176,9 +176,13 @@ class Traffic:
         slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=n)
         # Roads (edges, or internal lanes of junctions) get a code on first sight; their facts are arrays.
         code_of = self._road_code
-        road_code = np.fromiter(
-            (code_of[r] if r in code_of else self._new_road(r) for r in state.road), dtype=np.int64, count=n
-        )
+        try:  # map over the dict's own lookup: no Python frame per vehicle
+            road_code = np.fromiter(map(code_of.__getitem__, state.road), dtype=np.int64, count=n)
+        except KeyError:  # roads seen for the first time (in an episode's first reads): codes in order of sight
+            for road in state.road:
+                if road not in code_of:
+                    self._new_road(road)
+            road_code = np.fromiter(map(code_of.__getitem__, state.road), dtype=np.int64, count=n)
         signals = self._no_signals if movement_signal is None else movement_signal
         plans = self.plans
         floats, integers, booleans, crossed, ran_red = _derive(

@@ -17,6 +17,7 @@ import os
 import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
@@ -406,7 +407,7 @@ class SumoKernel:
             odometer=columns[7],
             waiting_time=columns[8],
             time_loss=columns[9],
-            road=[v[road_var] for v in values],
+            road=list(map(itemgetter(road_var), values)),
             leader=leader,
             leader_gap=leader_gap,
             rows=row_of,
