@@ -1,0 +1,115 @@
+"""What the env costs over bare SUMO, and a digest of everything it returns (README, Performance).
+
+    python experiments/probes/env_cost.py [--episodes 30] [--repeats 3] [--digest]
+
+The bench's env / bare-loop ratio (sfdpo_sumo/bench.py: the bare loop replays the commands the env
+episode sent SUMO), timed in CPU seconds of this process rather than wall seconds, so another
+process on the cores inflates it less; libsumo runs SUMO in this process, so its time is counted.
+Prints, per repeat, the env's and the bare loop's microseconds per decision and their difference
+(the env's own overhead). To compare two states of the code, run it on both, alternately (for
+instance from a `git worktree` of the older commit, with `PYTHONPATH` set to it).
+
+--digest instead prints a SHA-256 of everything the env returns (observations, rewards,
+terminations, truncations, infos), its junction records, episode metrics and deadlock events, over
+random-action episodes of every bundled network, with and without the safety shield: a change that
+promises the same results must leave it as it is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import time
+from typing import Any
+
+import numpy as np
+
+import sfdpo_sumo.bench as bench
+from sfdpo_sumo import make_env
+from sfdpo_sumo.policies import RandomPolicy
+
+SHIELD = {"safety_shield": True, "conflict_zones": True, "shield_inside_foes": True}
+DIGEST_SCENARIOS: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("crossing", {}),
+    ("grid", {}),
+    ("crossing-allav", {}),
+    ("tjunction", {}),
+    ("crossing", SHIELD),
+    ("corridor", {}),
+)
+DIGEST_EPISODES = 3  # per network and setting
+
+
+def overhead(episodes: int) -> tuple[float, float]:
+    """(env, bare loop) CPU microseconds per decision over `episodes` crossing episodes."""
+    env = make_env("crossing", seed=0)
+    policy = RandomPolicy(0)
+    bench._env_episode(env, 0, policy)  # numba compiles (or loads its cache) here, untimed
+    bench._recording_kernel(env).stop_recording()
+    env_s = raw_s = 0.0
+    decisions = 0
+    clock = bench.time.perf_counter
+    bench.time.perf_counter = time.process_time  # CPU time of this process
+    try:
+        for episode in range(episodes):
+            seconds, _, _, agents = bench._env_episode(env, episode, policy)
+            recording = bench._recording_kernel(env).stop_recording()
+            env_s, decisions = env_s + seconds, decisions + len(agents)
+            raw_s += bench._raw_episode(env, episode, recording)[0]
+    finally:
+        bench.time.perf_counter = clock
+        env.close()
+    return 1e6 * env_s / decisions, 1e6 * raw_s / decisions
+
+
+def digest(episodes: int = DIGEST_EPISODES) -> str:
+    sha = hashlib.sha256()
+
+    def feed(value: Any) -> None:
+        sha.update(np.ascontiguousarray(value).tobytes() if isinstance(value, np.ndarray) else repr(value).encode())
+
+    def feed_agents(*dicts: dict) -> None:
+        for agent in sorted(dicts[0]):
+            feed(agent)
+            for values in dicts:
+                value = values.get(agent)
+                feed(sorted((k, str(v)) for k, v in value.items()) if isinstance(value, dict) else value)
+
+    for scenario, options in DIGEST_SCENARIOS:
+        env = make_env(scenario, seed=0, **options)
+        policy = RandomPolicy(0)
+        for seed in range(episodes):
+            observations, infos = env.reset(seed=seed)
+            feed_agents(observations, infos)
+            while env.agents:
+                observations, rewards, terminations, truncations, infos = env.step(
+                    policy.act({a: observations[a] for a in env.agents})
+                )
+                feed_agents(observations, rewards, terminations, truncations, infos)
+            feed(env.junction_records())
+            feed(env.episode_metrics())
+            feed([(e.junction, e.start, e.vehicles, e.end) for e in env.deadlocks.events])
+        env.close()
+    return sha.hexdigest()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--episodes", type=int, default=30, help="crossing episodes per repeat")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--digest", action="store_true", help="print the digest of the env's results instead")
+    args = parser.parse_args()
+    if args.digest:
+        print(digest())
+        return
+    for repeat in range(args.repeats):
+        env_us, raw_us = overhead(args.episodes)
+        print(
+            f"repeat {repeat}: env {env_us:.0f} us per decision, bare loop {raw_us:.0f}, "
+            f"overhead {env_us - raw_us:.0f}, ratio {env_us / raw_us:.3f}",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()

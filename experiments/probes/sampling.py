@@ -1,0 +1,103 @@
+"""How fast rollout workers sample, and what overlapping sampling with the update would buy
+(README, Performance).
+
+    python experiments/probes/sampling.py worker [--algo sfdpo] [--repeats 3]
+    python experiments/probes/sampling.py overlap [--algo sfdpo] [--iterations 6] [--repeats 2]
+
+`worker`: one rollout worker's env and algorithm in this process (`build_worker`, `run_task`, as a
+training worker runs them), a fresh policy, 4,000 env steps of the crossing: agent-steps per second
+of wall time, per repeat.
+
+`overlap`: two worker processes and a fresh learner on the crossing, `--iterations` iterations of
+the trainer's default 2,000 env steps, timed two ways, alternately: "serial" as the trainer runs
+(sample with both workers, then update while they wait) and "overlapped" (the workers sample the
+next batch, with the weights from before the update, while the learner updates on this one: every
+batch one update stale, which is not what the trainer computes). Prints agent-steps per second of
+wall time and the seconds spent in updates.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+
+from sfdpo_sumo import make_env
+from sfdpo_sumo.algos import Algorithm, make_algorithm
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
+from sfdpo_sumo.train.rollout import to_batch
+from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, make_pool, run_task
+
+SCENARIO = "crossing"
+
+
+def _spec(algo: str) -> WorkerSpec:
+    probe = make_env(SCENARIO)
+    obs_dim = probe.obs_size
+    probe.close()
+    return WorkerSpec(SCENARIO, {}, algo, {}, obs_dim, len(FEATURES), N_OBJECTIVE)
+
+
+def worker(algo: str, repeats: int) -> None:
+    env, algorithm = build_worker(0, _spec(algo))
+    actor = algorithm.actor_state_dict()
+    run_task(env, algorithm, Task(actor, 200, 10, 0))  # numba's first calls, untimed
+    for repeat in range(repeats):
+        episodes, wall = run_task(env, algorithm, Task(actor, 4000, 1000, 0))
+        print(f"repeat {repeat}: {sum(e.agent_steps for e in episodes) / wall:.0f} agent-steps/s", flush=True)
+    env.close()
+
+
+def overlap(algo: str, iterations: int, repeats: int) -> None:
+    torch.set_num_threads(1)  # the trainer's learner_threads on 2 cores with 2 workers
+    spec = _spec(algo)
+    pool = make_pool(spec, 2)
+
+    def tasks(learner: Algorithm, iteration: int) -> list[Task]:
+        actor = learner.actor_state_dict()
+        return [Task(actor, 1000, 1_000_000 + (iteration * 2 + w) * 1000, iteration * 101 + w) for w in range(2)]
+
+    try:
+        for _ in range(repeats):
+            for mode in ("serial", "overlapped"):
+                learner = make_algorithm(algo, spec.obs_dim, len(FEATURES), N_OBJECTIVE, seed=0)
+                pool.collect(tasks(learner, 0))  # the workers' first episodes (numba's first calls), untimed
+                agent_steps, update_s, start = 0, 0.0, time.perf_counter()
+                if mode == "overlapped":
+                    pool.submit(tasks(learner, 0))
+                for iteration in range(iterations):
+                    if mode == "serial":
+                        episodes, _ = pool.collect(tasks(learner, iteration))
+                    else:
+                        episodes, _ = pool.gather()
+                        if iteration + 1 < iterations:
+                            pool.submit(tasks(learner, iteration + 1))  # the weights before this update
+                    agent_steps += sum(e.agent_steps for e in episodes)
+                    update_start = time.perf_counter()
+                    learner.update(to_batch(episodes))
+                    update_s += time.perf_counter() - update_start
+                wall = time.perf_counter() - start
+                print(
+                    f"{mode:10s} {agent_steps / wall:6.0f} agent-steps/s, updates {update_s:.1f} of {wall:.1f} s",
+                    flush=True,
+                )
+    finally:
+        pool.close()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("what", choices=("worker", "overlap"))
+    parser.add_argument("--algo", default="sfdpo", choices=("ippo", "copo", "sfdpo"))
+    parser.add_argument("--iterations", type=int, default=6)
+    parser.add_argument("--repeats", type=int, default=None, help="default: 3 (worker), 2 (overlap)")
+    args = parser.parse_args()
+    if args.what == "worker":
+        worker(args.algo, args.repeats or 3)
+    else:
+        overlap(args.algo, args.iterations, args.repeats or 2)
+
+
+if __name__ == "__main__":
+    main()
