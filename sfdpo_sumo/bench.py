@@ -7,6 +7,8 @@
   identical work in both runs. The recorder lives here, not in the kernel's hot path.
 - env_s_per_sim_s: the same for the environment stepping with random actions.
 - ratio: env / raw, over the same seeds, runs interleaved so machine noise hits both alike.
+- ratio_cpu: the same in CPU seconds of this process (libsumo runs SUMO in it, so SUMO's work
+  counts): what other processes on the cores do changes it far less than the wall-time ratio.
 - growth: environment cost per decision with about 10, 50 and 200 vehicles in the network.
 - growth_agents: the same with about 10, 50 and 200 agents (AVs) in the network.
 - train_agent_steps_per_s_1w / _2w: sampling throughput of the training workers (IPPO policy,
@@ -130,26 +132,43 @@ def _recording_kernel(env: SumoDrivingEnv) -> RecordingKernel:
     return recorder
 
 
-def _env_episode(env: SumoDrivingEnv, seed: int, policy: RandomPolicy) -> tuple[float, float, list[int], list[int]]:
-    """One episode with random actions, its commands recorded (stop_recording() returns them)."""
+class Clock:
+    """Wall and CPU seconds (of this process) since it was made."""
+
+    def __init__(self) -> None:
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+
+    def read(self) -> tuple[float, float]:
+        return time.perf_counter() - self.wall, time.process_time() - self.cpu
+
+
+def _env_episode(
+    env: SumoDrivingEnv, seed: int, policy: RandomPolicy
+) -> tuple[float, float, list[int], list[int], float]:
+    """One episode with random actions, its commands recorded (stop_recording() returns them):
+    wall seconds, simulated seconds, vehicles and agents at each decision, CPU seconds."""
     kernel = _recording_kernel(env)
     observations, _ = env.reset(seed=seed)
     kernel.start_recording()
-    start_sim, start = env.kernel.time, time.perf_counter()
+    start_sim, clock = env.kernel.time, Clock()
     vehicles, agents = [], []
     while env.agents:
         agents.append(len(env.agents))
         observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
         vehicles.append(len(env.step_state.vehicles))
-    return time.perf_counter() - start, env.kernel.time - start_sim, vehicles, agents
+    wall, cpu = clock.read()
+    return wall, env.kernel.time - start_sim, vehicles, agents, cpu
 
 
-def _raw_episode(env: SumoDrivingEnv, seed: int, recording: Recording) -> tuple[float, float, list[int]]:
+def _raw_episode(env: SumoDrivingEnv, seed: int, recording: Recording) -> tuple[float, float, list[int], float]:
+    """The bare loop's replay of a recorded episode: wall seconds, simulated seconds, vehicles read
+    at each decision, CPU seconds."""
     kernel = _recording_kernel(env)
     env.reset(seed=seed)  # same demand, AV schedule and state at the first decision
-    start_sim, start = env.kernel.time, time.perf_counter()
+    start_sim, clock = env.kernel.time, Clock()
     counts = bare_loop(kernel.kernel, recording, env.settings.steps_per_decision)
-    return time.perf_counter() - start, env.kernel.time - start_sim, counts
+    wall, cpu = clock.read()
+    return wall, env.kernel.time - start_sim, counts, cpu
 
 
 def run_bench(
@@ -170,20 +189,20 @@ def run_bench(
     # and source state, then cached), which is no part of a step's cost.
     _env_episode(env, seed, policy)
     _recording_kernel(env).stop_recording()
-    raw_wall = raw_sim = env_wall = env_sim = 0.0
+    raw_wall = raw_sim = raw_cpu = env_wall = env_sim = env_cpu = 0.0
     vehicles: list[int] = []
     agents: list[int] = []
     replayed: list[int] = []
     try:
         for episode in range(episodes):
-            wall, sim, v, a = _env_episode(env, seed + episode, policy)
+            wall, sim, v, a, cpu = _env_episode(env, seed + episode, policy)
             recording = _recording_kernel(env).stop_recording()
-            env_wall, env_sim = env_wall + wall, env_sim + sim
+            env_wall, env_sim, env_cpu = env_wall + wall, env_sim + sim, env_cpu + cpu
             vehicles += v
             agents += a
-            wall, sim, counts = _raw_episode(env, seed + episode, recording)
+            wall, sim, counts, cpu = _raw_episode(env, seed + episode, recording)
             replayed += counts
-            raw_wall, raw_sim = raw_wall + wall, raw_sim + sim
+            raw_wall, raw_sim, raw_cpu = raw_wall + wall, raw_sim + sim, raw_cpu + cpu
     finally:
         env.close()
     # What the bare loop delivers, counted in the decisions the env episodes' agents took.
@@ -196,6 +215,7 @@ def run_bench(
         "raw_s_per_sim_s": raw_wall / raw_sim,
         "env_s_per_sim_s": env_wall / env_sim,
         "ratio": (env_wall / env_sim) / (raw_wall / raw_sim),
+        "ratio_cpu": (env_cpu / env_sim) / (raw_cpu / raw_sim),
         "vehicles_mean": float(np.mean(vehicles)),
         "agents_mean": float(np.mean(agents)),
         # The replay reproduces the episode's traffic: same vehicle count at every decision.
@@ -251,7 +271,7 @@ def _growth(scenario: str, seed: int, seconds: float, options: dict) -> list[dic
         )
         policy = RandomPolicy(seed)
         try:
-            wall, sim, vehicles, _ = _env_episode(env, seed, policy)
+            wall, sim, vehicles, _, _ = _env_episode(env, seed, policy)
         finally:
             env.close()
         decisions = len(vehicles)
@@ -285,7 +305,7 @@ def _growth_agents(scenario: str, seed: int, seconds: float, options: dict) -> l
             **{k: v for k, v in options.items() if k not in fixed},
         )
         try:
-            wall, _, vehicles, agents = _env_episode(env, seed, RandomPolicy(seed))
+            wall, _, vehicles, agents, _ = _env_episode(env, seed, RandomPolicy(seed))
         finally:
             env.close()
         rows.append(

@@ -24,12 +24,12 @@ def test_bench_replay_reproduces_the_recorded_traffic() -> None:
 
     env = make_env("crossing", seed=0, horizon=60.0, av_depart_window=(0.0, 20.0))
     try:
-        wall, sim, vehicles, agents = _env_episode(env, 3, RandomPolicy(0))
+        wall, sim, vehicles, agents, cpu = _env_episode(env, 3, RandomPolicy(0))
         recording = env.kernel.stop_recording()
-        raw_wall, raw_sim, counts = _raw_episode(env, 3, recording)
+        raw_wall, raw_sim, counts, raw_cpu = _raw_episode(env, 3, recording)
     finally:
         env.close()
-    assert wall > 0 and sim == pytest.approx(raw_sim) and raw_wall > 0
+    assert wall > 0 and sim == pytest.approx(raw_sim) and raw_wall > 0 and cpu > 0 and raw_cpu > 0
     assert len(recording) == len(vehicles) and max(agents) > 0
     assert counts == vehicles  # the same SUMO commands give the same vehicles at every decision
 

@@ -4,10 +4,12 @@
 
 The bench's env / bare-loop ratio (sfdpo_sumo/bench.py: the bare loop replays the commands the env
 episode sent SUMO), timed in CPU seconds of this process rather than wall seconds, so another
-process on the cores inflates it less; libsumo runs SUMO in this process, so its time is counted.
-Prints, per repeat, the env's and the bare loop's microseconds per decision and their difference
-(the env's own overhead). To compare two states of the code, run it on both, alternately (for
-instance from a `git worktree` of the older commit, with `PYTHONPATH` set to it).
+process on the cores inflates it less (the bench's `ratio_cpu`); libsumo runs SUMO in this process,
+so its time is counted. It swaps the bench's clock rather than reading the bench's own CPU times so
+that it runs on commits from before `ratio_cpu` too. Prints, per repeat, the env's and the bare
+loop's microseconds per decision and their difference (the env's own overhead). To compare two
+states of the code, run it on both, alternately (for instance from a `git worktree` of the older
+commit, with `PYTHONPATH` set to it).
 
 --digest instead prints a SHA-256 of everything the env returns (observations, rewards,
 terminations, truncations, infos), its junction records, episode metrics and deadlock events, over
@@ -52,9 +54,9 @@ def overhead(episodes: int) -> tuple[float, float]:
     bench.time.perf_counter = time.process_time  # CPU time of this process
     try:
         for episode in range(episodes):
-            seconds, _, _, agents = bench._env_episode(env, episode, policy)
+            played = bench._env_episode(env, episode, policy)  # (wall s (here CPU s), sim s, vehicles, agents, ...)
             recording = bench._recording_kernel(env).stop_recording()
-            env_s, decisions = env_s + seconds, decisions + len(agents)
+            env_s, decisions = env_s + played[0], decisions + len(played[3])
             raw_s += bench._raw_episode(env, episode, recording)[0]
     finally:
         bench.time.perf_counter = clock
