@@ -68,11 +68,12 @@ def play_episode(
         if new:  # CoPO's LCF is drawn once per agent per episode, when it appears
             drawn = algorithm.sample_context(len(new), rng).reshape(len(new), -1).astype(np.float32)
             contexts.update(zip(new, drawn))
-            first_obs = np.stack([observations[a] for a in new])
+            first_obs = np.array([observations[a] for a in new])
             acting_contexts.update(zip(new, algorithm.acting_context(first_obs, drawn, deterministic)))
-        obs = np.stack([observations[a] for a in agents])
-        context = np.stack([contexts[a] for a in agents])
-        acting = np.stack([acting_contexts[a] for a in agents])
+        # np.array, not np.stack, of rows of one shape: the same array, without np.stack's Python layer
+        obs = np.array([observations[a] for a in agents])
+        context = np.array([contexts[a] for a in agents])
+        acting = np.array([acting_contexts[a] for a in agents])
         actions, logp = algorithm.act(obs, context, deterministic=deterministic, acting_context=acting)
         clipped = np.clip(actions, -1.0, 1.0)  # one call for all agents, not one per agent
         observations, _, terminations, truncations, infos = env.step(dict(zip(agents, clipped)))
