@@ -221,24 +221,27 @@ def test_act_shapes(name):
 
 
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_act_gives_what_the_policy_distribution_gives_bit_for_bit(name):
-    """act() skips torch.distributions for speed; actions and log-probs must be exactly those of
-    the Normal the training losses use, drawn from the same generator state (what sampling
-    computed before the fast path)."""
+@pytest.mark.parametrize("agents", [7, 40])
+def test_act_gives_what_the_policy_distribution_gives_bit_for_bit(name, agents):
+    """act() skips torch.distributions for speed (and finishes in numpy); actions and log-probs
+    must be exactly those of the Normal the training losses use, drawn from the same generator
+    state (what sampling computed before the fast path), with the acting context made by act or
+    handed to it (as a rollout does)."""
     algo = make_algorithm(name, OBS_DIM, F, M, seed=0, **SMALL)
     rng = np.random.default_rng(1)
-    obs = rng.normal(size=(7, OBS_DIM)).astype(np.float32)
-    context = algo.sample_context(7, rng)
-    x = algo.policy_input(torch.as_tensor(obs), torch.as_tensor(context).reshape(7, algo.context_dim))
+    obs = rng.normal(size=(agents, OBS_DIM)).astype(np.float32)
+    context = algo.sample_context(agents, rng)
+    x = algo.policy_input(torch.as_tensor(obs), torch.as_tensor(context).reshape(agents, algo.context_dim))
     with torch.no_grad():
         dist = algo.policy(x)
         algo.generator.manual_seed(3)
         expected = dist.mean + dist.stddev * torch.randn(dist.mean.shape, generator=algo.generator)
         expected_logp = log_prob(dist, expected)
-    algo.generator.manual_seed(3)
-    actions, logp = algo.act(obs, context)
-    assert torch.equal(torch.from_numpy(actions), expected)
-    assert torch.equal(torch.from_numpy(logp), expected_logp)
+    for acting_context in (None, algo.acting_context(obs, context)):
+        algo.generator.manual_seed(3)
+        actions, logp = algo.act(obs, context, acting_context=acting_context)
+        assert torch.equal(torch.from_numpy(actions), expected)
+        assert torch.equal(torch.from_numpy(logp), expected_logp)
     mean, mean_logp = algo.act(obs, context, deterministic=name != "sfdpo")  # SFDPO's mean zeroes the context
     if name != "sfdpo":
         assert torch.equal(torch.from_numpy(mean), dist.mean)

@@ -5,9 +5,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numpy as np
 import torch
 from torch import Tensor, nn
 from torch.distributions import Normal
+from torch.nn import functional as F
 
 
 def layer_init(layer: nn.Linear, gain: float = math.sqrt(2.0)) -> nn.Linear:
@@ -44,9 +46,25 @@ class GaussianPolicy(nn.Module):
         return Normal(*self.mean_and_std(x))
 
     def mean_and_std(self, x: Tensor) -> tuple[Tensor, Tensor]:
-        """The distribution's parameters without building it: what acting needs, per decision."""
+        """The distribution's parameters without building it."""
         mean = self.mean(x)
         return mean, self.log_std.exp().expand_as(mean)
+
+    def acting_mean_and_std(self, x: Tensor) -> tuple[Tensor, Tensor]:
+        """`mean_and_std` for acting (no autograd, a handful of rows, once per decision): the same
+        kernels on the same values, so the same numbers bit for bit, without nn.Module's call
+        machinery around every layer, and the std as its [action_dim] vector, which broadcasts
+        against the mean to the values the expanded std holds. Measured in a rollout worker, where
+        every torch call runs after SUMO's steps have evicted it from the caches, acting cost
+        some 250 us per decision, several times its cost in a loop of its own."""
+        for layer in self.mean:
+            if type(layer) is nn.Linear:
+                x = F.linear(x, layer.weight, layer.bias)
+            elif type(layer) is nn.Tanh:
+                x = torch.tanh(x)
+            else:
+                x = layer(x)
+        return x, self.log_std.exp()
 
 
 def log_prob(dist: Normal, actions: Tensor) -> Tensor:
@@ -64,6 +82,15 @@ def gaussian_log_prob(mean: Tensor, std: Tensor, actions: Tensor) -> Tensor:
     it once per decision, where building a Normal (argument checks included) cost more than the
     policy's MLP."""
     return (-((actions - mean) ** 2) / (2 * std**2) - std.log() - LOG_SQRT_2PI).sum(dim=-1)
+
+
+def gaussian_log_prob_numpy(
+    mean: np.ndarray, std: np.ndarray, log_of_std: np.ndarray, actions: np.ndarray
+) -> np.ndarray:
+    """`gaussian_log_prob` in numpy, for acting, where a numpy call on a few numbers costs less than
+    a torch one: the same float32 operations in the same order, each exactly rounded in both, so the
+    same bits; log(std) comes from torch (a log is not exactly rounded, so it must be torch's)."""
+    return (-((actions - mean) ** 2) / (2 * std**2) - log_of_std - LOG_SQRT_2PI).sum(axis=-1)
 
 
 def entropy(dist: Normal) -> Tensor:

@@ -16,7 +16,14 @@ import torch
 from torch import Tensor, nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.models import Critic, GaussianPolicy, entropy, gaussian_log_prob, log_prob
+from sfdpo_sumo.algos.models import (
+    Critic,
+    GaussianPolicy,
+    entropy,
+    gaussian_log_prob,
+    gaussian_log_prob_numpy,
+    log_prob,
+)
 
 ACTION_DIM = 2  # the env's Box(-1, 1, (2,)): longitudinal acceleration, lane intent
 
@@ -360,13 +367,16 @@ class Algorithm:
         given, is `self.acting_context(obs, context, deterministic)` made earlier (a rollout makes
         it once per agent and episode), and then `context` is not read.
         """
-        mean, std = self._acting_mean_and_std(obs, context, acting_context)
+        mean_t, std_t = self._acting_mean_and_std(obs, context, acting_context)
+        # After the MLP, numpy: in a rollout worker each torch call costs several microseconds more
+        # than a numpy one on these few numbers, and the operations are exactly rounded in both.
+        mean, std, log_of_std = mean_t.cpu().numpy(), std_t.cpu().numpy(), std_t.log().cpu().numpy()
         if deterministic:
             actions = mean
         else:
-            noise = torch.randn(mean.shape, generator=self.generator, device=self.device)
+            noise = torch.randn(mean_t.shape, generator=self.generator, device=self.device).cpu().numpy()
             actions = mean + std * noise
-        return actions.cpu().numpy(), gaussian_log_prob(mean, std, actions).cpu().numpy()
+        return actions, gaussian_log_prob_numpy(mean, std, log_of_std, actions)
 
     @torch.inference_mode()
     def log_prob(self, obs: np.ndarray, context: np.ndarray, actions: np.ndarray) -> np.ndarray:
@@ -395,15 +405,16 @@ class Algorithm:
     def _acting_mean_and_std(
         self, obs: np.ndarray, context: np.ndarray, acting_context: np.ndarray | None = None
     ) -> tuple[Tensor, Tensor]:
-        """The acting policy's Gaussian for these agents (act and log_prob, in inference mode)."""
+        """The acting policy's Gaussian for these agents (act and log_prob, in inference mode): the
+        mean [A, 2] and the std [2] (GaussianPolicy.acting_mean_and_std)."""
         if acting_context is None:
-            return self.policy.mean_and_std(self.policy_input(*self._acting_tensors(obs, context)))
+            return self.policy.acting_mean_and_std(self.policy_input(*self._acting_tensors(obs, context)))
         x = torch.as_tensor(np.concatenate([obs, acting_context], axis=1), dtype=torch.float32, device=self.device)
         if x.shape[1] != self.policy_input_dim:
             raise ValueError(
                 f"act: obs and acting_context must make [A, {self.policy_input_dim}], got {tuple(x.shape)}"
             )
-        return self.policy.mean_and_std(x)
+        return self.policy.acting_mean_and_std(x)
 
     # --- the PPO update shared by all methods ------------------------------------------------
     def ppo_epochs(
