@@ -6,7 +6,8 @@
 
 `worker`: one rollout worker's env and algorithm in this process (`build_worker`, `run_task`, as a
 training worker runs them), a fresh policy, 4,000 env steps of the crossing: agent-steps per second
-of wall time, per repeat.
+of wall time, per repeat, and where a decision's time went (env.step, act, reset, the rest), timed
+in place with perf_counter around each call.
 
 `overlap`: two worker processes and a fresh learner on the crossing, `--iterations` iterations of
 the trainer's default 2,000 env steps, timed two ways, alternately: "serial" as the trainer runs
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import torch
 
@@ -39,13 +41,37 @@ def _spec(algo: str) -> WorkerSpec:
     return WorkerSpec(SCENARIO, {}, algo, {}, obs_dim, len(FEATURES), N_OBJECTIVE)
 
 
+def _timed(owner: object, name: str, totals: dict[str, float]) -> None:
+    """Replace owner.name by a wrapper that adds each call's wall time to totals[name]."""
+    call = getattr(owner, name)
+
+    def timed(*args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        try:
+            return call(*args, **kwargs)
+        finally:
+            totals[name] += time.perf_counter() - start
+
+    setattr(owner, name, timed)
+
+
 def worker(algo: str, repeats: int) -> None:
     env, algorithm = build_worker(0, _spec(algo))
     actor = algorithm.actor_state_dict()
     run_task(env, algorithm, Task(actor, 200, 10, 0))  # numba's first calls, untimed
+    totals: dict[str, float] = dict.fromkeys(("step", "act", "reset"), 0.0)
+    _timed(env, "step", totals)
+    _timed(env, "reset", totals)
+    _timed(algorithm, "act", totals)
     for repeat in range(repeats):
+        totals.update(dict.fromkeys(totals, 0.0))
         episodes, wall = run_task(env, algorithm, Task(actor, 4000, 1000, 0))
-        print(f"repeat {repeat}: {sum(e.agent_steps for e in episodes) / wall:.0f} agent-steps/s", flush=True)
+        decisions = sum(e.env_steps for e in episodes)
+        parts = {"env.step": totals["step"], "act": totals["act"], "env.reset": totals["reset"]}
+        parts["rest"] = wall - sum(parts.values())
+        split = ", ".join(f"{name} {1e6 * seconds / decisions:.0f}" for name, seconds in parts.items())
+        rate = sum(e.agent_steps for e in episodes) / wall
+        print(f"repeat {repeat}: {rate:.0f} agent-steps/s; us per decision: {split}", flush=True)
     env.close()
 
 
