@@ -3,6 +3,7 @@
 
     python experiments/probes/sampling.py worker [--algo sfdpo] [--repeats 3]
     python experiments/probes/sampling.py overlap [--algo sfdpo] [--iterations 6] [--repeats 2]
+    python experiments/probes/sampling.py digest
 
 `worker`: one rollout worker's env and algorithm in this process (`build_worker`, `run_task`, as a
 training worker runs them), a fresh policy, 4,000 env steps of the crossing: agent-steps per second
@@ -15,20 +16,26 @@ the trainer's default 2,000 env steps, timed two ways, alternately: "serial" as 
 next batch, with the weights from before the update, while the learner updates on this one: every
 batch one update stale, which is not what the trainer computes). Prints agent-steps per second of
 wall time and the seconds spent in updates.
+
+`digest`: a SHA-256 of every array of 18 fixed-seed rollouts on the crossing (`play_episode`: IPPO,
+CoPO and SFDPO, each with fresh weights, traffic seeds 0-2, sampled and mean actions): a change to
+acting that promises the same numbers must leave it as it is.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import time
 from typing import Any
 
+import numpy as np
 import torch
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import Algorithm, make_algorithm
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
-from sfdpo_sumo.train.rollout import to_batch
+from sfdpo_sumo.train.rollout import play_episode, to_batch
 from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, make_pool, run_task
 
 SCENARIO = "crossing"
@@ -112,14 +119,35 @@ def overlap(algo: str, iterations: int, repeats: int) -> None:
         pool.close()
 
 
+def digest() -> str:
+    torch.set_num_threads(1)
+    sha = hashlib.sha256()
+    env = make_env(SCENARIO)
+    try:
+        for algo in ("ippo", "copo", "sfdpo"):
+            algorithm = make_algorithm(algo, env.obs_size, len(FEATURES), N_OBJECTIVE, seed=0)
+            algorithm.generator.manual_seed(5)
+            rng = np.random.default_rng(5)
+            for seed in range(3):
+                for deterministic in (False, True):
+                    episode = play_episode(env, algorithm, seed=seed, rng=rng, deterministic=deterministic)
+                    for name in sorted(episode.arrays):
+                        sha.update(np.ascontiguousarray(episode.arrays[name]).tobytes())
+    finally:
+        env.close()
+    return sha.hexdigest()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("what", choices=("worker", "overlap"))
+    parser.add_argument("what", choices=("worker", "overlap", "digest"))
     parser.add_argument("--algo", default="sfdpo", choices=("ippo", "copo", "sfdpo"))
     parser.add_argument("--iterations", type=int, default=6)
     parser.add_argument("--repeats", type=int, default=None, help="default: 3 (worker), 2 (overlap)")
     args = parser.parse_args()
-    if args.what == "worker":
+    if args.what == "digest":
+        print(digest())
+    elif args.what == "worker":
         worker(args.algo, args.repeats or 3)
     else:
         overlap(args.algo, args.iterations, args.repeats or 2)
