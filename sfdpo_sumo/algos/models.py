@@ -54,9 +54,9 @@ class GaussianPolicy(nn.Module):
         """`mean_and_std` for acting (no autograd, a handful of rows, once per decision): the same
         kernels on the same values, so the same numbers bit for bit, without nn.Module's call
         machinery around every layer, and the std as its [action_dim] vector, which broadcasts
-        against the mean to the values the expanded std holds. Measured in a rollout worker, where
-        every torch call runs after SUMO's steps have evicted it from the caches, acting cost
-        some 250 us per decision, several times its cost in a loop of its own."""
+        against the mean to the values the expanded std holds. In a rollout worker every torch
+        call runs after SUMO's steps have evicted it from the caches, and acting cost several times
+        what it costs in a loop of its own (`experiments/probes/sampling.py worker` times it there)."""
         for layer in self.mean:
             if type(layer) is nn.Linear:
                 x = F.linear(x, layer.weight, layer.bias)

@@ -362,8 +362,9 @@ class Algorithm:
         """Actions [A, 2] (unclipped Gaussian samples, or the mean) and their log-probs [A].
 
         Called once per decision with a handful of agents, so torch's per-call costs dominate: no
-        autograd bookkeeping (inference mode) and no distribution object (`gaussian_log_prob` gives
-        the value `log_prob(self.policy(x), actions)` gives, bit for bit). `acting_context`, where
+        autograd bookkeeping (inference mode), no distribution object and the sampling finished in
+        numpy (`gaussian_log_prob_numpy` gives the value `log_prob(self.policy(x), actions)` gives,
+        bit for bit; tests/test_algos.py checks both against the Normal). `acting_context`, where
         given, is `self.acting_context(obs, context, deterministic)` made earlier (a rollout makes
         it once per agent and episode), and then `context` is not read.
         """
