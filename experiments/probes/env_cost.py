@@ -1,6 +1,7 @@
 """What the env costs over bare SUMO, and a digest of everything it returns (README, Performance).
 
     python experiments/probes/env_cost.py [--episodes 30] [--repeats 3] [--digest]
+    python experiments/probes/env_cost.py --play 60   # under a profiler: py-spy record ... -- python ...
 
 The bench's env / bare-loop ratio (sfdpo_sumo/bench.py: the bare loop replays the commands the env
 episode sent SUMO), timed in CPU seconds of this process rather than wall seconds, so another
@@ -10,6 +11,9 @@ that it runs on commits from before `ratio_cpu` too. Prints, per repeat, the env
 loop's microseconds per decision and their difference (the env's own overhead). To compare two
 states of the code, run it on both, alternately (for instance from a `git worktree` of the older
 commit, with `PYTHONPATH` set to it).
+
+--play N plays N random-action crossing episodes and times nothing: the env's hot loop alone, for
+a profiler to sample.
 
 --digest instead prints a SHA-256 of everything the env returns (observations, rewards,
 terminations, truncations, infos), its junction records, episode metrics and deadlock events, over
@@ -95,14 +99,30 @@ def digest(episodes: int = DIGEST_EPISODES) -> str:
     return sha.hexdigest()
 
 
+def play(episodes: int) -> None:
+    env = make_env("crossing", seed=0)
+    policy = RandomPolicy(0)
+    try:
+        for seed in range(episodes):
+            observations, _ = env.reset(seed=seed)
+            while env.agents:
+                observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+    finally:
+        env.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int, default=30, help="crossing episodes per repeat")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--digest", action="store_true", help="print the digest of the env's results instead")
+    parser.add_argument("--play", type=int, default=0, metavar="N", help="play N episodes, timing nothing")
     args = parser.parse_args()
     if args.digest:
         print(digest())
+        return
+    if args.play:
+        play(args.play)
         return
     for repeat in range(args.repeats):
         env_us, raw_us = overhead(args.episodes)

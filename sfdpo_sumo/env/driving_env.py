@@ -609,7 +609,7 @@ class SumoDrivingEnv(ParallelEnv):
                 f"action for {bad} must have 2 entries (acceleration, lane intent), "
                 f"got {np.asarray(actions[bad]).shape}"
             ) from None
-        if not math.isfinite(action.sum()) and not np.isfinite(action).all():  # one numpy call, not two, if finite
+        if not all(map(math.isfinite, action.ravel().tolist())):  # no numpy reduction: cheaper after a SUMO step
             bad = live[int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])]
             raise ValueError(
                 f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); the policy produced NaN or inf"
