@@ -410,7 +410,9 @@ class Algorithm:
         mean [A, 2] and the std [2] (GaussianPolicy.acting_mean_and_std)."""
         if acting_context is None:
             return self.policy.acting_mean_and_std(self.policy_input(*self._acting_tensors(obs, context)))
-        x = torch.as_tensor(np.concatenate([obs, acting_context], axis=1), dtype=torch.float32, device=self.device)
+        x_np = np.concatenate([obs, acting_context], axis=1, dtype=np.float32)
+        # from_numpy: a third of as_tensor's cost with dtype and device to check (the same values).
+        x = torch.from_numpy(x_np) if self.device.type == "cpu" else torch.as_tensor(x_np, device=self.device)
         if x.shape[1] != self.policy_input_dim:
             raise ValueError(
                 f"act: obs and acting_context must make [A, {self.policy_input_dim}], got {tuple(x.shape)}"

@@ -75,7 +75,7 @@ def play_episode(
         context = np.array([contexts[a] for a in agents])
         acting = np.array([acting_contexts[a] for a in agents])
         actions, logp = algorithm.act(obs, context, deterministic=deterministic, acting_context=acting)
-        clipped = np.clip(actions, -1.0, 1.0)  # one call for all agents, not one per agent
+        clipped = actions.clip(-1.0, 1.0)  # one call for all agents, not one per agent
         observations, _, terminations, truncations, infos = env.step(dict(zip(agents, clipped)))
         if learn_shield_actions:
             actions, logp = _shield_actions(algorithm, agents, obs, context, actions, logp, infos)
