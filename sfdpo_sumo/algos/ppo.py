@@ -312,6 +312,11 @@ class Algorithm:
     def sample_context(self, n_agents: int, rng: np.random.Generator) -> np.ndarray:
         return np.zeros((n_agents, self.context_dim), dtype=np.float32)
 
+    def mean_action_context(self, context: np.ndarray) -> np.ndarray:
+        """The context mean actions (`deterministic=True`) act with: the agent's own draw (CoPO's
+        LCF); SFDPO's replaces its noise with Omega's mean."""
+        return context
+
     def make_policy(self) -> GaussianPolicy:
         """The Gaussian policy over (acceleration, lane intent), the same for every method."""
         cfg = self.config
@@ -368,6 +373,8 @@ class Algorithm:
         given, is `self.acting_context(obs, context, deterministic)` made earlier (a rollout makes
         it once per agent and episode), and then `context` is not read.
         """
+        if deterministic:
+            context = self.mean_action_context(context)
         mean_t, std_t = self._acting_mean_and_std(obs, context, acting_context)
         # After the MLP, numpy: in a rollout worker each torch call costs several microseconds more
         # than a numpy one on these few numbers, and the operations are exactly rounded in both.
@@ -393,6 +400,8 @@ class Algorithm:
         persona that ends its observation, both fixed for its episode, through weights that stay as
         they are while a rollout acts: so a rollout makes it once per agent when the agent appears
         and hands it to `act`, instead of running it (SFDPO: Omega's MLP) at every decision."""
+        if deterministic:
+            context = self.mean_action_context(context)
         obs_t, ctx_t = self._acting_tensors(obs, context)
         return self.policy_input(obs_t, ctx_t)[:, self.obs_dim :].cpu().numpy()
 

@@ -308,22 +308,9 @@ class SFDPO(Algorithm):
         with torch.no_grad():
             return torch.cat([obs, self.omega.squash(self.omega.sample(self.persona(obs), context))], dim=-1)
 
-    def act(
-        self,
-        obs: np.ndarray,
-        context: np.ndarray,
-        deterministic: bool = False,
-        acting_context: np.ndarray | None = None,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def mean_action_context(self, context: np.ndarray) -> np.ndarray:
         # Mean actions (evaluation, validation) go with Omega's mean weights: zero noise.
-        if deterministic:
-            context = np.zeros_like(np.asarray(context, dtype=np.float32))
-        return super().act(obs, context, deterministic, acting_context)
-
-    def acting_context(self, obs: np.ndarray, context: np.ndarray, deterministic: bool = False) -> np.ndarray:
-        if deterministic:  # as act: Omega's mean weights
-            context = np.zeros_like(np.asarray(context, dtype=np.float32))
-        return super().acting_context(obs, context, deterministic)
+        return np.zeros_like(np.asarray(context, dtype=np.float32))
 
     # --- neural networks ------------------------------------------------------------------------
     def build(self) -> None:

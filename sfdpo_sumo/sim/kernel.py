@@ -346,8 +346,8 @@ class SumoKernel:
         step_ms = round(self.step_length * 1000.0)
         for k in range(1, n_steps + 1):
             step()
-            departed, arrived = departed_ids(), arrived_ids()
-            if not (departed or arrived or colliding()):
+            departed, arrived, collided = departed_ids(), arrived_ids(), colliding()
+            if not (departed or arrived or collided):
                 continue  # most steps: nothing to record, so no clock to compute
             now = (start_ms + k * step_ms) / 1000.0
             for vehicle_id in departed:
@@ -358,7 +358,7 @@ class SumoKernel:
             for vehicle_id in arrived:
                 events.arrived[vehicle_id] = now
                 self._min_gap.pop(vehicle_id, None)
-            if colliding():
+            if collided:
                 for c in simulation.getCollisions():
                     events.collisions.append((c.collider, c.victim, c.type, now))
         self.time = float(simulation.getTime())
