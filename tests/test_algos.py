@@ -10,6 +10,7 @@ import torch
 
 from sfdpo_sumo.algos import ALGORITHMS, RolloutBatch, make_algorithm
 from sfdpo_sumo.algos.batch import gather_mean, step_mean
+from sfdpo_sumo.algos.compiled_policy import CompiledSampler
 from sfdpo_sumo.algos.models import log_prob
 from sfdpo_sumo.algos.ppo import Algorithm, gae
 from sfdpo_sumo.algos.sfdpo import group_min, personalised_advantage, preference_advantage, socialised_reward
@@ -246,6 +247,56 @@ def test_act_gives_what_the_policy_distribution_gives_bit_for_bit(name, agents):
     if name != "sfdpo":
         assert torch.equal(torch.from_numpy(mean), dist.mean)
         assert torch.equal(torch.from_numpy(mean_logp), log_prob(dist, dist.mean))
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+@pytest.mark.parametrize("hidden_sizes", [(16, 16), (128, 128), (32,), (24, 40, 8)])
+def test_the_compiled_sampler_gives_the_policy_distribution_within_rounding(name, hidden_sizes):
+    """Sampled actions in a rollout come from a compiled copy of the policy (algos/compiled_policy.py):
+    the same float32 operations in another order than torch's kernels, so equal to the Normal the
+    losses use to within float32 rounding (not bit for bit), here on weights of a trained policy's
+    scale (a fresh policy's last layer is near zero) and a std away from its initial one."""
+    algo = make_algorithm(name, OBS_DIM, F, M, seed=0, **{**SMALL, "hidden_sizes": hidden_sizes})
+    with torch.no_grad():
+        for parameter in algo.policy.parameters():
+            parameter.add_(0.3 * torch.randn(parameter.shape, generator=torch.Generator().manual_seed(1)))
+    rng = np.random.default_rng(1)
+    obs = rng.normal(size=(40, OBS_DIM)).astype(np.float32)
+    acting_context = algo.acting_context(obs, algo.sample_context(40, rng))
+    sampler = CompiledSampler(algo.policy, np.random.default_rng(7))
+    actions, logp = sampler(obs, acting_context)
+    assert actions.dtype == np.float32 and logp.dtype == np.float32 and actions.shape == (40, 2)
+    with torch.no_grad():
+        dist = algo.policy(torch.cat([torch.from_numpy(obs), torch.from_numpy(acting_context)], dim=1))
+        noise = torch.from_numpy(np.random.default_rng(7).standard_normal((40, 2), dtype=np.float32))
+        expected = dist.mean + dist.stddev * noise
+        expected_logp = log_prob(dist, torch.from_numpy(actions))
+    assert dist.mean.abs().max() > 0.5  # weights that matter
+    np.testing.assert_allclose(actions, expected.numpy(), rtol=1e-5, atol=1e-5)
+    # The log-prob takes (action - mean)^2 / std^2: float32 rounding of means of a few units, over
+    # the std's square, moves it by some 1e-5 in either path.
+    np.testing.assert_allclose(logp, expected_logp.numpy(), rtol=1e-5, atol=1e-4)
+    with pytest.raises(ValueError, match="must make"):
+        sampler(obs[:, 1:], acting_context)
+
+
+def test_a_compiled_sampler_keeps_the_weights_it_was_made_with_and_draws_from_its_seed():
+    """A sampler is a snapshot (a rollout's weights stay as they are); the next one made sees the
+    policy's new weights (here the std schedule's), and the same generator state gives the same draws."""
+    algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, **SMALL, final_log_std=-3.0)
+    obs = np.random.default_rng(0).normal(size=(5, OBS_DIM)).astype(np.float32)
+    none = np.zeros((5, 0), np.float32)
+    algo.generator.manual_seed(3)
+    before = algo.compiled_sampler()
+    algo.generator.manual_seed(3)
+    again = algo.compiled_sampler()
+    assert before is not None and again is not None
+    np.testing.assert_array_equal(before(obs, none)[0], again(obs, none)[0])
+    algo.set_progress(1.0)  # the std falls to exp(-3)
+    after = algo.compiled_sampler()
+    assert after is not None
+    np.testing.assert_allclose(after.std, np.exp([-3.0, -3.0]), rtol=1e-6)
+    assert (before.std > after.std).all()
 
 
 def test_squash_shortcut_is_the_concatenation():

@@ -162,23 +162,24 @@ def test_learn_shield_actions_records_the_throttle_the_shield_drove_with(algo):
 
 
 # A fixed-seed CoPO rollout (sums and absolute sums of its arrays), recorded before the env's state,
-# its named layouts and the CLI were refactored (issue 15), and again when left turns became one
+# its named layouts and the CLI were refactored (issue 15), again when left turns became one
 # movement through both internal pieces (observations, features and groups of left-turners and
-# their foes changed): the same seed must still give them.
+# their foes changed), and again when sampled actions moved to the compiled sampler with its own
+# noise (algos/compiled_policy.py): the same seed must still give them.
 RECORDED_ROLLOUT = {
-    "obs": ((147, 107), 2957.689762612012, 4083.9808826801823),
-    "context": ((147, 1), -14.622412025928497, 17.39623385667801),
-    "actions": ((147, 2), -3.3581800665706396, 77.79172501456924),
-    "logp": ((147,), -24.961726665496826, 78.44847458600998),
-    "features": ((147, 6), -2.6402426442950855, 10.859328687366087),
-    "persona_w": ((147, 6), 1913.1000010371208, 1913.1000010371208),
-    "free_flow": ((147, 6), 14.068299978971481, 14.068299978971481),
-    "done": ((147,), 4.0, 4.0),
-    "traj_id": ((147,), 184.0, 184.0),
-    "step_id": ((147,), 3164.0, 3164.0),
-    "neighbours": ((147, 1), 3634.0, 3812.0),
-    "group": ((147, 4), 21090.0, 21700.0),
-    "shielded": ((147,), 0.0, 0.0),  # no shield in this episode
+    "obs": ((141, 107), 2674.8401459862944, 3342.693070878042),
+    "context": ((141, 1), -10.607323467731476, 15.62662011384964),
+    "actions": ((141, 2), 3.739377503748983, 82.45637576887384),
+    "logp": ((141,), -40.29794815182686, 88.66870865225792),
+    "features": ((141, 6), -11.691181626360049, 20.932354806936928),
+    "persona_w": ((141, 6), 1754.5000007748604, 1754.5000007748604),
+    "free_flow": ((141, 6), 13.534899979829788, 13.534899979829788),
+    "done": ((141,), 4.0, 4.0),
+    "traj_id": ((141,), 232.0, 232.0),
+    "step_id": ((141,), 2980.0, 2980.0),
+    "neighbours": ((141, 1), 2853.0, 3051.0),
+    "group": ((141, 4), 18524.0, 19122.0),
+    "shielded": ((141,), 0.0, 0.0),  # no shield in this episode
 }
 
 
@@ -195,7 +196,7 @@ def test_a_fixed_seed_rollout_gives_the_recorded_arrays(one_torch_thread):
         values = episode.arrays[name].astype(np.float64)
         assert values.shape == shape, name
         np.testing.assert_allclose([values.sum(), np.abs(values).sum()], [total, magnitude], rtol=1e-6, err_msg=name)
-    assert (episode.metrics["n_av"], episode.metrics["n_hv"], episode.metrics["collisions"]) == (4, 8, 0)
+    assert (episode.metrics["n_av"], episode.metrics["n_hv"], episode.metrics["collisions"]) == (4, 8, 1)
 
 
 def test_learner_threads_share_the_usable_cores_with_the_workers():

@@ -7,8 +7,8 @@
 
 `worker`: one rollout worker's env and algorithm in this process (`build_worker`, `run_task`, as a
 training worker runs them), a fresh policy, 4,000 env steps of the crossing: agent-steps per second
-of wall time, per repeat, and where a decision's time went (env.step, act, reset, the rest), timed
-in place with perf_counter around each call.
+of wall time, per repeat, and where a decision's time went (env.step, acting: `act` and the
+compiled sampler, reset, the rest), timed in place with perf_counter around each call.
 
 `overlap`: two worker processes and a fresh learner on the crossing, `--iterations` iterations of
 the trainer's default 2,000 env steps, timed two ways, alternately: "serial" as the trainer runs
@@ -38,6 +38,11 @@ from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.rollout import play_episode, to_batch
 from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, make_pool, run_task
 
+try:
+    from sfdpo_sumo.algos.compiled_policy import CompiledSampler
+except ImportError:  # an older commit under comparison
+    CompiledSampler = None  # type: ignore[assignment,misc]
+
 SCENARIO = "crossing"
 
 
@@ -66,19 +71,26 @@ def worker(algo: str, repeats: int) -> None:
     env, algorithm = build_worker(0, _spec(algo))
     actor = algorithm.actor_state_dict()
     run_task(env, algorithm, Task(actor, 200, 10, 0))  # numba's first calls, untimed
-    totals: dict[str, float] = dict.fromkeys(("step", "act", "reset"), 0.0)
+    totals: dict[str, float] = dict.fromkeys(("step", "act", "reset", "__call__"), 0.0)
     _timed(env, "step", totals)
     _timed(env, "reset", totals)
     _timed(algorithm, "act", totals)
+    if CompiledSampler is not None:  # sampled actions (commits from before it: act alone)
+        _timed(CompiledSampler, "__call__", totals)
     for repeat in range(repeats):
         totals.update(dict.fromkeys(totals, 0.0))
         episodes, wall = run_task(env, algorithm, Task(actor, 4000, 1000, 0))
         decisions = sum(e.env_steps for e in episodes)
-        parts = {"env.step": totals["step"], "act": totals["act"], "env.reset": totals["reset"]}
+        parts = {"env.step": totals["step"], "act": totals["act"] + totals["__call__"], "env.reset": totals["reset"]}
         parts["rest"] = wall - sum(parts.values())
         split = ", ".join(f"{name} {1e6 * seconds / decisions:.0f}" for name, seconds in parts.items())
         rate = sum(e.agent_steps for e in episodes) / wall
-        print(f"repeat {repeat}: {rate:.0f} agent-steps/s; us per decision: {split}", flush=True)
+        per_decision = sum(e.agent_steps for e in episodes) / decisions
+        print(
+            f"repeat {repeat}: {rate:.0f} agent-steps/s ({per_decision:.2f} agents per decision); "
+            f"us per decision: {split}",
+            flush=True,
+        )
     env.close()
 
 

@@ -16,6 +16,7 @@ import torch
 from torch import Tensor, nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
+from sfdpo_sumo.algos.compiled_policy import CompiledSampler
 from sfdpo_sumo.algos.models import (
     Critic,
     GaussianPolicy,
@@ -385,6 +386,16 @@ class Algorithm:
             noise = torch.randn(mean_t.shape, generator=self.generator, device=self.device).cpu().numpy()
             actions = mean + std * noise
         return actions, gaussian_log_prob_numpy(mean, std, log_of_std, actions)
+
+    def compiled_sampler(self) -> CompiledSampler | None:
+        """`act`'s sampled actions from a compiled copy of the policy as it is now, for a rollout that
+        acts many times with the same weights (None where the policy is not on the CPU). Its numbers
+        differ from act's in their last bits (algos/compiled_policy.py), and its noise comes from a
+        numpy generator seeded here from this algorithm's."""
+        if self.device.type != "cpu":
+            return None
+        seed = int(torch.randint(0, 2**62, (), generator=self.generator))
+        return CompiledSampler(self.policy, np.random.default_rng(seed))
 
     @torch.inference_mode()
     def log_prob(self, obs: np.ndarray, context: np.ndarray, actions: np.ndarray) -> np.ndarray:

@@ -1,6 +1,7 @@
 """Play episodes with a policy and lay them out as the learners' flat RolloutBatch.
 
-One call to `algorithm.act` per decision for all live agents (batched inference). A row is one agent
+One call to the policy per decision for all live agents (batched inference): `algorithm.act`, or for
+sampled actions its compiled copy (`Algorithm.compiled_sampler`). A row is one agent
 at one decision: what it saw and did (obs, context, action, log-prob), what came of it (features,
 free-flow features, done), and who it interacted with when it acted (neighbours and group, as
 reported with the observation it acted on).
@@ -15,6 +16,7 @@ import numpy as np
 import torch
 
 from sfdpo_sumo.algos import Algorithm, RolloutBatch
+from sfdpo_sumo.algos.compiled_policy import CompiledSampler
 
 if TYPE_CHECKING:
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
@@ -52,13 +54,23 @@ class EpisodeRollout:
 
 
 def play_episode(
-    env: SumoDrivingEnv, algorithm: Algorithm, seed: int, rng: np.random.Generator, deterministic: bool = False
+    env: SumoDrivingEnv,
+    algorithm: Algorithm,
+    seed: int,
+    rng: np.random.Generator,
+    deterministic: bool = False,
+    sampler: CompiledSampler | None = None,
 ) -> EpisodeRollout:
+    """One episode. Sampled actions come from `sampler` (`algorithm.compiled_sampler()`, made by the
+    caller for the weights it plays, or here for the episode); mean actions from `algorithm.act`."""
     observations, infos = env.reset(seed=seed)
     # Rows as driven, where the shield vetoed the sample and the config asks for it (training only).
     learn_shield_actions = algorithm.config.learn_shield_actions and env.settings.safety_shield and not deterministic
     contexts: dict[str, np.ndarray] = {}
     acting_contexts: dict[str, np.ndarray] = {}  # what the policy sees of each context (Algorithm.acting_context)
+    # Mean actions from act, bit for bit as before; sampled ones from a compiled copy of the weights
+    # (algos/compiled_policy.py), which stay as they are while the episode plays.
+    sample = None if deterministic else sampler or algorithm.compiled_sampler()
     last_info = dict(infos)
     rows: list[Row] = []
     t = 0
@@ -74,7 +86,10 @@ def play_episode(
         obs = np.array([observations[a] for a in agents])
         context = np.array([contexts[a] for a in agents])
         acting = np.array([acting_contexts[a] for a in agents])
-        actions, logp = algorithm.act(obs, context, deterministic=deterministic, acting_context=acting)
+        if sample is None:
+            actions, logp = algorithm.act(obs, context, deterministic=deterministic, acting_context=acting)
+        else:
+            actions, logp = sample(obs, acting)
         clipped = actions.clip(-1.0, 1.0)  # one call for all agents, not one per agent
         observations, _, terminations, truncations, infos = env.step(dict(zip(agents, clipped)))
         if learn_shield_actions:

@@ -118,11 +118,12 @@ def run_task(env: SumoDrivingEnv, algorithm: Algorithm, task: Task) -> tuple[lis
     algorithm.load_actor_state_dict(task.actor_state)
     algorithm.generator.manual_seed(task.act_seed)
     rng = np.random.default_rng(task.act_seed)
+    sampler = None if task.deterministic else algorithm.compiled_sampler()  # one copy of the task's weights
     episodes: list[EpisodeRollout] = []
     steps, seed = 0, task.first_seed
     start = time.perf_counter()
     while (len(episodes) < task.episodes) if task.episodes > 0 else (steps < task.env_steps):
-        episode = play_episode(env, algorithm, seed, rng, deterministic=task.deterministic)
+        episode = play_episode(env, algorithm, seed, rng, deterministic=task.deterministic, sampler=sampler)
         episodes.append(episode)
         steps += episode.env_steps
         seed += 1
