@@ -15,7 +15,10 @@
   batched inference, one SUMO per process) with 1 and 2 worker processes.
 - sumo_bound_agent_steps_per_s: what the bare loop above delivers, in agent-decisions per second
   (the agents the env episodes had at each decision, over the bare loop's wall time), times
-  TRAIN_WORKERS: the most a training run with that many workers could get out of SUMO.
+  TRAIN_WORKERS: the most a training run with that many workers could get out of SUMO. Measured by
+  replaying the same recorded episodes right before and right after the training run below
+  (sumo_bound_before_after: each alone; bound_replay_vehicles_mean: the vehicles those replays read,
+  vehicles_mean when they are faithful).
 - train_e2e_agent_steps_per_s: a real SFDPO training run with TRAIN_WORKERS workers, every phase
   included (sampling, updates, validation, checkpoints, progress rows), its agent-steps over its
   wall time from the end of the first iteration (which also starts the workers) to the end;
@@ -51,10 +54,12 @@ GROWTH_VEHICLES_PER_HOUR = 1500.0
 # reward features of every agent at every decision, and leaves out only the actuation commands.
 GROWTH_AV_COUNTS = (25, 130, 460)
 GROWTH_AGENTS_DEMAND_SCALE = 0.1
-# The end-to-end training run: SFDPO, the workers of `make train`, long enough for a validation
-# (every 5 iterations by default) within the timed iterations.
+# The end-to-end training run: SFDPO, the workers of `make train`, 10 iterations: two validations
+# (every 5 iterations by default), one beside an update and the last after it, within the timed
+# iterations. Half of that (4 timed iterations) read 2662 to 3524 agent-steps/s on one commit in
+# one sitting.
 TRAIN_WORKERS = 2
-TRAIN_E2E_STEPS = 10_000
+TRAIN_E2E_STEPS = 20_000
 
 
 Recording = list[list[tuple]]  # per advance, the commands sent to SUMO before it: (method name, *arguments)
@@ -193,10 +198,12 @@ def run_bench(
     vehicles: list[int] = []
     agents: list[int] = []
     replayed: list[int] = []
+    recordings: list[Recording] = []  # replayed again around the training run, for its bound
     try:
         for episode in range(episodes):
             wall, sim, v, a, cpu = _env_episode(env, seed + episode, policy)
             recording = _recording_kernel(env).stop_recording()
+            recordings.append(recording)
             env_wall, env_sim, env_cpu = env_wall + wall, env_sim + sim, env_cpu + cpu
             vehicles += v
             agents += a
@@ -236,11 +243,34 @@ def run_bench(
         result["train_agent_steps_per_s_2w_ray"] = _sampling_throughput(scenario, 2, options, backend="ray")
     except ImportError:
         result["train_agent_steps_per_s_2w_ray"] = None
-    # Last: the training run sets this process's torch threads and logging as a run does.
-    result["sumo_bound_agent_steps_per_s"] = raw_agent_decisions_per_s * TRAIN_WORKERS
+    # Last: the training run sets this process's torch threads and logging as a run does. Its bound
+    # is the bare loop replayed right before and right after it: this machine's speed drifts by a
+    # third within minutes, and a bound from the bench's first minute made the efficiency follow it.
+    before, replayed_before = _bare_replays(scenario, seed, options, recordings)
     result.update(_train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS))
+    after, replayed_after = _bare_replays(scenario, seed, options, recordings)
+    result["sumo_bound_agent_steps_per_s"] = TRAIN_WORKERS * 2 * sum(agents) / (before + after)
+    result["sumo_bound_before_after"] = [TRAIN_WORKERS * sum(agents) / wall for wall in (before, after)]
+    result["bound_replay_vehicles_mean"] = float(np.mean(replayed_before + replayed_after))
     result["train_efficiency"] = result["train_e2e_agent_steps_per_s"] / result["sumo_bound_agent_steps_per_s"]
     return result
+
+
+def _bare_replays(scenario: str, seed: int, options: dict, recordings: list[Recording]) -> tuple[float, list[int]]:
+    """The bare loop's replay of the recorded episodes on a fresh env: its wall seconds in all, and
+    the vehicles it read at each decision (the same as the env's when the replay is faithful)."""
+    from sfdpo_sumo import make_env
+
+    env = make_env(scenario, seed=seed, **options)
+    wall, counts = 0.0, []
+    try:
+        for episode, recording in enumerate(recordings):
+            played = _raw_episode(env, seed + episode, recording)
+            wall += played[0]
+            counts += played[2]
+    finally:
+        env.close()
+    return wall, counts
 
 
 def _growth_network() -> Path:

@@ -10,7 +10,9 @@ so its time is counted. It swaps the bench's clock rather than reading the bench
 that it runs on commits from before `ratio_cpu` too. Prints, per repeat, the env's and the bare
 loop's microseconds per decision and their difference (the env's own overhead). To compare two
 states of the code, run it on both, alternately (for instance from a `git worktree` of the older
-commit, with `PYTHONPATH` set to it).
+commit, with `PYTHONPATH` set to it: a script's own folder leads the import path, so the older
+commit's package is the one imported. Not so for `python -m sfdpo_sumo ...`, which puts the current
+folder first: run it from inside the older commit's folder).
 
 --play N plays N random-action crossing episodes and times nothing: the env's hot loop alone, for
 a profiler to sample.
