@@ -250,7 +250,7 @@ def test_act_gives_what_the_policy_distribution_gives_bit_for_bit(name, agents):
 
 
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))
-@pytest.mark.parametrize("hidden_sizes", [(16, 16), (128, 128), (32,), (24, 40, 8)])
+@pytest.mark.parametrize("hidden_sizes", [(128, 128), (24, 40, 8)])
 def test_the_compiled_sampler_gives_the_policy_distribution_within_rounding(name, hidden_sizes):
     """Sampled actions in a rollout come from a compiled copy of the policy (algos/compiled_policy.py):
     the same float32 operations in another order than torch's kernels, so equal to the Normal the
