@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -297,6 +298,27 @@ def test_a_compiled_sampler_keeps_the_weights_it_was_made_with_and_draws_from_it
     assert after is not None
     np.testing.assert_allclose(after.std, np.exp([-3.0, -3.0]), rtol=1e-6)
     assert (before.std > after.std).all()
+
+
+def test_sfdpo_rebuilds_a_stale_batch_through_the_omega_that_sampled_it():
+    """With overlap_sampling a batch was sampled by the weights before the last update. Given those
+    (behaviour_actor), SFDPO rebuilds the agents' draws, weights and policy input through that
+    Omega, as they drove; given the current weights it updates exactly as without them."""
+    sampler = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL)
+    batch = make_batch(sampler)
+    behaviour = copy.deepcopy(sampler.actor_state_dict())
+    plain, told = (make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL) for _ in range(2))
+    assert plain.update(batch) == told.update(batch, behaviour_actor=behaviour)
+    assert all(torch.equal(a, b) for a, b in zip(plain.policy.parameters(), told.policy.parameters()))
+    assert all(torch.equal(a, b) for a, b in zip(plain.omega.parameters(), told.omega.parameters()))
+    # One update later the current Omega draws other weights for the same noise; the stale batch's
+    # policy input is still what the sampler's Omega gave the agents.
+    assert not all(torch.equal(a, b) for a, b in zip(told.omega.parameters(), sampler.omega.parameters()))
+    b = told.check_batch(batch)
+    stale = told.prepare(b, copy.deepcopy(sampler.omega))
+    with torch.no_grad():
+        drove = sampler.policy_input(b.obs, b.context)
+    assert torch.equal(stale.x, drove) and not torch.equal(told.prepare(b).x, drove)
 
 
 def test_squash_shortcut_is_the_concatenation():

@@ -3,6 +3,7 @@ SIGINT and SIGKILL + --resume."""
 
 from __future__ import annotations
 
+import copy
 import os
 import re
 import shutil
@@ -247,6 +248,44 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     episodes = pd.read_csv(evaluation / "episodes.csv")
     assert len(episodes) == 2 and set(episodes["policy"]) == {algo}
     assert len(pd.read_csv(evaluation / "vehicles.csv")) > 0
+
+
+@pytest.mark.slow
+def test_overlapped_sampling_hands_each_update_the_weights_that_sampled_its_batch(tmp_path, monkeypatch):
+    """overlap_sampling: the workers sample batch k+1 while the learner updates on batch k, with the
+    weights from before that update. The first batch is sampled by the current weights; each later
+    update is told the weights that sampled its batch, those after the update before last."""
+    from sfdpo_sumo.algos.sfdpo import SFDPO
+    from sfdpo_sumo.train.trainer import TrainConfig, train
+
+    told: list[dict | None] = []
+    before: list[dict] = []  # the learner's actor as each update starts
+    update = SFDPO.update
+
+    def recording_update(self, batch, behaviour_actor=None):
+        told.append(behaviour_actor)
+        before.append(copy.deepcopy(self.actor_state_dict()))
+        return update(self, batch, behaviour_actor=behaviour_actor)
+
+    monkeypatch.setattr(SFDPO, "update", recording_update)
+    config = TrainConfig(
+        algo="sfdpo",
+        steps=1200,
+        steps_per_iteration=400,
+        workers=1,
+        validation_episodes=0,
+        overlap_sampling=True,
+        out=str(tmp_path / "run"),
+    )
+    progress = _progress(train(config, progress=False))
+    assert len(progress) == 3 and progress["env_steps"].iloc[-1] >= 1200
+    assert told[0] is None  # nothing was sampling before the first update
+
+    def same(a: dict, b: dict) -> bool:
+        return all(torch.equal(a[m][k], b[m][k]) for m in a for k in a[m])
+
+    for k in (1, 2):  # batch k came from the weights update k-1 started from
+        assert told[k] is not None and same(told[k], before[k - 1]) and not same(told[k], before[k])
 
 
 @pytest.mark.slow

@@ -21,7 +21,8 @@ other policy's tables and other seeds' add -best / -final and -seed<N> (table1-b
 A method trains with its defaults unless experiments/table1/configs/<algo>.toml exists (the tuning
 study's best settings, experiments/tuning/run.py): its [algo_config] is merged under the study's
 [algo_config] (the same for every method: the update passes per batch) and then the method's own, so
-an ablation runs SFDPO's tuned settings with its switch.
+an ablation runs SFDPO's tuned settings with its switch. A method's `overlap_sampling = true` trains
+it with the trainer's --overlap-sampling.
 """
 
 from __future__ import annotations
@@ -243,6 +244,8 @@ def _train_and_evaluate(
         args += ["--algo-set", *(f"{k}={json.dumps(v)}" for k, v in settings.items())]
     if method.get("env_options"):  # scenario settings of this method's runs; evaluation reads them from the policy
         args += ["--set", *(f"{k}={json.dumps(v)}" for k, v in method["env_options"].items())]
+    if method.get("overlap_sampling"):  # the trainer's: sampling beside the update, batches one update stale
+        args.append("--overlap-sampling")
     if (run / "checkpoints" / "latest.pt").exists():
         saved = json.loads((run / "config.json").read_text())["config"]
         refuse_other_settings(saved, run, settings, method.get("env_options", {}))

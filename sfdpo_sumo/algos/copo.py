@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -126,7 +127,9 @@ class CoPO(Algorithm):
     def sample_context(self, n_agents: int, rng: np.random.Generator) -> np.ndarray:
         return self.lcf.sample_angle(n_agents, rng)[:, None]
 
-    def update(self, batch: RolloutBatch) -> dict[str, float]:
+    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
+        # behaviour_actor is not read: the batch records the LCF draws the agents drove with (with a
+        # batch one update stale, the noise behind each is read off under the current parameters).
         cfg = self.config
         b = self.check_batch(batch)
         x = self.policy_input(b.obs, b.context)

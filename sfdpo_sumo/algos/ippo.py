@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 from torch import nn
@@ -28,8 +29,8 @@ class IPPO(Algorithm):
     def learner_modules(self) -> dict[str, nn.Module]:
         return {"critic": self.critic}
 
-    def update(self, batch: RolloutBatch) -> dict[str, float]:
-        cfg = self.config
+    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
+        cfg = self.config  # behaviour_actor is not read: the batch's log-probs are all it needs of it
         b = self.check_batch(batch)
         x = self.policy_input(b.obs, b.context)
 

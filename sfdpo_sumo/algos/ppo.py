@@ -296,7 +296,11 @@ class Algorithm:
         """Modules a rollout worker needs to act."""
         return {"policy": self.policy}
 
-    def update(self, batch: RolloutBatch) -> dict[str, float]:
+    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
+        """One update on a batch. behaviour_actor: the actor weights (`actor_state_dict`) that sampled
+        the batch where they are not the current ones (TrainConfig.overlap_sampling: one update
+        older). PPO's ratio needs only the behaviour log-probs the batch records, so a method reads
+        it only where it rebuilds more of what the agents drove with (SFDPO: Omega's draws)."""
         raise NotImplementedError
 
     @property

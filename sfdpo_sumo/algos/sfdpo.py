@@ -36,9 +36,11 @@ Where the abstract is silent, the choice and its reason are written where it is 
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from functools import partial
+from typing import Any
 
 import numpy as np
 import torch
@@ -293,8 +295,9 @@ class SFDPO(Algorithm):
     def sample_context(self, n_agents: int, rng: np.random.Generator) -> np.ndarray:
         # The context is Omega's standard-normal noise, not w itself: sample_context does not see the
         # persona, and w = squash(mean(persona) + std * noise) is re-made from it exactly wherever
-        # needed. That assumes the batch was sampled with the Omega that updates on it, which the
-        # trainer guarantees (actor weights sent every iteration, one update per batch).
+        # needed. That needs the Omega that sampled the batch: the one that updates on it (actor
+        # weights sent every iteration, one update per batch), or, with the trainer's
+        # overlap_sampling, the one before it (update's behaviour_actor).
         return rng.standard_normal((n_agents, self.context_dim)).astype(np.float32)
 
     def persona(self, obs: Tensor) -> Tensor:
@@ -367,12 +370,17 @@ class SFDPO(Algorithm):
         return crash_cost(w, b.features, b.done, self.safety)
 
     @torch.no_grad()
-    def prepare(self, b: RolloutBatch) -> Prepared:
+    def prepare(self, b: RolloutBatch, behaviour: PreferenceModel | None = None) -> Prepared:
+        """Per-row quantities of the batch. behaviour: the Omega that sampled it where it is not the
+        current one (update's behaviour_actor): the draws, the weights and the policy input are
+        rebuilt from the noise through it, as the agents had them, and its log-probs of the draws are
+        the old ones of Omega's surrogate."""
         cfg = self.config
+        omega = self.omega if behaviour is None else behaviour
         persona = self.persona(b.obs)
-        z = self.omega.sample(persona, b.context)
-        x = torch.cat([b.obs, self.omega.squash(z)], dim=-1)
-        w = self.omega.weights(z, b.persona_w)
+        z = omega.sample(persona, b.context)
+        x = torch.cat([b.obs, omega.squash(z)], dim=-1)
+        w = omega.weights(z, b.persona_w)
         psi = self.feature_critic(x)
         adv_b, ret_b = gae(b.features, psi, b.done, cfg.gamma, cfg.gae_lambda)
 
@@ -381,7 +389,7 @@ class SFDPO(Algorithm):
         # it re-learns the rescaling (a member picked as the group's minimum tends to have negative
         # A^B, so smaller draws score better). The baseline is the feature critic at Omega's MEAN
         # weights: a critic given the drawn w predicts that draw's effect and the advantage loses it.
-        psi_mean = self.feature_critic(torch.cat([b.obs, self.omega.squash(self.omega.mean(persona))], dim=-1))
+        psi_mean = self.feature_critic(torch.cat([b.obs, omega.squash(omega.mean(persona))], dim=-1))
         _, ret_mean = gae(b.features, psi_mean, b.done, cfg.gamma, cfg.gae_lambda)
         prefer = preference_advantage(
             (b.persona_w * ret_mean).sum(dim=-1), (b.persona_w * psi_mean).sum(dim=-1), b.group
@@ -390,7 +398,7 @@ class SFDPO(Algorithm):
         prep = Prepared(
             persona=persona,
             z=z,
-            omega_logp=self.omega.log_prob(persona, z),
+            omega_logp=omega.log_prob(persona, z),
             x=x,
             w=w,
             psi=psi,
@@ -434,7 +442,9 @@ class SFDPO(Algorithm):
         cfg = self.config
         # Omega's weights with gradient through the re-parameterised draw: equal to the weights the
         # agents drove with, so the derivative is taken where the batch was sampled (the mean would
-        # differentiate at weights nobody drove with), and it reaches the std too.
+        # differentiate at weights nobody drove with), and it reaches the std too. (With a batch one
+        # update stale, overlap_sampling, they are the current Omega's for the same noise: the
+        # derivative is taken at the parameters being updated.)
         w = self.omega.weights(self.omega.sample(prep.persona, b.context), b.persona_w)
         # The inner step is the object level's L^P: A^P normalised, here over the inner rows and
         # with gradient through their mean and std.
@@ -561,10 +571,14 @@ class SFDPO(Algorithm):
             self.config.epochs = epochs
 
     # --- the iteration ----------------------------------------------------------------------------
-    def update(self, batch: RolloutBatch) -> dict[str, float]:
+    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
         cfg = self.config
         b = self.check_batch(batch)
-        prep = self.prepare(b)
+        behaviour = None
+        if behaviour_actor is not None:  # the batch's Omega, one update older than this one
+            behaviour = copy.deepcopy(self.omega)
+            behaviour.load_state_dict(behaviour_actor["omega"])
+        prep = self.prepare(b, behaviour)
         stats = self.meta_update(b, prep)
 
         # Object level on the weights the agents drove with: the policy's input is Omega's action,

@@ -93,6 +93,11 @@ class TrainConfig:
         minimum=0,
     )
     validate_every: int = option(5, "iterations between validations", minimum=1)
+    overlap_sampling: bool = option(
+        False,
+        "the workers sample the next batch while the learner updates on this one, with the weights from "
+        "before the update: every batch one update stale (README, Performance; experiments/README.md)",
+    )
 
     def validate(self) -> None:
         check(self)
@@ -292,11 +297,10 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
     empty_iterations = 0  # in a row: workers that die at once every time have a cause to fix
     try:
         tensorboard = TensorBoardLog(out, resumed_at=env_steps if resume else None)
-        while env_steps < config.steps:
-            share = -(-config.steps_per_iteration // config.workers)
-            algorithm.set_progress(env_steps / config.steps)  # schedules (the std's), before sampling
-            actor = algorithm.actor_state_dict()
-            tasks = [
+        share = -(-config.steps_per_iteration // config.workers)
+
+        def sampling_tasks(iteration: int, actor: dict[str, Any]) -> list[Task]:
+            return [
                 Task(
                     actor,
                     share,
@@ -305,7 +309,18 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                 )
                 for w in range(config.workers)
             ]
-            episodes, sample_wall = pool.collect(tasks)
+
+        # overlap_sampling: the weights the workers are sampling the next batch with (a copy: the
+        # update goes on in place), submitted before this iteration's update; None while nothing is.
+        stale_actor: dict[str, Any] | None = None
+        while env_steps < config.steps:
+            algorithm.set_progress(env_steps / config.steps)  # schedules (the std's), before sampling
+            if stale_actor is None:
+                behaviour = None  # the current weights sample the batch
+                episodes, sample_wall = pool.collect(sampling_tasks(iteration, algorithm.actor_state_dict()))
+            else:  # submitted during the last update
+                behaviour, stale_actor = stale_actor, None
+                episodes, sample_wall = pool.gather()
             if not episodes:
                 empty_iterations += 1
                 if empty_iterations >= MAX_EMPTY_ITERATIONS:
@@ -329,10 +344,19 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             if overlapped:
                 validated = snapshot()
                 pool.submit(_validation_tasks(validated["actor"], config))
+            elif config.overlap_sampling and not last:
+                # The workers sample the next batch with the weights before this update (the std at
+                # the next batch's progress), while the learner updates. An iteration that validates
+                # keeps its workers for that, and the next one samples after the update.
+                algorithm.set_progress((env_steps + new_env_steps) / config.steps)
+                stale_actor = copy.deepcopy(algorithm.actor_state_dict())
+                pool.submit(sampling_tasks(iteration + 1, stale_actor))
+                algorithm.set_progress(env_steps / config.steps)
             batch = to_batch(episodes)
             update_start = time.perf_counter()
             updating = True  # Ctrl-C now would leave a half-updated learner: latest.pt keeps the last whole one
-            stats = algorithm.update(batch)
+            # behaviour: the weights that sampled the batch where they are not the current ones.
+            stats = algorithm.update(batch, behaviour_actor=behaviour)
             algorithm.after_update()
             updating = False
             update_s = time.perf_counter() - update_start
