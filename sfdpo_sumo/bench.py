@@ -24,6 +24,8 @@
   wall time from the end of the first iteration (which also starts the workers) to the end;
   train_time_split: where that time went (progress.csv's sample_s, update_s, validate_s, the rest).
 - train_efficiency: train_e2e_agent_steps_per_s / sumo_bound_agent_steps_per_s.
+- train_e2e_overlapped_agent_steps_per_s, train_efficiency_overlapped: the same training run with
+  the trainer's overlap_sampling (the next batch sampled during each update, one update stale).
 """
 
 from __future__ import annotations
@@ -248,11 +250,16 @@ def run_bench(
     # third within minutes, and a bound from the bench's first minute made the efficiency follow it.
     before, replayed_before = _bare_replays(scenario, seed, options, recordings)
     result.update(_train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS))
+    overlapped = _train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS, overlap_sampling=True)
     after, replayed_after = _bare_replays(scenario, seed, options, recordings)
     result["sumo_bound_agent_steps_per_s"] = TRAIN_WORKERS * 2 * sum(agents) / (before + after)
     result["sumo_bound_before_after"] = [TRAIN_WORKERS * sum(agents) / wall for wall in (before, after)]
     result["bound_replay_vehicles_mean"] = float(np.mean(replayed_before + replayed_after))
     result["train_efficiency"] = result["train_e2e_agent_steps_per_s"] / result["sumo_bound_agent_steps_per_s"]
+    result["train_e2e_overlapped_agent_steps_per_s"] = overlapped["train_e2e_agent_steps_per_s"]
+    result["train_efficiency_overlapped"] = (
+        overlapped["train_e2e_agent_steps_per_s"] / result["sumo_bound_agent_steps_per_s"]
+    )
     return result
 
 
@@ -350,9 +357,12 @@ def _growth_agents(scenario: str, seed: int, seconds: float, options: dict) -> l
     return rows
 
 
-def _train_end_to_end(scenario: str, options: dict, workers: int, steps: int) -> dict[str, Any]:
-    """A real SFDPO training run (the trainer's defaults, `steps` env steps): its throughput from the
-    end of the first iteration on, and where that time went by progress.csv's split."""
+def _train_end_to_end(
+    scenario: str, options: dict, workers: int, steps: int, overlap_sampling: bool = False
+) -> dict[str, Any]:
+    """A real SFDPO training run (the trainer's defaults, `steps` env steps, or with its
+    overlap_sampling): its throughput from the end of the first iteration on, and where that time
+    went by progress.csv's split (which overlap_sampling's rows do not add up to)."""
     import csv
     import tempfile
 
@@ -360,7 +370,13 @@ def _train_end_to_end(scenario: str, options: dict, workers: int, steps: int) ->
 
     with tempfile.TemporaryDirectory(prefix="sfdpo-bench-") as folder:
         config = TrainConfig(
-            scenario=scenario, algo="sfdpo", steps=steps, workers=workers, out=folder, env_options=dict(options)
+            scenario=scenario,
+            algo="sfdpo",
+            steps=steps,
+            workers=workers,
+            out=folder,
+            env_options=dict(options),
+            overlap_sampling=overlap_sampling,
         )
         train(config, progress=False)
         with (Path(folder) / "progress.csv").open(newline="") as handle:
