@@ -20,7 +20,7 @@ from sfdpo_sumo.train.policy import CheckpointPolicy
 
 
 def test_bench_replay_reproduces_the_recorded_traffic() -> None:
-    from sfdpo_sumo.bench import _env_episode, _raw_episode
+    from sfdpo_sumo.bench import _bare_replays, _env_episode, _raw_episode
 
     env = make_env("crossing", seed=0, horizon=60.0, av_depart_window=(0.0, 20.0))
     try:
@@ -32,6 +32,11 @@ def test_bench_replay_reproduces_the_recorded_traffic() -> None:
     assert wall > 0 and sim == pytest.approx(raw_sim) and raw_wall > 0 and cpu > 0 and raw_cpu > 0
     assert len(recording) == len(vehicles) and max(agents) > 0
     assert counts == vehicles  # the same SUMO commands give the same vehicles at every decision
+    # The bound's replays around the training run: the same recording on a fresh env
+    replay_wall, replayed = _bare_replays(
+        "crossing", 3, {"horizon": 60.0, "av_depart_window": (0.0, 20.0)}, [recording]
+    )
+    assert replay_wall > 0 and replayed == vehicles
 
 
 def test_bench_growth_in_agents_counts_agents_and_their_decisions(monkeypatch) -> None:
