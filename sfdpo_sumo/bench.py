@@ -16,7 +16,7 @@
 - sumo_bound_agent_steps_per_s: what the bare loop above delivers, in agent-decisions per second
   (the agents the env episodes had at each decision, over the bare loop's wall time), times
   TRAIN_WORKERS: the most a training run with that many workers could get out of SUMO. Measured by
-  replaying the same recorded episodes right before and right after the training run below
+  replaying the same recorded episodes right before and right after the two training runs below
   (sumo_bound_before_after: each alone; bound_replay_vehicles_mean: the vehicles those replays read,
   vehicles_mean when they are faithful).
 - train_e2e_agent_steps_per_s: a real SFDPO training run with TRAIN_WORKERS workers, every phase
@@ -245,9 +245,9 @@ def run_bench(
         result["train_agent_steps_per_s_2w_ray"] = _sampling_throughput(scenario, 2, options, backend="ray")
     except ImportError:
         result["train_agent_steps_per_s_2w_ray"] = None
-    # Last: the training run sets this process's torch threads and logging as a run does. Its bound
-    # is the bare loop replayed right before and right after it: this machine's speed drifts by a
-    # third within minutes, and a bound from the bench's first minute made the efficiency follow it.
+    # Last: the training runs set this process's torch threads and logging as a run does. Their
+    # bound is the bare loop replayed right before and right after them: this machine's speed drifts
+    # by a third within minutes, and a bound from the bench's first minute made the efficiency follow it.
     before, replayed_before = _bare_replays(scenario, seed, options, recordings)
     result.update(_train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS))
     overlapped = _train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS, overlap_sampling=True)
