@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 from sfdpo_sumo.cache import configure_numba_cache
 
@@ -15,12 +16,18 @@ __version__ = "0.1.0"
 
 
 def make_env(scenario: str, seed: int | None = None, **options: Any) -> SumoDrivingEnv:
-    """Return the PettingZoo ParallelEnv for a scenario (a name under networks/ or a path).
+    """Return the PettingZoo ParallelEnv for a scenario (a name under networks/ or a path), or for a
+    mix of them, "crossing+grid+corridor", whose every episode drives one (env/scenario_mix.py).
 
     Imported lazily so that `import sfdpo_sumo` never starts SUMO or loads libsumo.
     """
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
+    from sfdpo_sumo.env.scenario_mix import ScenarioMix
+    from sfdpo_sumo.scenario import scenario_names
 
+    names = scenario_names(str(scenario)) if isinstance(scenario, (str, Path)) else [scenario]
+    if len(names) > 1:
+        return cast("SumoDrivingEnv", ScenarioMix(names, seed=seed, **options))
     return SumoDrivingEnv(scenario, seed=seed, **options)
 
 

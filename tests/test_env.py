@@ -487,7 +487,8 @@ def test_the_shield_holds_avs_before_the_line_not_just_past_it():
 
 
 def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction():
-    """speedMode: the shield adds SUMO's safe speed (bit 0) unless shield_safe_speed is off;
+    """speedMode: the shield adds SUMO's braking for red lights (bit 4), and its safe speed (bit 0)
+    unless shield_safe_speed is off;
     shield_inside_foes clears bit 5, so SUMO keeps an AV from driving into a vehicle already inside
     the junction, while foes still approaching stay the learner's (bit 3 off throughout)."""
     from sfdpo_sumo.errors import UserError
@@ -495,9 +496,9 @@ def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction(
 
     expected = {
         (False, False, True): 0b100110,
-        (True, False, True): 0b100111,
-        (True, True, True): 0b000111,
-        (True, False, False): 0b100110,
+        (True, False, True): 0b110111,
+        (True, True, True): 0b010111,
+        (True, False, False): 0b110110,
     }
     assert AV_SPEED_MODE == expected[False, False, True]
     for (shielded, inside, safe_speed), mode in expected.items():

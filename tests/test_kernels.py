@@ -99,7 +99,10 @@ def random_traffic(rng: np.random.Generator, n: int, movements: int) -> tuple[Si
         dist_to_entry=rng.uniform(0.0, 80.0, n),
         dist_to_exit=rng.uniform(5.0, 120.0, n),
         speed_limit=rng.uniform(8.0, 15.0, n),
+        # Some approach a light: green (with or without priority), amber or red; -1 none.
+        signal_state=np.where(rng.random(n) < 0.5, rng.integers(0, 3, n), -1).astype(np.int64),
     )
+    view.signal_priority = (view.signal_state == 0) & (rng.random(n) < 0.5)
     view.dist_to_entry[view.in_junction] = 0.0
     # Some wait at their stop line: the only place where the held pace's 1 m/s floor reaches the line
     # sooner than full acceleration from rest would (the shield's coordination takes the earlier).
@@ -192,8 +195,15 @@ def reference_neighbourhood(
             np.array([go(d, j) if move[j] >= 0 else np.inf for j, d in enumerate(other_to)]),
         )
 
+    # Held back by a red or amber it can still stop for (at 4.5 m/s^2): not in anyone's way.
+    held = (view.signal_state >= 1) & ~view.in_junction & (view.dist_to_entry >= state.speed**2 / (2 * 4.5))
+
     def foes(i: int, j: np.ndarray) -> np.ndarray:
-        return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]]
+        return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]] & ~held[j]
+
+    def gives_way(i: int, j: np.ndarray) -> np.ndarray:
+        """A priority green gives way to no one; otherwise to a priority green, or by the matrix."""
+        return ~view.signal_priority[i] & (view.signal_priority[j] | must_yield[move[i], move[j]])
 
     per_slot = {
         "rows": np.full((a, k), -1),
@@ -258,7 +268,7 @@ def reference_neighbourhood(
             row["rel_forward_speed"][i, slot], row["rel_left_speed"][i, slot] = relative_velocity
             row["heading_cos"][i, slot], row["heading_sin"][i, slot] = frame @ heading[j]
             row["conflict"][i, slot] = conflicting
-            row["has_right_of_way"][i, slot] = conflicting and must_yield[move[ego], move[j]]
+            row["has_right_of_way"][i, slot] = conflicting and bool(gives_way(ego, np.array([j]))[0])
             if conflicting and meet[j]:
                 row["pet"][i, slot] = encroachment[j]
             row["ahead_in_lane"][i, slot] = ahead
@@ -268,7 +278,7 @@ def reference_neighbourhood(
                 row["ttc"][i, slot] = max(d[j] - VEHICLE_LENGTH, 0.0) / closing
         # Gap acceptance over every conflicting vehicle, however far.
         foe = foes(ego, others) & (others != ego) & meet
-        yield_to = foe & must_yield[move[ego], move]
+        yield_to = foe & gives_way(ego, others)
         for prefix, chosen in (("conflict", foe), ("yield", yield_to)):
             if chosen.any():
                 per_agent[f"{prefix}_time"][i] = other_arrival[chosen].min()
@@ -355,6 +365,8 @@ def test_neighbourhood_of_a_simple_scene() -> None:
         dist_to_entry=np.full(3, np.inf),
         dist_to_exit=np.full(3, np.inf),
         speed_limit=np.full(3, 13.9),
+        signal_state=np.full(3, -1, np.int64),
+        signal_priority=np.zeros(3, bool),
     )
     none = np.zeros((1, 1), bool)
     near = neighbourhood(state, view, np.array([0]), 3, 50.0, none, none, 2.6)
@@ -392,6 +404,8 @@ def test_conflict_zones_of_a_simple_scene(other_into_path: float) -> None:
         dist_to_entry=np.array([12.0, 0.0]),
         dist_to_exit=np.array([32.0, 20.0 - other_into_path]),
         speed_limit=np.full(2, 13.9),
+        signal_state=np.full(2, -1, np.int64),
+        signal_priority=np.zeros(2, bool),
     )
     conflicts = np.zeros((3, 3), bool)
     conflicts[0, 1] = conflicts[1, 0] = True

@@ -181,7 +181,7 @@ def test_signals_are_observed_and_red_light_running_counts(tmp_path):
         for seed in (0, 1):
             observations, _ = env.reset(seed=seed)
             while env.agents:
-                seen_red |= any(o[EGO["signal_red"]] > 0 for o in observations.values())
+                seen_red |= any(o[EGO["signal_stop"]] > 0 for o in observations.values())
                 observations, *_ = env.step(constant((1.0, 0.0))(observations))
             violations += env.episode_metrics()["red_light_violations"]
     finally:
@@ -191,6 +191,35 @@ def test_signals_are_observed_and_red_light_running_counts(tmp_path):
     env = make_env("corridor", av_control="sumo")
     try:
         assert run_episode(env, constant((0.0, 0.0)), seed=0)["red_light_violations"] == 0
+    finally:
+        env.close()
+
+
+def test_the_shield_holds_full_throttle_avs_at_red_and_amber():
+    """With the safety shield, AVs that ask for full throttle all the way still stop for every red
+    and for every amber they can stop for: none enters against red."""
+    env = make_env("corridor", safety_shield=True)
+    try:
+        for seed in (0, 1):
+            metrics = run_episode(env, constant((1.0, 0.0)), seed=seed)
+            assert metrics["red_light_violations"] == 0, seed
+            assert metrics["n_av"] == 8
+    finally:
+        env.close()
+
+
+def test_a_red_run_counts_once_per_light():
+    """A bare AV at full throttle counts each light it enters against red once: never more runs
+    than lights on its route, and as many as the reads show (red before the line, red inside)."""
+    env = make_env("corridor", av_count=8)
+    try:
+        run_episode(env, constant((1.0, 0.0)), seed=1)
+        lights_on_route = {
+            vehicle: sum(env.network.movements[m].signal >= 0 for m in movements)
+            for vehicle, movements in env.vehicle_movements().items()
+        }
+        for record in env.vehicle_records():
+            assert record["red_light_violations"] <= lights_on_route[record["vehicle_id"]]
     finally:
         env.close()
 

@@ -29,18 +29,20 @@ from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, priority_c
 from sfdpo_sumo.env.junction_statistics import count_junctions
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, neighbourhood
 from sfdpo_sumo.env.observations import build_observations, observation_size
+from sfdpo_sumo.env.signals import MovementSignals
 from sfdpo_sumo.env.traffic import Traffic, TrafficView
 from sfdpo_sumo.metrics.episode import episode_metrics
 from sfdpo_sumo.scenario import FEATURES, Scenario, Settings, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
 from sfdpo_sumo.sim.kernel import (
+    AV_LANE_CHANGE_MODE,
     AV_SPEED_MODE,
     IGNORE_FOES_INSIDE_BIT,
     OUTPUT_KINDS,
-    RED,
+    RED_LIGHT_BIT,
     SAFE_SPEED_BIT,
-    SIGNAL_STATES,
     STANDING_SPEED,
+    STRATEGIC_LANE_CHANGE_BIT,
     YELLOW,
     Collision,
     SumoKernel,
@@ -119,10 +121,11 @@ class SumoDrivingEnv(ParallelEnv):
             signal_ids=self.network.signal_ids,
             leader_range=s.observation_radius,
             av_speed_mode=av_speed_mode(s),
+            av_lane_change_mode=AV_LANE_CHANGE_MODE
+            | (STRATEGIC_LANE_CHANGE_BIT if s.safety_shield and s.shield_lane_choice else 0),
         )
         self.traffic = Traffic(self.network)
-        self._signal_links = [(m.signal, m.signal_link) for m in self.network.movements]
-        self._signal_codes = np.full(len(self.network.movements), -1, dtype=np.int64)
+        self._signals = MovementSignals(self.network, self.scenario.signals.running)
         self.deadlocks = DeadlockDetector(len(self.network.junction_ids), s.deadlock_time, s.deadlock_radius)
         self._persona_weights = np.array([p.weights for p in self.scenario.personas])
         probabilities = np.array([p.probability for p in self.scenario.personas])
@@ -272,6 +275,11 @@ class SumoDrivingEnv(ParallelEnv):
         if s.time_cost:  # every second in the network costs, standing ones included
             for agent_features in features.values():
                 agent_features[PROGRESS] -= s.time_cost * s.decision_interval
+        if s.red_light_cost and now.view.ran_red.size:  # entering against red costs, shield or not
+            for row in now.view.ran_red.tolist():
+                agent = now.vehicles.ids[row]
+                if agent in features:
+                    features[agent][SAFETY] -= s.red_light_cost
         if s.shield_cost:  # the decision the shield changed costs its agent, crash or not
             for agent, charge in self._shield_charge.items():
                 if agent in features:
@@ -535,10 +543,9 @@ class SumoDrivingEnv(ParallelEnv):
         """Read every vehicle, derive the traffic view, and count this step's junction statistics and
         deadlocks."""
         state = self.kernel.read()
-        view = self.traffic.view(state, self._movement_signals() if self.network.signal_ids else None)
-        standing_for = view.standing_for
-        if self.network.signal_ids:  # waiting at a red (or yellow) light is the signal's doing, not a deadlock
-            standing_for = np.where((view.signal_state >= YELLOW) & ~view.in_junction, 0.0, standing_for)
+        signals = self._signals.read(self.kernel.signal_states(), state.time) if self.network.signal_ids else None
+        view = self.traffic.view(state, signals)
+        standing_for = view.standing_for  # a wait at red is not counted (env/traffic.py)
         # Per junction: vehicles that crossed it, and the queue standing within deadlock_radius of it
         # (junction_records), and the vehicles stuck there (the deadlock detector's), in one pass.
         stuck = count_junctions(
@@ -567,14 +574,6 @@ class SumoDrivingEnv(ParallelEnv):
             stuck_per_junction=stuck,
         )
         return StepState(state, view, state.rows)
-
-    def _movement_signals(self) -> np.ndarray:
-        """GREEN / YELLOW / RED for every movement under a traffic light now, -1 for the others."""
-        states = self.kernel.signal_states()
-        codes = self._signal_codes
-        for i, (signal, link) in enumerate(self._signal_links):
-            codes[i] = SIGNAL_STATES.get(states[signal][link], RED) if signal >= 0 else -1
-        return codes
 
     def _observe_new(self, now: StepState, newcomers: list[str]) -> tuple[Observations, Infos]:
         """First observations of AVs that just entered (they become the agents), with empty features."""
@@ -638,6 +637,8 @@ class SumoDrivingEnv(ParallelEnv):
         )
         if self.settings.safety_shield:
             go_pet = np.array([self._shield_go_pet.get(a, np.inf) for a in live])
+            # A red or amber light holds an AV that can still stop before it, as a gap too tight does.
+            go_pet[(view.signal_state[r] >= YELLOW) & ~view.in_junction[r]] = -np.inf
             # To the line: inside the junction, braking for one vehicle left AVs standing in the
             # paths of others (gridlock, experiments/README.md).
             room = np.where(view.in_junction[r], np.inf, view.dist_to_entry[r])
@@ -697,6 +698,7 @@ class SumoDrivingEnv(ParallelEnv):
             self.network.must_yield,
             self._accel_max,
             self._zones,
+            self._decel,
         )
 
     def _observations(self, now: StepState, rows: np.ndarray, near: Neighbourhood | None) -> np.ndarray:
@@ -807,11 +809,12 @@ class SumoDrivingEnv(ParallelEnv):
 
 
 def av_speed_mode(settings: Settings) -> int:
-    """The AVs' SUMO speedMode: physical bounds only, and with the safety shield SUMO's safe speed
-    behind the leader (unless shield_safe_speed is off), and with shield_inside_foes its care for
-    vehicles already in the junction."""
+    """The AVs' SUMO speedMode: physical bounds only, and with the safety shield SUMO's braking for
+    red lights, its safe speed behind the leader (unless shield_safe_speed is off), and with
+    shield_inside_foes its care for vehicles already in the junction."""
     mode = AV_SPEED_MODE
     if settings.safety_shield:
+        mode |= RED_LIGHT_BIT
         if settings.shield_safe_speed:
             mode |= SAFE_SPEED_BIT
         if settings.shield_inside_foes:

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from sfdpo_sumo.env.traffic import TrafficView
-from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.kernel import YELLOW, VehicleState
 
 VEHICLE_LENGTH = 5.0  # m, subtracted from centre distances for gaps (SUMO's default passenger car)
 CLOSING_MIN = 0.1  # m/s; slower closing is not a threat (TTC stays inf)
@@ -101,9 +101,12 @@ def neighbourhood(
     must_yield: np.ndarray,
     accel_max: float,
     zones: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
+    decel: float = 4.5,
 ) -> Neighbourhood:
     """conflicts, must_yield: [M + 1, M + 1] movement foes, and who gives way to whom (RoadNetwork);
-    accel_max: the agents' (AV type's) acceleration, for the "go now" PETs; zones: RoadNetwork's
+    at a traffic light the light decides instead (`_signal_rules`); decel: the braking (m/s^2) that
+    tells whether a vehicle can still stop for its red; accel_max: the agents' (AV type's)
+    acceleration, for the "go now" PETs; zones: RoadNetwork's
     (path_length, path_speed, zone_entry, zone_exit), so that PETs are taken where two paths meet. None: over the
     whole junction (a vehicle counts as in the way from its entry until its front leaves)."""
     if zones is None:
@@ -130,6 +133,9 @@ def neighbourhood(
         conflicts,
         must_yield,
         float(accel_max),
+        view.signal_state,
+        view.signal_priority,
+        float(decel),
         zones is not None,
         path_length,
         path_speed,
@@ -183,6 +189,32 @@ def go_time(distance, before, speed, accel, top, top_inside):
 
 
 @njit(cache=True)
+def _held_by_light(signal_state, in_junction, dist_to_entry, speed, decel):
+    """Vehicles that a red or amber holds short of their junction: they can still stop before it."""
+    held = np.zeros(signal_state.size, np.bool_)
+    for j in range(signal_state.size):
+        if signal_state[j] >= YELLOW and not in_junction[j]:
+            held[j] = dist_to_entry[j] >= speed[j] * speed[j] / (2.0 * decel)
+    return held
+
+
+@njit(cache=True)
+def _in_conflict(ego_move, other_move, other_held, conflicts):
+    """Paths that cross in the junction (SUMO's foe matrix), unless the other's light holds it back."""
+    return ego_move >= 0 and other_move >= 0 and conflicts[ego_move, other_move] and not other_held
+
+
+@njit(cache=True)
+def _gives_way(ego_move, other_move, ego_priority, other_priority, must_yield):
+    """Ego must give way to the other: at a light, a priority green ("G") gives way to no one and a
+    permissive one to a priority green; elsewhere, and between two permissive greens, the
+    junction's right-of-way matrix."""
+    if ego_priority:
+        return False
+    return other_priority or must_yield[ego_move, other_move]
+
+
+@njit(cache=True)
 def _neighbourhood(
     x,
     y,
@@ -203,6 +235,9 @@ def _neighbourhood(
     conflicts,
     must_yield,
     accel_max,
+    signal_state,
+    signal_priority,
+    decel,
     use_zones,
     path_length,
     path_speed,
@@ -240,6 +275,7 @@ def _neighbourhood(
         into_path[j] = path_length[movement[j]] - dist_to_exit[j] if known else 0.0
         pace_inside[j] = max(min(speed[j], path_speed[movement[j]]), 1.0) if known else pace[j]
         before[j] = max(-into_path[j], 0.0)
+    held = _held_by_light(signal_state, in_junction, dist_to_entry, speed, decel)
     pet_with = np.full(n, np.inf)  # ego's PET with each vehicle (this agent's row; inf: no conflict)
     start_with = np.full(n, np.inf)  # its go-now PET with each it gives way to, that one going now too
 
@@ -285,7 +321,7 @@ def _neighbourhood(
             pet_with[j] = np.inf
             start_with[j] = np.inf
             # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
-            if j != ego and ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]:
+            if j != ego and _in_conflict(ego_move, movement[j], held[j], conflicts):
                 other_move = movement[j]
                 other_arrival, other_clearance = arrival[j], clearance[j]
                 other_go_arrival = (
@@ -319,7 +355,7 @@ def _neighbourhood(
                 conflict_go_pet[i] = min(conflict_go_pet[i], go_encroachment)
                 if in_junction[j]:
                     inside_go_pet[i] = min(inside_go_pet[i], go_encroachment)
-                if must_yield[ego_move, other_move]:
+                if _gives_way(ego_move, other_move, signal_priority[ego], signal_priority[j], must_yield):
                     yield_time[i] = min(yield_time[i], other_arrival)
                     yield_inside[i] |= in_junction[j]
                     yield_pet[i] = min(yield_pet[i], encroachment)
@@ -330,7 +366,7 @@ def _neighbourhood(
         for i2 in range(a):
             other = agent_rows[i2]
             agent_distance[i, i2] = 0.0 if i2 == i else distance[other]
-            agent_conflict[i, i2] = ego_move >= 0 and movement[other] >= 0 and conflicts[ego_move, movement[other]]
+            agent_conflict[i, i2] = _in_conflict(ego_move, movement[other], held[other], conflicts)
             agent_yield_start_pet[i, i2] = start_with[other]
         to_ego_frame = heading[ego].conjugate()
         # K nearest, nearest first, by selection (K is small); ties go to the lower row.
@@ -352,11 +388,13 @@ def _neighbourhood(
             forward[i, slot], left[i, slot] = relative.real, relative.imag
             rel_forward[i, slot], rel_left[i, slot] = relative_velocity.real, relative_velocity.imag
             heading_cos[i, slot], heading_sin[i, slot] = relative_heading.real, relative_heading.imag
-            conflicting = ego_move >= 0 and movement[j] >= 0 and conflicts[ego_move, movement[j]]
+            conflicting = _in_conflict(ego_move, movement[j], held[j], conflicts)
             same_lane = road_code[ego] == road_code[j] and lane_index[ego] == lane_index[j]
             ahead = same_lane and relative.real > 0
             conflict[i, slot] = conflicting
-            has_right_of_way[i, slot] = conflicting and must_yield[ego_move, movement[j]]
+            has_right_of_way[i, slot] = conflicting and _gives_way(
+                ego_move, movement[j], signal_priority[ego], signal_priority[j], must_yield
+            )
             pet[i, slot] = pet_with[j]
             ahead_in_lane[i, slot] = ahead
             relevant[i, slot] = conflicting or ahead

@@ -16,13 +16,14 @@ from numba import njit
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.scenario import MAX_WEIGHT
-from sfdpo_sumo.sim.kernel import RED, YELLOW, VehicleState
+from sfdpo_sumo.sim.kernel import YELLOW, VehicleState
 
 SPEED_SCALE = 20.0  # m/s
 ACCEL_SCALE = 5.0  # m/s^2
 JUNCTION_DISTANCE_SCALE = 100.0  # m
 TTC_OBSERVED = 10.0  # s; longer times to collision read as 1 (no threat)
 TIME_SCALE = 10.0  # s; times to reach a junction, saturating at 1
+SIGNAL_HORIZON = 30.0  # s; a light's next switch further off than this reads as none coming
 GAP_ENCODINGS = ("linear", "tanh")
 # The "tanh" encoding's scales: tanh(x / scale) has its steepest slope where the decision flips.
 PET_TANH_SCALE = 2.0  # s
@@ -46,8 +47,8 @@ EGO_FIELDS = (
     "leader_closing_speed",
     "min_ttc",
     "signal_distance",
-    "signal_yellow",
-    "signal_red",
+    "signal_switch_soon",
+    "signal_stop",
     "time_to_entry",
     "conflict_time_to_entry",
     "conflict_in_junction",
@@ -96,8 +97,8 @@ EGO_LEADER_GAP = EGO["leader_gap"]
 EGO_LEADER_CLOSING_SPEED = EGO["leader_closing_speed"]
 EGO_MIN_TTC = EGO["min_ttc"]
 EGO_SIGNAL_DISTANCE = EGO["signal_distance"]
-EGO_SIGNAL_YELLOW = EGO["signal_yellow"]
-EGO_SIGNAL_RED = EGO["signal_red"]
+EGO_SIGNAL_SWITCH_SOON = EGO["signal_switch_soon"]
+EGO_SIGNAL_STOP = EGO["signal_stop"]
 EGO_TIME_TO_ENTRY = EGO["time_to_entry"]
 EGO_CONFLICT_TIME_TO_ENTRY = EGO["conflict_time_to_entry"]
 EGO_CONFLICT_IN_JUNCTION = EGO["conflict_in_junction"]
@@ -169,6 +170,7 @@ def build_observations(
         view.dist_to_goal,
         view.signal_state,
         view.signal_distance,
+        view.signal_switch,
         view.is_av,
         near.rows,
         near.present,
@@ -233,6 +235,7 @@ def _observations(
     dist_to_goal,
     signal_state,
     signal_distance,
+    signal_switch,
     is_av,
     neighbour_rows,
     present,
@@ -303,8 +306,10 @@ def _observations(
         row[EGO_LEADER_CLOSING_SPEED] = leader_closing[i] / SPEED_SCALE
         row[EGO_MIN_TTC] = min_ttc / TTC_OBSERVED
         row[EGO_SIGNAL_DISTANCE] = signal_distance[r] / JUNCTION_DISTANCE_SCALE  # inf (no light ahead) clips to 1
-        row[EGO_SIGNAL_YELLOW] = signal_state[r] == YELLOW
-        row[EGO_SIGNAL_RED] = signal_state[r] == RED
+        # How soon the light next turns between go and stop: 1 now, 0 in SIGNAL_HORIZON s or more (or
+        # no light); and whether it says stop now (red, or an amber the AV must stop for if it can).
+        row[EGO_SIGNAL_SWITCH_SOON] = max(1.0 - signal_switch[r] / SIGNAL_HORIZON, 0.0)
+        row[EGO_SIGNAL_STOP] = signal_state[r] >= YELLOW
         # Gap acceptance: when ego reaches its junction, and when the soonest conflicting vehicle does.
         row[EGO_TIME_TO_ENTRY] = (0.0 if in_junction[r] else dist_to_entry[r] / max(speed[r], 1.0)) / TIME_SCALE
         row[EGO_CONFLICT_TIME_TO_ENTRY] = conflict_time[i] / TIME_SCALE

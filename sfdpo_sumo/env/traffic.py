@@ -19,7 +19,7 @@ from numba import njit
 
 from sfdpo_sumo.env.routes import DIRECTION, ENTRY, EXIT, JUNCTION, LANES, MOVEMENT, RoutePlans
 from sfdpo_sumo.scenario.network import RoadNetwork
-from sfdpo_sumo.sim.kernel import RED, STANDING_SPEED, VehicleState
+from sfdpo_sumo.sim.kernel import GREEN, RED, STANDING_SPEED, VehicleState
 
 
 class TrafficView(NamedTuple):
@@ -38,10 +38,13 @@ class TrafficView(NamedTuple):
     dist_to_exit: np.ndarray
     dist_to_goal: np.ndarray
     speed_limit: np.ndarray  # m/s on the current edge (the network's highest inside junctions)
-    standing_for: np.ndarray  # s standing still (< 0.1 m/s)
+    # s standing still (< 0.1 m/s); at a light, counted from when it let the vehicle go: a queue
+    # waiting at red is the signal's doing, not a standstill (the deadlock detector's clock)
+    standing_for: np.ndarray
     progress: np.ndarray  # m along the route since the previous read (0 on the first)
     previous_accel: np.ndarray  # m/s^2 at the previous read
     signal_distance: np.ndarray  # m to the next traffic light (inf: none ahead)
+    signal_switch: np.ndarray  # s until that light next changes between go and stop (inf: none)
     # integers:
     next_junction: np.ndarray  # junction index, -1 once all are crossed
     next_movement: np.ndarray  # movement index through it, -1 if none
@@ -51,6 +54,7 @@ class TrafficView(NamedTuple):
     # booleans:
     is_av: np.ndarray
     in_junction: np.ndarray
+    signal_priority: np.ndarray  # that light is a priority green ("G") for its movement now
     # of their own lengths:
     crossed_junctions: np.ndarray  # junctions some vehicle left since the last step (may repeat)
     ran_red: np.ndarray  # rows that entered a junction against red since the previous read
@@ -112,6 +116,8 @@ class Traffic:
         self._edge_lane_mask = {e: (1 << n) - 1 for e, n in network.edge_lanes.items()}
         self._top_speed = max(network.edge_speed.values())
         self._no_signals = np.zeros(0, dtype=np.int64)
+        self._no_priority = np.zeros(0, dtype=bool)
+        self._no_switch = np.zeros(0)
         self._road_code: dict[str, int] = {}
         self._road_internal = np.zeros(0, dtype=bool)
         self._road_lanes = np.zeros(0, dtype=np.int64)
@@ -170,8 +176,11 @@ class Traffic:
             self.outcome[slot] = outcome
             self.arrival[slot] = time
 
-    def view(self, state: VehicleState, movement_signal: np.ndarray | None = None) -> TrafficView:
-        """movement_signal: the signal state (GREEN/YELLOW/RED, -1 none) of every movement now."""
+    def view(
+        self, state: VehicleState, signals: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    ) -> TrafficView:
+        """signals: every movement's light now (env/signals.py MovementSignals.read): its state
+        (GREEN/YELLOW/RED, -1 none), whether it is a priority green, s until it switches."""
         n = len(state)
         slot = np.fromiter(map(self.slot_of.__getitem__, state.ids), dtype=np.int64, count=n)
         # Roads (edges, or internal lanes of junctions) get a code on first sight; their facts are arrays.
@@ -183,7 +192,9 @@ class Traffic:
                 if road not in code_of:
                     self._new_road(road)
             road_code = np.fromiter(map(code_of.__getitem__, state.road), dtype=np.int64, count=n)
-        signals = self._no_signals if movement_signal is None else movement_signal
+        movement_signal, movement_priority, movement_switch = (
+            (self._no_signals, self._no_priority, self._no_switch) if signals is None else signals
+        )
         plans = self.plans
         floats, integers, booleans, crossed, ran_red = _derive(
             state.time,
@@ -199,8 +210,10 @@ class Traffic:
             self.plan,
             (self._road_internal, self._road_lanes, self._road_speed),  # a RoadTable
             (plans.length, plans.exit, plans.crossing_where, plans.crossing_what),  # a PlanTable
-            signals,
-            movement_signal is not None,
+            movement_signal,
+            movement_priority,
+            movement_switch,
+            signals is not None,
             tuple(self.memory),
         )
         return TrafficView._make((slot, road_code, *floats, *integers, *booleans, crossed, ran_red))
@@ -248,6 +261,8 @@ def _derive(
     road_table,
     plan_table,
     movement_signal,
+    movement_priority,
+    movement_switch,
     signalised,
     slot_memory,
 ):
@@ -256,17 +271,20 @@ def _derive(
     roads, plans, memory = RoadTable(*road_table), PlanTable(*plan_table), SlotMemory(*slot_memory)
     n = slot.size
     # The outputs, in TrafficView's layout (the order of its fields).
-    floats = np.empty((9, n))
+    floats = np.empty((10, n))
     integers = np.empty((5, n), np.int64)
-    booleans = np.empty((2, n), np.bool_)
+    booleans = np.empty((3, n), np.bool_)
     route_pos, dist_to_entry, dist_to_exit, dist_to_goal = floats[0], floats[1], floats[2], floats[3]
     speed_limit, standing_for, progress, previous_accel = floats[4], floats[5], floats[6], floats[7]
     signal_distance = floats[8]
     signal_distance[:] = np.inf
+    signal_switch = floats[9]
+    signal_switch[:] = np.inf
     next_junction, movement, direction, lane_mask = integers[0], integers[1], integers[2], integers[3]
     signal_state = integers[4]
     signal_state[:] = -1
-    is_av, in_junction = booleans[0], booleans[1]
+    is_av, in_junction, signal_priority = booleans[0], booleans[1], booleans[2]
+    signal_priority[:] = False
     crossed = np.empty(n * plans.exit.shape[1], np.int64)  # a vehicle may leave several junctions at once
     ran_red = np.empty(n, np.int64)
     n_crossed = n_red = 0
@@ -314,6 +332,12 @@ def _derive(
             signal_state[i] = state
             if state >= 0:
                 signal_distance[i] = dist_to_entry[i]
+                signal_switch[i] = movement_switch[m]
+                signal_priority[i] = movement_priority[m]
+                if state != GREEN and not inside:  # held by the light: its standstill clock starts at green
+                    if not np.isnan(memory.standing_since[s]):
+                        memory.standing_since[s] = time
+                    standing_for[i] = 0.0
             # Entered the junction it was approaching (it is inside, or already past it), with the
             # light red at the previous read and still red now.
             was = memory.last_movement[s]

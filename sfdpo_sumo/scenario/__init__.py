@@ -10,6 +10,7 @@ from sfdpo_sumo.scenario.scenario import (
     Settings,
     known_scenarios,
     load_scenario,
+    scenario_names,
 )
 
 __all__ = [
@@ -23,4 +24,5 @@ __all__ = [
     "Settings",
     "known_scenarios",
     "load_scenario",
+    "scenario_names",
 ]

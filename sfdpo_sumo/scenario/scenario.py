@@ -54,6 +54,7 @@ PINNED_SETTINGS: dict[str, object] = {
     "shield_stop_margin": 0.0,
     "shield_inside_foes": False,
     "shield_coordination": False,
+    "shield_lane_choice": False,
 }
 
 
@@ -99,6 +100,9 @@ class Settings:
     # The safety feature on a crash (sfdpo_sumo/env/features.py). Above 2.5: SFDPO tells a crash's
     # row by safety <= -2.5 (sfdpo_sumo/algos/sfdpo.py).
     collision_penalty: float = 5.0
+    # Taken from the safety feature each time an AV enters a junction against red (env/traffic.py
+    # counts the runs). At most 1: SFDPO reads a safety feature at -2.5 or below as a crash.
+    red_light_cost: float = 1.0
     # Per second, in the safety feature, of a near miss with priority traffic: committed to the
     # junction (too close to stop, or in it) on a predicted PET under 1 s with a vehicle ego must give
     # way to (features.priority_conflict_severity). 0: no such cost.
@@ -151,6 +155,10 @@ class Settings:
     # taken the other, standing, for a car creeping at 1 m/s (experiments/README.md). One round: an
     # AV held for one the second pass holds in turn stays held this decision (cautious, not optimal).
     shield_coordination: bool = False
+    # With the shield (only), SUMO also moves an AV to a lane from which its route goes on, as it does
+    # for its own drivers (strategic lane changes; the learner's own requests come first). Without it, AVs that
+    # entered the corridor's middle edge in the lane of the other turn stood at its end (sim/kernel.py).
+    shield_lane_choice: bool = True
     # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
     # conflict zone (scenario/network.py), at each path's own speed limit inside the junction, not
     # over the whole junction at the present speed: a vehicle past that zone, or waiting short of
@@ -201,6 +209,7 @@ class Settings:
             "time_limit_margin",
             "shield_pet",
             "shield_stop_margin",
+            "red_light_cost",
         ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
@@ -209,6 +218,7 @@ class Settings:
             "safety_shield",
             "shield_inside_foes",
             "shield_coordination",
+            "shield_lane_choice",
             "conflict_zones",
             "shield_safe_speed",
             "shield_cost_scaled",
@@ -217,6 +227,8 @@ class Settings:
                 raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
         if self.shield_inside_foes and not self.safety_shield:
             raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
+        if self.red_light_cost > 1:
+            raise UserError(f"option red_light_cost={self.red_light_cost!r} must be a number from 0 to 1")
         if self.shield_cost > 1:
             raise UserError(f"option shield_cost={self.shield_cost!r} must be a number from 0 to 1")
         if self.shield_cost and not self.safety_shield:
@@ -318,6 +330,20 @@ def _is_scenario(folder: Path) -> bool:
         return "network" in _read_toml(folder / "scenario.toml")
     except ScenarioError:
         return False  # unreadable: not found by name; loading the folder itself says why
+
+
+MIX_SEPARATOR = "+"
+
+
+def scenario_names(scenario: str) -> list[str]:
+    """The scenarios a name stands for: "a+b+c" is a mix of three, anything else (a path, even one
+    with a "+" in it) is one."""
+    if MIX_SEPARATOR in scenario and not Path(scenario).exists():
+        names = [name.strip() for name in scenario.split(MIX_SEPARATOR)]
+        if not all(names):
+            raise UserError(f"scenario mix {scenario!r} has an empty name; write it as name+name+...")
+        return names
+    return [scenario]
 
 
 def find_scenario(name: str) -> Path | None:

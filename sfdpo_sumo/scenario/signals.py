@@ -34,6 +34,7 @@ class SignalPlan:
     additional_file: Path | None = None  # timed programs to load after the network; None: none needed
     replaced: list[str] = field(default_factory=list)  # lights whose hand-switched programs were replaced
     longest_red: dict[tuple[str, int], float] = field(default_factory=dict)  # (light, link) -> s
+    running: dict[str, tuple[Phase, ...]] = field(default_factory=dict)  # light -> the phases SUMO runs
 
 
 def signal_plan(network: RoadNetwork, max_phase_duration: float) -> SignalPlan:
@@ -52,6 +53,7 @@ def signal_plan(network: RoadNetwork, max_phase_duration: float) -> SignalPlan:
             running[tls_id] = phases
         else:
             running[tls_id] = programs[-1].phases  # SUMO runs the program loaded last
+    plan.running = running
     for tls_id, phases in running.items():
         for link in range(max((len(ph.state) for ph in phases), default=0)):
             plan.longest_red[(tls_id, link)] = _longest_red(phases, link)

@@ -37,12 +37,33 @@ SAFE_SPEED_BIT = 0b1
 # entered the junction (its foe leaders there, such as a left-turner waiting at its internal stop
 # point), as it does for its own drivers; foes still approaching remain the learner's (bit 3 off).
 IGNORE_FOES_INSIDE_BIT = 0b100000
+# Bit 4 on, with the env's safety shield: SUMO brakes for a red (or an amber it can stop for), as it
+# does for its own drivers, where the shield's own hold at the line came too late.
+RED_LIGHT_BIT = 0b10000
 # laneChangeMode 256: no lane changes of SUMO's own; requests from the learner are carried out,
 # avoiding only immediate collisions (bits 8-9 = 1).
 AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
+# Bits 0-1 = 1 on top, with the env's safety shield: SUMO's strategic lane changes (to a lane from
+# which the route goes on), unless they conflict with the learner's request. Without them an AV that
+# entered an edge in a lane that does not lead its way stood at the lane's end, side by side with
+# another in the mirror case, each waiting for the other's lane.
+STRATEGIC_LANE_CHANGE_BIT = 0b01
 STANDING_SPEED = 0.1  # m/s, SUMO's own threshold for "waiting"
 GREEN, YELLOW, RED = 0, 1, 2
-SIGNAL_STATES = {"G": GREEN, "g": GREEN, "s": GREEN, "y": YELLOW, "Y": YELLOW, "r": RED, "R": RED, "u": RED}
+# SUMO's link states: "G" priority green, "g" green that gives way, "s" go after a stop, "o"/"O" a
+# light blinking or off (the junction's own right of way), amber, red, "u" red-amber.
+SIGNAL_STATES = {
+    "G": GREEN,
+    "g": GREEN,
+    "s": GREEN,
+    "o": GREEN,
+    "O": GREEN,
+    "y": YELLOW,
+    "Y": YELLOW,
+    "r": RED,
+    "R": RED,
+    "u": RED,
+}
 OUTPUT_KINDS = ("tripinfo", "ssm", "fcd", "statistic")  # the files an output_dir gets, besides collisions
 Collision = tuple[str, str, str, float]  # (collider, victim, SUMO's collision type, time)
 
@@ -106,6 +127,7 @@ class SumoKernel:
         ssm_ttc: float = 3.0,
         leader_range: float = 100.0,
         av_speed_mode: int = AV_SPEED_MODE,
+        av_lane_change_mode: int = AV_LANE_CHANGE_MODE,
         output_kinds: Sequence[str] = OUTPUT_KINDS,
     ) -> None:
         self.net_file = Path(net_file)
@@ -121,6 +143,7 @@ class SumoKernel:
         self.output_kinds = tuple(kind for kind in OUTPUT_KINDS if kind in output_kinds)  # those an output_dir gets
         self.ssm_ttc = ssm_ttc
         self.av_speed_mode = av_speed_mode
+        self.av_lane_change_mode = av_lane_change_mode
         self._prefix = f"pid{os.getpid()}_"
         self.extra_args = list(extra_args)
         self._backend = load_backend(backend)  # the module: start, constants, exceptions
@@ -413,10 +436,14 @@ class SumoKernel:
             rows=row_of,
         )
 
-    def signal_states(self) -> list[str]:
-        """Each traffic light's current state string (one char per link), one call per light."""
-        get = self._sumo.trafficlight.getRedYellowGreenState
-        return [get(tls_id) for tls_id in self.signal_ids]
+    def signal_states(self) -> list[tuple[str, int, float]]:
+        """Each traffic light's state string (one char per link), its phase index in the running
+        program and the time its phase ends (SUMO's next switch, s), three calls per light."""
+        light = self._sumo.trafficlight
+        return [
+            (light.getRedYellowGreenState(tls_id), light.getPhase(tls_id), light.getNextSwitch(tls_id))
+            for tls_id in self.signal_ids
+        ]
 
     # -- actuation --------------------------------------------------------------------------
     def take_control(self, vehicle_ids: Sequence[str]) -> None:
@@ -424,7 +451,7 @@ class SumoKernel:
         vehicle, invalid = self._sumo.vehicle, self._backend.constants.INVALID_DOUBLE_VALUE
         for vehicle_id in vehicle_ids:
             vehicle.setSpeedMode(vehicle_id, self.av_speed_mode)
-            vehicle.setLaneChangeMode(vehicle_id, AV_LANE_CHANGE_MODE)
+            vehicle.setLaneChangeMode(vehicle_id, self.av_lane_change_mode)
             vehicle.subscribe(vehicle_id, self._av_variables, invalid, invalid, self._leader_parameters)
             self._min_gap[vehicle_id] = vehicle.getMinGap(vehicle_id)
 

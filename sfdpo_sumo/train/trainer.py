@@ -42,7 +42,7 @@ from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario, scenario_names
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
 from sfdpo_sumo.train.workers import Task, WorkerSpec, make_pool
@@ -222,7 +222,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
     # The run records the settings whose default has changed or may (PINNED_SETTINGS), so a later
     # change cannot change what its checkpoints see; a resumed run from before one existed had its old value.
-    settings = None if resume else load_scenario(config.scenario, **config.env_options).settings
+    # A mix pins its first scenario's settings (the pinned ones are shared options, not the networks').
+    first = scenario_names(config.scenario)[0]
+    settings = None if resume else load_scenario(first, **config.env_options).settings
     pinned = {
         name: config.env_options[name] if name in config.env_options else getattr(settings, name, legacy)
         for name, legacy in PINNED_SETTINGS.items()

@@ -1,0 +1,219 @@
+"""The networks table: SFDPO with the shield on every shipped scenario and on SUMO's own signalised
+networks, against SUMO's driver on the same held-out traffic; then one policy over a mix of networks.
+
+    python experiments/networks/run.py                 # train what is missing, evaluate, tabulate
+    python experiments/networks/run.py --only corridor # one network (train, evaluate), then tabulate
+    python experiments/networks/run.py --mixed         # the mixed policy: train, evaluate everywhere
+    python experiments/networks/run.py --tabulate      # the tables from the committed evaluations
+
+Each network's run lands in experiments/results/networks/<name>/ as soon as it is done: the final
+policy, progress.csv, and per evaluation (policy/ and sumo/) episodes.csv, junctions.csv,
+collisions.csv, evaluation.json and vehicles.csv.gz; a network whose files are there is skipped,
+so the study resumes after a kill. The mixed policy: experiments/results/mixed/<seed>/. The tables:
+experiments/results/networks.{md,csv}. Training runs in runs/networks/ (resumed if killed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gzip
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+RESULTS = REPO / "experiments" / "results"
+RUNS = REPO / "runs" / "networks"
+KEPT = ("episodes.csv", "junctions.csv", "collisions.csv", "evaluation.json")
+BOOTSTRAP = 2000  # resamples for the 95 % intervals
+# Per-episode measures of the table, with how each reads.
+MEASURES = {
+    "success_rate": "success %",
+    "av_collisions": "collisions",
+    "timeouts": "timeouts",
+    "deadlocks": "deadlocks",
+    "red_light_violations": "red runs",
+    "mean_time_loss_av": "AV delay s",
+    "mean_time_loss_hv": "HV delay s",
+    "throughput_veh_h": "veh/h",
+}
+
+
+def scenario_argument(scenario: str) -> str:
+    """A scenario name, or the path of a network inside the eclipse-sumo package ("sumo:<path>")."""
+    if scenario.startswith("sumo:"):
+        import sumo
+
+        return str(Path(sumo.SUMO_HOME) / scenario.removeprefix("sumo:"))
+    return scenario
+
+
+def sh(*args: str) -> None:
+    subprocess.run([sys.executable, "-m", "sfdpo_sumo", *args], check=True, cwd=REPO)
+
+
+def train(config: dict, scenario: str, run: Path, steps: int) -> Path:
+    """Train (or resume) into `run`; returns the final checkpoint."""
+    latest = run / "checkpoints" / "latest.pt"
+    progress = run / "progress.csv"
+    if progress.is_file() and latest.is_file():
+        done = pd.read_csv(progress)["env_steps"].iloc[-1]
+        if done >= steps:
+            return latest
+    command = ["train", "--scenario", scenario, "--algo", config["algo"], "--steps", str(steps)]
+    command += ["--seed", str(config["seed"]), "--workers", str(config["workers"]), "--out", str(run)]
+    command += ["--set", *config["train_set"]]
+    sh(*command, *(["--resume"] if latest.is_file() else []))
+    return latest
+
+
+def evaluate(config: dict, scenario: str, into: Path, checkpoint: Path | None) -> None:
+    """Evaluate the checkpoint (or SUMO's driver) on the held-out seeds; keep the files the tables need."""
+    if (into / "episodes.csv").is_file():
+        return
+    scratch = RUNS / "eval" / into.relative_to(RESULTS)
+    shutil.rmtree(scratch, ignore_errors=True)
+    source = ["--checkpoint", str(checkpoint)] if checkpoint else ["--policy", "sumo"]
+    sh("evaluate", *source, "--scenario", scenario, "--episodes", str(config["eval_episodes"]),
+       "--seed", str(config["eval_seed"]), "--out", str(scratch))  # fmt: skip
+    into.mkdir(parents=True, exist_ok=True)
+    for name in KEPT:
+        shutil.copy(scratch / name, into / name)
+    with open(scratch / "vehicles.csv", "rb") as raw, gzip.open(into / "vehicles.csv.gz", "wb", mtime=0) as packed:
+        shutil.copyfileobj(raw, packed)
+
+
+def keep_run(run: Path, into: Path) -> None:
+    into.mkdir(parents=True, exist_ok=True)
+    shutil.copy(run / "checkpoints" / "latest.pt", into / "final_policy.pt")
+    shutil.copy(run / "progress.csv", into / "progress.csv")
+    shutil.copy(run / "config.json", into / "config.json")
+
+
+def network_row(config: dict, network: dict) -> None:
+    name, scenario = network["name"], scenario_argument(network["scenario"])
+    into = RESULTS / "networks" / name
+    if not (into / "final_policy.pt").is_file():
+        run = RUNS / name
+        train(config, scenario, run, config["steps"])
+        keep_run(run, into)
+    evaluate(config, scenario, into / "policy", into / "final_policy.pt")
+    evaluate(config, scenario, into / "sumo", None)
+
+
+def mixed(config: dict) -> None:
+    mix = config["mixed"]
+    by_name = {n["name"]: scenario_argument(n["scenario"]) for n in config["networks"]}
+    into = RESULTS / "mixed" / str(config["seed"])
+    if not (into / "final_policy.pt").is_file():
+        run = RUNS / f"mixed-s{config['seed']}"
+        train(config, "+".join(by_name[n] for n in mix["train"]), run, mix["steps"])
+        keep_run(run, into)
+    for name in mix["train"] + mix["held_out"]:
+        evaluate(config, by_name[name], into / name, into / "final_policy.pt")
+
+
+def interval(values: np.ndarray, rng: np.random.Generator) -> tuple[float, float, float]:
+    """Mean and 95 % percentile-bootstrap interval over episodes."""
+    values = values[np.isfinite(values)]
+    if not values.size:
+        return (float("nan"),) * 3
+    means = rng.choice(values, (BOOTSTRAP, values.size)).mean(axis=1)
+    return float(values.mean()), float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+
+
+def success_gap(policy: pd.DataFrame, sumo: pd.DataFrame, rng: np.random.Generator) -> tuple[float, float, float]:
+    """Policy minus SUMO's success (points), paired by traffic seed, with its 95 % bootstrap interval."""
+    paired = policy.set_index("seed")["success_rate"].sub(sumo.set_index("seed")["success_rate"]).dropna()
+    return interval(100.0 * paired.to_numpy(), rng)
+
+
+def tabulate(config: dict) -> None:
+    rng = np.random.default_rng(0)
+    rows, lines = [], []
+    header = ["network", "driver", *MEASURES.values()]
+    lines.append("| " + " | ".join(header) + " | success vs SUMO (points, 95 % CI) | target |")
+    lines.append("|" + "---|" * (len(header) + 2))
+
+    def add(label: str, driver: str, frame: pd.DataFrame, sumo: pd.DataFrame | None) -> None:
+        cells, row = [], {"network": label, "driver": driver, "episodes": len(frame)}
+        for key in MEASURES:
+            values = frame[key].to_numpy(dtype=float) * (100.0 if key == "success_rate" else 1.0)
+            mean, low, high = interval(values, rng)
+            row[key], row[f"{key}_low"], row[f"{key}_high"] = mean, low, high
+            cells.append(f"{mean:.1f}" if key in ("success_rate", "throughput_veh_h") else f"{mean:.2f}")
+        gap_text = target = ""
+        if sumo is not None:
+            gap, low, high = success_gap(frame, sumo, rng)
+            row.update(success_gap=gap, success_gap_low=low, success_gap_high=high)
+            gap_text = f"{gap:+.1f} [{low:+.1f}, {high:+.1f}]"
+            per_episode = {k: (frame[k].mean(), sumo[k].mean()) for k in MEASURES}
+            met = {
+                "success": gap >= -0.5,
+                "collisions": per_episode["av_collisions"][0] <= per_episode["av_collisions"][1] + 0.02,
+                "deadlocks": per_episode["deadlocks"][0] <= per_episode["deadlocks"][1],
+                "red runs": per_episode["red_light_violations"][0] <= per_episode["red_light_violations"][1],
+            }
+            short = [k for k, ok in met.items() if not ok]
+            target = "met" if not short else "short: " + ", ".join(short)
+            row["target"] = target
+        lines.append(f"| {label} | {driver} | " + " | ".join(cells) + f" | {gap_text} | {target} |")
+        rows.append(row)
+
+    for network in config["networks"]:
+        folder = RESULTS / "networks" / network["name"]
+        if not (folder / "policy" / "episodes.csv").is_file() or not (folder / "sumo" / "episodes.csv").is_file():
+            continue
+        sumo = pd.read_csv(folder / "sumo" / "episodes.csv")
+        add(network["name"], "SUMO", sumo, None)
+        add(network["name"], "SFDPO + shield", pd.read_csv(folder / "policy" / "episodes.csv"), sumo)
+    mix = config["mixed"]
+    folder = RESULTS / "mixed" / str(config["seed"])
+    for name in mix["train"] + mix["held_out"]:
+        own, sumo_file = folder / name / "episodes.csv", RESULTS / "networks" / name / "sumo" / "episodes.csv"
+        if own.is_file() and sumo_file.is_file():
+            seen = "trained on" if name in mix["train"] else "zero-shot"
+            add(name, f"mixed ({seen})", pd.read_csv(own), pd.read_csv(sumo_file))
+    episodes, seeds = config["eval_episodes"], config["eval_seed"]
+    notes = [
+        f"Per episode, {episodes} held-out traffic seeds ({seeds}..{seeds + episodes - 1}), the same for every driver",
+        f"of a network; one training seed ({config['seed']}) per policy, {config['steps']:,} env steps "
+        f"(the mixed policy {mix['steps']:,}, on {' + '.join(mix['train'])}). Success is the share of",
+        "AVs that arrived, averaged over episodes; its gap to SUMO's driver is paired by traffic seed, with a",
+        "95 % percentile-bootstrap interval over episodes (2,000 resamples). Delays are SUMO's time loss of",
+        "arrived vehicles. Target: success at most 0.5 points under SUMO's, collisions at most SUMO's + 0.02,",
+        "deadlocks and red runs at most SUMO's. Written by experiments/networks/run.py --tabulate.",
+    ]
+    (RESULTS / "networks.md").write_text("\n".join(lines + [""] + notes) + "\n")
+    pd.DataFrame(rows).to_csv(RESULTS / "networks.csv", index=False, float_format="%.6g")
+    print("\n".join(lines))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", type=Path, default=HERE / "config.toml")
+    parser.add_argument("--only", nargs="*", default=None, help="these networks only (then tabulate)")
+    parser.add_argument("--mixed", action="store_true", help="the mixed policy only (then tabulate)")
+    parser.add_argument("--tabulate", action="store_true", help="only write the tables")
+    args = parser.parse_args()
+    config = tomllib.loads(args.config.read_text())
+    if not args.tabulate:
+        if args.mixed:
+            mixed(config)
+        else:
+            for network in config["networks"]:
+                if args.only is None or network["name"] in args.only:
+                    network_row(config, network)
+            if args.only is None:
+                mixed(config)
+    tabulate(config)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,137 @@
+"""Forensics at traffic lights: where and why AVs stand, which red runs happen, what deadlocks hold.
+
+    python experiments/probes/signals.py CHECKPOINT|sumo [--scenario corridor] [--episodes 20]
+        [--seed 7000] [--set K=V ...]
+
+For every AV trip on development traffic it follows each decision: the light of the movement the AV
+approaches (green / yellow / red), its distance to the line, its speed, and, with the shield, the
+go-now PET the shield holds it for. It prints
+- each red run: the light at the read before and after the entry, the AV's speed there, the trip's end;
+- each timeout: where the AV stood (junction, distance to the line), its light, for how long, and
+  whether the shield held it (go-now PET under shield_pet) while its own light was green;
+- each deadlock: its junction, members (AV / HV), their lights and distances;
+- the share of decisions at a green light on which the shield held an AV.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+
+import numpy as np
+
+from sfdpo_sumo import make_env
+from sfdpo_sumo.policies import SumoPolicy
+from sfdpo_sumo.sim.kernel import GREEN, RED, YELLOW
+from sfdpo_sumo.train.policy import CheckpointPolicy
+
+LIGHT = {GREEN: "green", YELLOW: "yellow", RED: "red", -1: "none"}
+
+
+def parse_sets(pairs: list[str]) -> dict[str, object]:
+    options: dict[str, object] = {}
+    for pair in pairs:
+        key, value = pair.split("=", 1)
+        options[key] = {"true": True, "false": False}.get(value.lower(), value)
+        try:
+            options[key] = float(value) if "." in value else int(value)
+        except ValueError:
+            pass
+    return options
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("policy", help="a checkpoint, or 'sumo' for SUMO's driver")
+    parser.add_argument("--scenario", default="corridor")
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=7000)
+    parser.add_argument("--set", nargs="*", default=[], metavar="K=V")
+    args = parser.parse_args()
+    if args.policy == "sumo":
+        policy: SumoPolicy | CheckpointPolicy = SumoPolicy()
+        options = parse_sets(args.set)
+    else:
+        policy = CheckpointPolicy(args.policy)
+        options = {**policy.env_options, **parse_sets(args.set)}
+    env = make_env(args.scenario, seed=args.seed, av_control=policy.av_control, **options)
+    junction_ids = env.network.junction_ids
+    shield_pet = env.settings.shield_pet
+    held_at_green = decisions_at_green = 0
+    red_runs, timeouts, deadlocks = [], [], []
+    outcomes: Counter[str] = Counter()
+    for episode in range(args.episodes):
+        seed = args.seed + episode
+        observations, _ = env.reset(seed=seed)
+        if hasattr(policy, "begin_episode"):
+            policy.begin_episode(seed)
+        last: dict[str, dict] = {}
+        while env.agents:
+            now = env.step_state
+            view = now.view
+            for agent in env.agents:
+                row = now.rows.get(agent)
+                if row is None:
+                    continue
+                pet = env._shield_go_pet.get(agent, np.inf)
+                light = int(view.signal_state[row])
+                if light == GREEN and not view.in_junction[row]:
+                    decisions_at_green += 1
+                    held_at_green += bool(pet < shield_pet and view.dist_to_entry[row] < 60.0)
+                last[agent] = {
+                    "junction": junction_ids[view.next_junction[row]] if view.next_junction[row] >= 0 else "-",
+                    "dist": float(view.dist_to_entry[row]),
+                    "speed": float(now.vehicles.speed[row]),
+                    "light": LIGHT[light],
+                    "standing": float(view.standing_for[row]),
+                    "held": bool(pet < shield_pet),
+                    "time": now.time,
+                }
+            before = {a: dict(v) for a, v in last.items()}
+            observations, _, _, _, infos = env.step(policy.act({a: observations[a] for a in env.agents}))
+            after = env.step_state
+            for r in after.view.ran_red.tolist():
+                vehicle = after.vehicles.ids[r]
+                if after.view.is_av[r]:
+                    red_runs.append(
+                        {
+                            "episode": seed,
+                            "av": vehicle,
+                            "before": before.get(vehicle),
+                            "speed": float(after.vehicles.speed[r]),
+                        }
+                    )
+            for agent, info in infos.items():
+                if "outcome" in info:
+                    outcomes[info["outcome"]] += 1
+                    if info["outcome"] == "timeout":
+                        timeouts.append({"episode": seed, "av": agent, **last.get(agent, {})})
+        for event in env.deadlocks.events:
+            deadlocks.append(
+                {
+                    "episode": seed,
+                    "junction": junction_ids[event.junction],
+                    "start": event.start,
+                    "end": event.end,
+                    "members": event.vehicles,
+                }
+            )
+    env.close()
+    print(f"{args.episodes} episodes, seeds {args.seed}..{args.seed + args.episodes - 1}: outcomes {dict(outcomes)}")
+    print(f"decisions of AVs approaching a green light: {decisions_at_green}, shield holding: {held_at_green}")
+    print(f"\nred runs by AVs: {len(red_runs)}")
+    for run in red_runs[:15]:
+        print(f"  seed {run['episode']} {run['av']}: before {run['before']} -> speed {run['speed']:.1f}")
+    print(
+        f"\ntimeouts: {len(timeouts)}; by light: {Counter(t.get('light') for t in timeouts)}; "
+        f"held by the shield: {sum(t.get('held', False) for t in timeouts)}"
+    )
+    for t in timeouts[:15]:
+        print(f"  {t}")
+    print(f"\ndeadlocks: {len(deadlocks)}")
+    for d in deadlocks[:15]:
+        print(f"  {d}")
+
+
+if __name__ == "__main__":
+    main()
