@@ -19,7 +19,7 @@ RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/latest.pt
 LINT_PATHS := sfdpo_sumo tests experiments
 
-.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks networks-check table1 table1-eval tune clean
+.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks networks-check networks-table table1 table1-eval tune clean
 
 install: $(STAMP)
 
@@ -92,6 +92,12 @@ table1: $(STAMP)
 table1-eval: $(STAMP)
 	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --eval --config $$config --jobs $(TABLE1_JOBS) || exit 1; done
 	$(PY) experiments/table1/run.py --regimes
+
+# The networks table (experiments/networks/): SFDPO trained as `make train` trains it on every shipped
+# scenario and on two of SUMO's signalised networks, against SUMO's driver on the same held-out
+# seeds, then one policy over a mix of networks; trains and evaluates what is not committed yet.
+networks-table: $(STAMP)
+	$(PY) experiments/networks/run.py
 
 # The tuning study (experiments/tuning/): the same trials and budget per method; resumes after a kill.
 # Its best settings go to experiments/table1/configs/, which `make table1` then trains with.

@@ -195,11 +195,12 @@ def reference_neighbourhood(
             np.array([go(d, j) if move[j] >= 0 else np.inf for j, d in enumerate(other_to)]),
         )
 
-    # Held back by a red or amber it can still stop for (at 4.5 m/s^2): not in anyone's way.
+    # Held back by a red or amber it can still stop for (at 4.5 m/s^2): not in anyone's way, and no
+    # gap of its own to judge.
     held = (view.signal_state >= 1) & ~view.in_junction & (view.dist_to_entry >= state.speed**2 / (2 * 4.5))
 
     def foes(i: int, j: np.ndarray) -> np.ndarray:
-        return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]] & ~held[j]
+        return (move[i] >= 0) & (move[j] >= 0) & conflicts[move[i], move[j]] & ~held[j] & ~held[i]
 
     def gives_way(i: int, j: np.ndarray) -> np.ndarray:
         """A priority green gives way to no one; otherwise to a priority green, or by the matrix."""

@@ -362,3 +362,25 @@ def test_conflict_zones_are_where_two_paths_meet():
     left, minor_left = move["W", "N"], move["S", "W"]
     assert entry[left, minor_left] < waiting_front < exit_[left, minor_left] + VEHICLE_LENGTH
     assert entry[left, move["S", "N"]] > waiting_front, "the minor-road through lane lies beyond the waiting point"
+
+
+def test_a_scenario_mix_drives_each_episode_on_one_of_its_networks():
+    """"crossing+corridor": each episode's network is drawn from its traffic seed (the same draw every
+    time), both appear, and an episode runs end to end with the same observation size on both."""
+    from sfdpo_sumo.env.scenario_mix import scenario_of_episode
+
+    env = make_env("crossing+corridor", safety_shield=True)
+    try:
+        seen = {}
+        for seed in range(6):
+            observations, _ = env.reset(seed=seed)
+            seen[seed] = env.scenario.name
+            assert {o.shape for o in observations.values()} == {(env.obs_size,)}
+            if seed < 2:
+                while env.agents:
+                    observations, *_ = env.step(constant((0.5, 0.0))(observations))
+                assert env.episode_metrics()["n_av"] == 8
+        assert set(seen.values()) == {"crossing", "corridor"}
+        assert all(seen[s] == ("crossing", "corridor")[scenario_of_episode(s, 2)] for s in seen)
+    finally:
+        env.close()

@@ -251,6 +251,26 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
 
 
 @pytest.mark.slow
+def test_a_short_shielded_training_on_the_signalised_corridor_runs_no_red_light(tmp_path):
+    """SFDPO trained briefly on the corridor with the shield (as `make train` sets it), then evaluated:
+    its AVs stop for every red and every amber they can stop for."""
+    out = tmp_path / "corridor"
+    shield = ("--set", "safety_shield=true", "conflict_zones=true", "shield_inside_foes=true")
+    command = [*_train_command(out, "sfdpo", 2000, *shield), "--scenario", "corridor"]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    evaluation = tmp_path / "eval"
+    done = cli(
+        "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--scenario", "corridor",
+        "--episodes", "4", "--seed", "7000", "--out", str(evaluation),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    episodes = pd.read_csv(evaluation / "episodes.csv")
+    assert len(episodes) == 4 and episodes["n_av"].sum() == 32
+    assert episodes["red_light_violations"].sum() == 0
+
+
+@pytest.mark.slow
 def test_overlapped_sampling_hands_each_update_the_weights_that_sampled_its_batch(tmp_path, monkeypatch):
     """overlap_sampling: the workers sample batch k+1 while the learner updates on batch k, with the
     weights from before that update. The first batch is sampled by the current weights; each later

@@ -199,9 +199,10 @@ def _held_by_light(signal_state, in_junction, dist_to_entry, speed, decel):
 
 
 @njit(cache=True)
-def _in_conflict(ego_move, other_move, other_held, conflicts):
-    """Paths that cross in the junction (SUMO's foe matrix), unless the other's light holds it back."""
-    return ego_move >= 0 and other_move >= 0 and conflicts[ego_move, other_move] and not other_held
+def _in_conflict(ego_move, other_move, held, conflicts):
+    """Paths that cross in the junction (SUMO's foe matrix), unless a light holds one of the two back
+    (`held`): a vehicle its red stops is in no one's way, and has no gap to judge itself."""
+    return ego_move >= 0 and other_move >= 0 and conflicts[ego_move, other_move] and not held
 
 
 @njit(cache=True)
@@ -321,7 +322,7 @@ def _neighbourhood(
             pet_with[j] = np.inf
             start_with[j] = np.inf
             # Gap acceptance needs the conflicting traffic however far or crowded out of the K nearest.
-            if j != ego and _in_conflict(ego_move, movement[j], held[j], conflicts):
+            if j != ego and _in_conflict(ego_move, movement[j], held[ego] or held[j], conflicts):
                 other_move = movement[j]
                 other_arrival, other_clearance = arrival[j], clearance[j]
                 other_go_arrival = (
@@ -366,7 +367,7 @@ def _neighbourhood(
         for i2 in range(a):
             other = agent_rows[i2]
             agent_distance[i, i2] = 0.0 if i2 == i else distance[other]
-            agent_conflict[i, i2] = _in_conflict(ego_move, movement[other], held[other], conflicts)
+            agent_conflict[i, i2] = _in_conflict(ego_move, movement[other], held[ego] or held[other], conflicts)
             agent_yield_start_pet[i, i2] = start_with[other]
         to_ego_frame = heading[ego].conjugate()
         # K nearest, nearest first, by selection (K is small); ties go to the lower row.
@@ -388,7 +389,7 @@ def _neighbourhood(
             forward[i, slot], left[i, slot] = relative.real, relative.imag
             rel_forward[i, slot], rel_left[i, slot] = relative_velocity.real, relative_velocity.imag
             heading_cos[i, slot], heading_sin[i, slot] = relative_heading.real, relative_heading.imag
-            conflicting = _in_conflict(ego_move, movement[j], held[j], conflicts)
+            conflicting = _in_conflict(ego_move, movement[j], held[ego] or held[j], conflicts)
             same_lane = road_code[ego] == road_code[j] and lane_index[ego] == lane_index[j]
             ahead = same_lane and relative.real > 0
             conflict[i, slot] = conflicting

@@ -37,8 +37,10 @@ def scenario_files(scenario: str, env_options: dict) -> dict[str, bytes]:
     scenario.toml that names its network and demand ([files], e.g. crossing-allav's
     "../crossing/...") travels as it is, with each file at the path it names, relative to the folder;
     the actor nests its copy deep enough for paths that climb out of it."""
-    from sfdpo_sumo.scenario import load_scenario
+    from sfdpo_sumo.scenario import load_scenario, scenario_names
 
+    if len(scenario_names(scenario)) > 1:
+        raise UserError(f"--backend ray trains on one scenario; the mix {scenario!r} trains on local workers")
     loaded = load_scenario(scenario, **env_options)
     settings = loaded.folder / "scenario.toml"
     if loaded.names_its_files:
