@@ -365,8 +365,8 @@ def test_conflict_zones_are_where_two_paths_meet():
 
 
 def test_a_scenario_mix_drives_each_episode_on_one_of_its_networks():
-    """"crossing+corridor": each episode's network is drawn from its traffic seed (the same draw every
-    time), both appear, and an episode runs end to end with the same observation size on both."""
+    """A mix, "crossing+corridor": each episode's network is drawn from its traffic seed (the same
+    draw every time), both appear, and an episode runs end to end, one observation size on both."""
     from sfdpo_sumo.env.scenario_mix import scenario_of_episode
 
     env = make_env("crossing+corridor", safety_shield=True)
