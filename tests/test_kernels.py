@@ -286,8 +286,10 @@ def reference_neighbourhood(
                 per_agent[f"{prefix}_inside"][i] = view.in_junction[chosen].any()
                 per_agent[f"{prefix}_pet"][i] = encroachment[chosen].min()
                 per_agent[f"{prefix}_go_pet"][i] = go_encroachment[chosen].min()
-        if (foe & view.in_junction).any():
-            per_agent["inside_go_pet"][i] = go_encroachment[foe & view.in_junction].min()
+        # At ego's priority green, a vehicle standing inside without priority waits for ego.
+        waiting = view.signal_priority[ego] & ~view.signal_priority & (state.speed < 0.5)
+        if (foe & view.in_junction & ~waiting).any():
+            per_agent["inside_go_pet"][i] = go_encroachment[foe & view.in_junction & ~waiting].min()
         leader = state.leader[ego]
         if leader >= 0:
             gap, closing = max(state.leader_gap[ego], 0.0), state.speed[ego] - state.speed[leader]

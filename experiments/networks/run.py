@@ -30,7 +30,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
 RUNS = REPO / "runs" / "networks"
-KEPT = ("episodes.csv", "junctions.csv", "collisions.csv", "evaluation.json")
+KEPT = ("junctions.csv", "collisions.csv", "evaluation.json", "episodes.csv")
 BOOTSTRAP = 2000  # resamples for the 95 % intervals
 # Per-episode measures of the table, with how each reads.
 MEASURES = {
@@ -75,7 +75,7 @@ def train(config: dict, scenario: str, run: Path, steps: int) -> Path:
 
 def evaluate(config: dict, scenario: str, into: Path, checkpoint: Path | None) -> None:
     """Evaluate the checkpoint (or SUMO's driver) on the held-out seeds; keep the files the tables need."""
-    if (into / "episodes.csv").is_file():
+    if (into / "episodes.csv").is_file() and (into / "vehicles.csv.gz").is_file():
         return
     scratch = RUNS / "eval" / into.relative_to(RESULTS)
     shutil.rmtree(scratch, ignore_errors=True)
@@ -83,10 +83,11 @@ def evaluate(config: dict, scenario: str, into: Path, checkpoint: Path | None) -
     sh("evaluate", *source, "--scenario", scenario, "--episodes", str(config["eval_episodes"]),
        "--seed", str(config["eval_seed"]), "--out", str(scratch))  # fmt: skip
     into.mkdir(parents=True, exist_ok=True)
-    for name in KEPT:
-        shutil.copy(scratch / name, into / name)
-    with open(scratch / "vehicles.csv", "rb") as raw, gzip.open(into / "vehicles.csv.gz", "wb", mtime=0) as packed:
+    # mtime 0: the same evaluation gzips to the same bytes
+    with open(scratch / "vehicles.csv", "rb") as raw, gzip.GzipFile(into / "vehicles.csv.gz", "wb", mtime=0) as packed:
         shutil.copyfileobj(raw, packed)
+    for name in KEPT:  # episodes.csv last: its presence says the evaluation is complete
+        shutil.copy(scratch / name, into / name)
 
 
 def keep_run(run: Path, into: Path) -> None:

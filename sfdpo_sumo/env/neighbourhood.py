@@ -21,6 +21,7 @@ from sfdpo_sumo.sim.kernel import YELLOW, VehicleState
 
 VEHICLE_LENGTH = 5.0  # m, subtracted from centre distances for gaps (SUMO's default passenger car)
 CLOSING_MIN = 0.1  # m/s; slower closing is not a threat (TTC stays inf)
+WAITING_SPEED = 0.5  # m/s; slower, a vehicle inside the junction is waiting there
 
 
 class Neighbourhood(NamedTuple):
@@ -354,7 +355,11 @@ def _neighbourhood(
                 conflict_inside[i] |= in_junction[j]
                 conflict_pet[i] = min(conflict_pet[i], encroachment)
                 conflict_go_pet[i] = min(conflict_go_pet[i], go_encroachment)
-                if in_junction[j]:
+                # At ego's priority green, one waiting inside for ego to pass (a left-turner on its
+                # permissive green, standing) is SUMO's to mind (speedMode bit 5), not the shield's: held
+                # for it, the AV stood through the whole green, the left-turner waiting in turn for it.
+                waiting_for_ego = signal_priority[ego] and not signal_priority[j] and speed[j] < WAITING_SPEED
+                if in_junction[j] and not waiting_for_ego:
                     inside_go_pet[i] = min(inside_go_pet[i], go_encroachment)
                 if _gives_way(ego_move, other_move, signal_priority[ego], signal_priority[j], must_yield):
                     yield_time[i] = min(yield_time[i], other_arrival)
