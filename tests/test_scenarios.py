@@ -384,3 +384,31 @@ def test_a_scenario_mix_drives_each_episode_on_one_of_its_networks():
         assert all(seen[s] == ("crossing", "corridor")[scenario_of_episode(s, 2)] for s in seen)
     finally:
         env.close()
+
+
+def test_a_queue_waiting_at_red_is_not_standing_still_for_the_deadlock_detector():
+    """On the corridor with SUMO's driver, a vehicle held by its red or amber has a standstill clock of
+    0, and once its light turns green the clock counts from then: a queue that waited through a
+    45 s red is not a 40 s standstill (nor a deadlock) the moment it gets green."""
+    env = make_env("corridor", av_control="sumo")
+    try:
+        deadlocks = held = 0
+        for seed in (0, 1):
+            env.reset(seed=seed)
+            last_stopped: dict[str, float] = {}
+            while env.agents:
+                env.step({})
+                now = env.step_state
+                view = now.view
+                for row, vehicle in enumerate(now.vehicles.ids):
+                    if view.signal_state[row] >= 1 and not view.in_junction[row]:
+                        assert view.standing_for[row] == 0.0, vehicle
+                        last_stopped[vehicle] = now.time
+                        held += now.vehicles.speed[row] < 0.1
+                    elif vehicle in last_stopped:
+                        assert view.standing_for[row] <= now.time - last_stopped[vehicle] + 1e-9, vehicle
+            deadlocks += env.episode_metrics()["deadlocks"]
+    finally:
+        env.close()
+    assert held > 50, "the corridor's lights must hold vehicles for this test to mean anything"
+    assert deadlocks == 0

@@ -138,12 +138,15 @@ def success_gap(policy: pd.DataFrame, sumo: pd.DataFrame, rng: np.random.Generat
 def tabulate(config: dict) -> None:
     rng = np.random.default_rng(0)
     rows, lines = [], []
-    header = ["network", "driver", *MEASURES.values()]
+    header = ["network", "driver", "training min", *MEASURES.values()]
     lines.append("| " + " | ".join(header) + " | success vs SUMO (points, 95 % CI) | target |")
     lines.append("|" + "---|" * (len(header) + 2))
 
-    def add(label: str, driver: str, frame: pd.DataFrame, sumo: pd.DataFrame | None) -> None:
+    def add(label: str, driver: str, frame: pd.DataFrame, sumo: pd.DataFrame | None, run: Path | None) -> None:
         cells, row = [], {"network": label, "driver": driver, "episodes": len(frame)}
+        minutes = pd.read_csv(run / "progress.csv")["wall_s"].iloc[-1] / 60.0 if run else float("nan")
+        row["training_min"] = minutes
+        cells.append(f"{minutes:.1f}" if run else "")
         for key in MEASURES:
             values = frame[key].to_numpy(dtype=float) * (100.0 if key == "success_rate" else 1.0)
             mean, low, high = interval(values, rng)
@@ -172,15 +175,15 @@ def tabulate(config: dict) -> None:
         if not (folder / "policy" / "episodes.csv").is_file() or not (folder / "sumo" / "episodes.csv").is_file():
             continue
         sumo = pd.read_csv(folder / "sumo" / "episodes.csv")
-        add(network["name"], "SUMO", sumo, None)
-        add(network["name"], "SFDPO + shield", pd.read_csv(folder / "policy" / "episodes.csv"), sumo)
+        add(network["name"], "SUMO", sumo, None, None)
+        add(network["name"], "SFDPO + shield", pd.read_csv(folder / "policy" / "episodes.csv"), sumo, folder)
     mix = config["mixed"]
     folder = RESULTS / "mixed" / str(config["seed"])
     for name in mix["train"] + mix["held_out"]:
         own, sumo_file = folder / name / "episodes.csv", RESULTS / "networks" / name / "sumo" / "episodes.csv"
         if own.is_file() and sumo_file.is_file():
             seen = "trained on" if name in mix["train"] else "zero-shot"
-            add(name, f"mixed ({seen})", pd.read_csv(own), pd.read_csv(sumo_file))
+            add(name, f"mixed ({seen})", pd.read_csv(own), pd.read_csv(sumo_file), folder)
     episodes, seeds = config["eval_episodes"], config["eval_seed"]
     notes = [
         f"Per episode, {episodes} held-out traffic seeds ({seeds}..{seeds + episodes - 1}), the same for every driver",
@@ -188,7 +191,8 @@ def tabulate(config: dict) -> None:
         f"(the mixed policy {mix['steps']:,}, on {' + '.join(mix['train'])}). Success is the share of",
         "AVs that arrived, averaged over episodes; its gap to SUMO's driver is paired by traffic seed, with a",
         "95 % percentile-bootstrap interval over episodes (2,000 resamples). Delays are SUMO's time loss of",
-        "arrived vehicles. Target: success at most 0.5 points under SUMO's, collisions at most SUMO's + 0.02,",
+        "arrived vehicles; training min is the run's wall time on this 2-core machine (other work may have",
+        "shared it). Target: success at most 0.5 points under SUMO's, collisions at most SUMO's + 0.02,",
         "deadlocks and red runs at most SUMO's. Written by experiments/networks/run.py --tabulate.",
     ]
     (RESULTS / "networks.md").write_text("\n".join(lines + [""] + notes) + "\n")
