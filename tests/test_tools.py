@@ -116,6 +116,7 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         "shield_stop_margin": 0.0,
         "shield_inside_foes": False,
         "shield_coordination": False,
+        "shield_lane_choice": False,
     }
     assert policy.env_options == legacy
     save_checkpoint(
