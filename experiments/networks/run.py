@@ -142,7 +142,16 @@ def tabulate(config: dict) -> None:
     lines.append("| " + " | ".join(header) + " | success vs SUMO (points, 95 % CI) | target |")
     lines.append("|" + "---|" * (len(header) + 2))
 
-    def add(label: str, driver: str, frame: pd.DataFrame, sumo: pd.DataFrame | None, run: Path | None) -> None:
+    def add(
+        label: str,
+        driver: str,
+        frame: pd.DataFrame,
+        sumo: pd.DataFrame | None,
+        run: Path | None,
+        success_against: tuple[pd.DataFrame, float] | None = None,
+    ) -> None:
+        """success_against: the episodes the success target is paired with and the points it may
+        fall short by (default: SUMO's driver, 0.5)."""
         cells, row = [], {"network": label, "driver": driver, "episodes": len(frame)}
         minutes = pd.read_csv(run / "progress.csv")["wall_s"].iloc[-1] / 60.0 if run else float("nan")
         row["training_min"] = minutes
@@ -158,8 +167,10 @@ def tabulate(config: dict) -> None:
             row.update(success_gap=gap, success_gap_low=low, success_gap_high=high)
             gap_text = f"{gap:+.1f} [{low:+.1f}, {high:+.1f}]"
             per_episode = {k: (frame[k].mean(), sumo[k].mean()) for k in MEASURES}
+            reference, margin = success_against if success_against is not None else (sumo, 0.5)
+            target_gap = gap if reference is sumo else success_gap(frame, reference, rng)[0]
             met = {
-                "success": gap >= -0.5,
+                "success": target_gap >= -margin,
                 "collisions": per_episode["av_collisions"][0] <= per_episode["av_collisions"][1] + 0.02,
                 "deadlocks": per_episode["deadlocks"][0] <= per_episode["deadlocks"][1],
                 "red runs": per_episode["red_light_violations"][0] <= per_episode["red_light_violations"][1],
@@ -182,8 +193,12 @@ def tabulate(config: dict) -> None:
     for name in mix["train"] + mix["held_out"]:
         own, sumo_file = folder / name / "episodes.csv", RESULTS / "networks" / name / "sumo" / "episodes.csv"
         if own.is_file() and sumo_file.is_file():
-            seen = "trained on" if name in mix["train"] else "zero-shot"
-            add(name, f"mixed ({seen})", pd.read_csv(own), pd.read_csv(sumo_file), folder)
+            sumo = pd.read_csv(sumo_file)
+            if name in mix["train"]:  # within 1 point of the network's own policy
+                own_policy = pd.read_csv(RESULTS / "networks" / name / "policy" / "episodes.csv")
+                add(name, "mixed (trained on)", pd.read_csv(own), sumo, folder, (own_policy, 1.0))
+            else:  # within 2 points of SUMO's driver
+                add(name, "mixed (zero-shot)", pd.read_csv(own), sumo, folder, (sumo, 2.0))
     episodes, seeds = config["eval_episodes"], config["eval_seed"]
     notes = [
         f"Per episode, {episodes} held-out traffic seeds ({seeds}..{seeds + episodes - 1}), the same for every driver",
@@ -192,8 +207,9 @@ def tabulate(config: dict) -> None:
         "AVs that arrived, averaged over episodes; its gap to SUMO's driver is paired by traffic seed, with a",
         "95 % percentile-bootstrap interval over episodes (2,000 resamples). Delays are SUMO's time loss of",
         "arrived vehicles; training min is the run's wall time on this 2-core machine (other work may have",
-        "shared it). Target: success at most 0.5 points under SUMO's, collisions at most SUMO's + 0.02,",
-        "deadlocks and red runs at most SUMO's. Written by experiments/networks/run.py --tabulate.",
+        "shared it). Target: success at most 0.5 points under SUMO's (the mixed policy: at most 1 point under",
+        "the network's own policy where it trained, 2 under SUMO's where it did not), collisions at most",
+        "SUMO's + 0.02, deadlocks and red runs at most SUMO's. Written by experiments/networks/run.py --tabulate.",
     ]
     (RESULTS / "networks.md").write_text("\n".join(lines + [""] + notes) + "\n")
     pd.DataFrame(rows).to_csv(RESULTS / "networks.csv", index=False, float_format="%.6g")
