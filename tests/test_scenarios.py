@@ -412,3 +412,29 @@ def test_a_queue_waiting_at_red_is_not_standing_still_for_the_deadlock_detector(
         env.close()
     assert held > 50, "the corridor's lights must hold vehicles for this test to mean anything"
     assert deadlocks == 0
+
+
+def test_each_movement_reads_its_light_and_when_it_next_switches():
+    """The corridor's lights (netconvert's: 42 s green, 3 s amber per approach, from t = 0): a movement
+    green in the first phase switches to stop at 42 s; one red in it goes at 45 s, after the other
+    approach's amber; "G" is a priority green, "g" (a left turn) a permissive one."""
+    from sfdpo_sumo.sim.kernel import GREEN, RED
+
+    env = make_env("corridor", av_control="sumo")
+    try:
+        env.reset(seed=0)
+        time = env.kernel.time
+        code, priority, switch_in = env._signals.read(env.kernel.signal_states(), time)
+        first = env.scenario.signals.running["J1"][0].state
+        for m, movement in enumerate(env.network.movements):
+            if env.network.signal_ids[movement.signal] != "J1":
+                continue
+            character = first[movement.signal_link]
+            if character in "Gg":
+                assert code[m] == GREEN and priority[m] == (character == "G")
+                assert switch_in[m] == pytest.approx(42.0 - time, abs=1e-6)
+            else:
+                assert code[m] == RED and not priority[m]
+                assert switch_in[m] == pytest.approx(45.0 - time, abs=1e-6)
+    finally:
+        env.close()

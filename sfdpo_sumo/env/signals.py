@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from sfdpo_sumo.scenario.network import Phase, RoadNetwork
+from sfdpo_sumo.scenario.signals import STOPPED
 from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES
 
-STOP_CHARACTERS = "yYrRu"  # link states at which a vehicle that can stop must not enter
 NEVER = 1e9  # s: a link that stays as it is for the whole cycle
 
 
@@ -41,8 +41,6 @@ class MovementSignals:
         self._code_of = np.full(256, RED, dtype=np.int64)  # an unknown character reads as red
         for character, code in SIGNAL_STATES.items():
             self._code_of[ord(character)] = code
-        self._stop = np.zeros(256, dtype=bool)
-        self._stop[[ord(c) for c in STOP_CHARACTERS]] = True
         # Per light: [phase, link] s after the phase ends until the link changes between go and stop.
         tables = [_after_phase(running.get(tls_id, ()), width) for tls_id, width in zip(network.signal_ids, widths)]
         self._n_phases = np.array([t.shape[0] for t in tables], dtype=np.int64)
@@ -73,9 +71,7 @@ def _after_phase(phases: tuple[Phase, ...], width: int) -> np.ndarray:
     table = np.zeros((max(n, 1), width))
     if n == 0:
         return table
-    stop = np.array(
-        [[link < len(p.state) and p.state[link] in STOP_CHARACTERS for link in range(width)] for p in phases]
-    )
+    stop = np.array([[link < len(p.state) and p.state[link] in STOPPED for link in range(width)] for p in phases])
     duration = np.array([p.duration for p in phases])
     for p in range(n):
         for link in range(width):
