@@ -1,4 +1,4 @@
-"""Performance yardsticks (README, Performance), measured in one run so ratios are comparable.
+"""Performance yardsticks (docs/performance.md), measured in one run so ratios are comparable.
 
 - raw_s_per_sim_s: wall seconds per simulated second of a bare libsumo loop that steps the same
   simulation and reads the same per-vehicle variables at each decision. "The same simulation"
@@ -16,7 +16,7 @@
 - sumo_bound_agent_steps_per_s: what the bare loop above delivers, in agent-decisions per second
   (the agents the env episodes had at each decision, over the bare loop's wall time), times
   TRAIN_WORKERS: the most a training run with that many workers could get out of SUMO. Measured by
-  replaying the same recorded episodes right before and right after the two training runs below
+  replaying the same recorded episodes right before and right after the training run below
   (sumo_bound_before_after: each alone; bound_replay_vehicles_mean: the vehicles those replays read,
   vehicles_mean when they are faithful).
 - train_e2e_agent_steps_per_s: a real SFDPO training run with TRAIN_WORKERS workers, every phase
@@ -24,8 +24,6 @@
   wall time from the end of the first iteration (which also starts the workers) to the end;
   train_time_split: where that time went (progress.csv's sample_s, update_s, validate_s, the rest).
 - train_efficiency: train_e2e_agent_steps_per_s / sumo_bound_agent_steps_per_s.
-- train_e2e_overlapped_agent_steps_per_s, train_efficiency_overlapped: the same training run with
-  the trainer's overlap_sampling (the next batch sampled during each update, one update stale).
 """
 
 from __future__ import annotations
@@ -245,21 +243,16 @@ def run_bench(
         result["train_agent_steps_per_s_2w_ray"] = _sampling_throughput(scenario, 2, options, backend="ray")
     except ImportError:
         result["train_agent_steps_per_s_2w_ray"] = None
-    # Last: the training runs set this process's torch threads and logging as a run does. Their
-    # bound is the bare loop replayed right before and right after them: this machine's speed drifts
-    # by a third within minutes, and a bound from the bench's first minute made the efficiency follow it.
+    # Last: the training run sets this process's torch threads and logging as a run does. Its bound
+    # is the bare loop replayed right before and right after it: this machine's speed drifts by a
+    # third within minutes, and a bound from the bench's first minute made the efficiency follow it.
     before, replayed_before = _bare_replays(scenario, seed, options, recordings)
     result.update(_train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS))
-    overlapped = _train_end_to_end(scenario, options, TRAIN_WORKERS, TRAIN_E2E_STEPS, overlap_sampling=True)
     after, replayed_after = _bare_replays(scenario, seed, options, recordings)
     result["sumo_bound_agent_steps_per_s"] = TRAIN_WORKERS * 2 * sum(agents) / (before + after)
     result["sumo_bound_before_after"] = [TRAIN_WORKERS * sum(agents) / wall for wall in (before, after)]
     result["bound_replay_vehicles_mean"] = float(np.mean(replayed_before + replayed_after))
     result["train_efficiency"] = result["train_e2e_agent_steps_per_s"] / result["sumo_bound_agent_steps_per_s"]
-    result["train_e2e_overlapped_agent_steps_per_s"] = overlapped["train_e2e_agent_steps_per_s"]
-    result["train_efficiency_overlapped"] = (
-        overlapped["train_e2e_agent_steps_per_s"] / result["sumo_bound_agent_steps_per_s"]
-    )
     return result
 
 
@@ -357,12 +350,9 @@ def _growth_agents(scenario: str, seed: int, seconds: float, options: dict) -> l
     return rows
 
 
-def _train_end_to_end(
-    scenario: str, options: dict, workers: int, steps: int, overlap_sampling: bool = False
-) -> dict[str, Any]:
-    """A real SFDPO training run (the trainer's defaults, `steps` env steps, or with its
-    overlap_sampling): its throughput from the end of the first iteration on, and where that time
-    went by progress.csv's split (which overlap_sampling's rows do not add up to)."""
+def _train_end_to_end(scenario: str, options: dict, workers: int, steps: int) -> dict[str, Any]:
+    """A real SFDPO training run (the trainer's defaults, `steps` env steps): its throughput from the
+    end of the first iteration on, and where that time went by progress.csv's split."""
     import csv
     import tempfile
 
@@ -370,13 +360,7 @@ def _train_end_to_end(
 
     with tempfile.TemporaryDirectory(prefix="sfdpo-bench-") as folder:
         config = TrainConfig(
-            scenario=scenario,
-            algo="sfdpo",
-            steps=steps,
-            workers=workers,
-            out=folder,
-            env_options=dict(options),
-            overlap_sampling=overlap_sampling,
+            scenario=scenario, algo="sfdpo", steps=steps, workers=workers, out=folder, env_options=dict(options)
         )
         train(config, progress=False)
         with (Path(folder) / "progress.csv").open(newline="") as handle:

@@ -283,10 +283,12 @@ def _osm(osm_file: Path, out: Path) -> None:
 
 def _train(config: TrainConfig, resume: bool) -> int:
     from sfdpo_sumo.algos import ALGORITHMS
+    from sfdpo_sumo.retired import RETIRED_ALGO_CONFIG, without_retired
     from sfdpo_sumo.train.trainer import train
 
     config.validate()
-    check_typed(ALGORITHMS[config.algo].config_class, config.algo_config, "--algo-set")
+    algo_config = without_retired(config.algo_config, RETIRED_ALGO_CONFIG, "--algo-set")
+    check_typed(ALGORITHMS[config.algo].config_class, algo_config, "--algo-set")
     out = config.run_folder()
     try:
         run_dir = train(config, resume=resume)

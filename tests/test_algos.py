@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -300,27 +299,6 @@ def test_a_compiled_sampler_keeps_the_weights_it_was_made_with_and_draws_from_it
     assert (before.std > after.std).all()
 
 
-def test_sfdpo_rebuilds_a_stale_batch_through_the_omega_that_sampled_it():
-    """With overlap_sampling a batch was sampled by the weights before the last update. Given those
-    (behaviour_actor), SFDPO rebuilds the agents' draws, weights and policy input through that
-    Omega, as they drove; given the current weights it updates exactly as without them."""
-    sampler = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL)
-    batch = make_batch(sampler)
-    behaviour = copy.deepcopy(sampler.actor_state_dict())
-    plain, told = (make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL) for _ in range(2))
-    assert plain.update(batch) == told.update(batch, behaviour_actor=behaviour)
-    assert all(torch.equal(a, b) for a, b in zip(plain.policy.parameters(), told.policy.parameters()))
-    assert all(torch.equal(a, b) for a, b in zip(plain.omega.parameters(), told.omega.parameters()))
-    # One update later the current Omega draws other weights for the same noise; the stale batch's
-    # policy input is still what the sampler's Omega gave the agents.
-    assert not all(torch.equal(a, b) for a, b in zip(told.omega.parameters(), sampler.omega.parameters()))
-    b = told.check_batch(batch)
-    stale = told.prepare(b, copy.deepcopy(sampler.omega))
-    with torch.no_grad():
-        drove = sampler.policy_input(b.obs, b.context)
-    assert torch.equal(stale.x, drove) and not torch.equal(told.prepare(b).x, drove)
-
-
 def test_squash_shortcut_is_the_concatenation():
     """Omega's squash without learned objective weights takes a shortcut; it must equal the general form."""
     algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, **SMALL)
@@ -372,6 +350,35 @@ def test_make_algorithm_errors():
     with pytest.raises(ValueError, match="gamma"):
         make_algorithm("ippo", OBS_DIM, F, M, seed=0, gamma=1.5)
     assert make_algorithm("ippo", OBS_DIM, F, M, seed=0, hidden_sizes=[8]).config.hidden_sizes == (8,)
+
+
+def test_a_retired_setting_is_dropped_at_its_retired_value_and_refused_at_another():
+    """Runs and checkpoints from before a knob's retirement still hold it (sfdpo_sumo/retired.py)."""
+    from sfdpo_sumo.errors import UserError
+    from sfdpo_sumo.retired import LAST_COMMIT
+
+    kept = make_algorithm("ippo", OBS_DIM, F, M, seed=0, value_norm=False, **SMALL)
+    plain = make_algorithm("ippo", OBS_DIM, F, M, seed=0, **SMALL)
+    assert kept.config == plain.config
+    assert kept.critic.state_dict().keys() == plain.critic.state_dict().keys()
+    with pytest.raises(UserError, match=f"ippo config: value_norm=True was retired.*{LAST_COMMIT}") as refused:
+        make_algorithm("ippo", OBS_DIM, F, M, seed=0, value_norm=True, **SMALL)
+    assert "\n" not in str(refused.value)
+
+
+@pytest.mark.parametrize("average", [None, {"updates": 0, "actor": None}])
+def test_a_checkpoint_from_before_the_actor_average_was_retired_loads(average):
+    algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, **SMALL)
+    algo.update(make_batch(algo))
+    state = algo.state_dict()
+    if average is not None:
+        state["average"] = average
+    clone = make_algorithm("ippo", OBS_DIM, F, M, seed=1, **SMALL)
+    clone.load_state_dict(state)
+    assert all(torch.equal(a, b) for a, b in zip(clone.policy.parameters(), algo.policy.parameters()))
+    state["average"] = {"updates": 1, "actor": algo.actor_state_dict()}
+    with pytest.raises(ValueError, match="running average of the actor"):
+        clone.load_state_dict(state)
 
 
 # --- the batch -----------------------------------------------------------------------------------
@@ -440,137 +447,17 @@ def test_ippo_learns_a_one_step_bandit():
 
 
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_set_progress_runs_the_rate_and_std_schedules(name):
-    algorithm = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3, anneal_lr=True, final_log_std=-3.0)
+def test_set_progress_runs_the_std_schedule_and_leaves_the_rates_alone(name):
+    algorithm = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3, final_log_std=-3.0)
     rates = {key: [g["lr"] for g in opt.param_groups] for key, opt in algorithm.optimizers.items()}
     algorithm.set_progress(0.25)
-    assert [g["lr"] for g in algorithm.optimizers["ppo"].param_groups] == pytest.approx([7.5e-4])
-    for key, opt in algorithm.optimizers.items():  # the method's own rates (LCF, Omega) keep theirs
-        if key != "ppo":
-            assert [g["lr"] for g in opt.param_groups] == rates[key]
     start = torch.tensor([algorithm.config.init_log_std, algorithm.config.lane_init_log_std])
     torch.testing.assert_close(algorithm.policy.log_std.detach(), start + 0.25 * (-3.0 - start))
     algorithm.set_progress(2.0)  # past the end: clamped
-    assert algorithm.optimizers["ppo"].param_groups[0]["lr"] == 0.0
+    torch.testing.assert_close(algorithm.policy.log_std.detach(), torch.full((2,), -3.0))
+    assert {key: [g["lr"] for g in opt.param_groups] for key, opt in algorithm.optimizers.items()} == rates
     steady = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3)
     before = steady.policy.log_std.detach().clone()
     steady.set_progress(0.5)
     assert steady.optimizers["ppo"].param_groups[0]["lr"] == 1e-3
     torch.testing.assert_close(steady.policy.log_std.detach(), before)
-
-
-@pytest.mark.parametrize("per_network", [False, True])
-def test_clip_per_network_keeps_the_critics_error_out_of_the_policy_step(per_network):
-    """With one joint gradient-norm clip, a critic far off its returns shrinks the policy's step; with
-    clip_per_network the policy takes the same step whatever the critics' error."""
-    from sfdpo_sumo.algos.ppo import CriticTarget
-
-    policies = []
-    for return_scale in (1.0, 1000.0):
-        algo = make_algorithm("ippo", OBS_DIM, F, M, seed=3, clip_per_network=per_network, **SMALL)
-        batch = make_batch(algo)
-        x = algo.policy_input(batch.obs, batch.context)
-        with torch.no_grad():
-            values = algo.critic(x)
-        returns = torch.linspace(-1.0, 1.0, len(values)) * return_scale
-        advantages = torch.linspace(-1.0, 1.0, len(values)).roll(7)
-        algo.ppo_epochs(x, batch.actions, batch.logp, advantages, [CriticTarget(algo.critic, x, values, returns)])
-        policies.append(torch.cat([p.detach().flatten() for p in algo.policy.parameters()]))
-    assert torch.equal(policies[0], policies[1]) == per_network
-
-
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_shield_imitation_pulls_the_mean_throttle_towards_the_shields_on_its_rows(name):
-    """On the rows the shield vetoed (their throttle the shield's brake, -0.8) the cloning term moves
-    the policy's mean throttle there; without it the same updates leave it near where it was."""
-    means = {}
-    for weight, recorded in ((0.0, True), (5.0, True), (5.0, False)):
-        settings = dict(SMALL, lr=3e-3, learn_shield_actions=True, shield_imitation=weight)
-        algo = make_algorithm(name, OBS_DIM, F, M, seed=0, **settings)
-        batch = make_batch(algo)
-        shielded = torch.zeros(len(batch))
-        shielded[::3] = 1.0
-        batch.actions[shielded > 0, 0] = -0.8
-        batch.shielded = shielded if recorded else None
-        for _ in range(30):
-            algo.update(batch)
-        x = algo.policy_input(batch.obs, batch.context)
-        with torch.no_grad():
-            means[weight, recorded] = float(algo.policy.mean_and_std(x)[0][shielded > 0, 0].mean())
-    assert means[5.0, True] < -0.6 and means[5.0, True] < means[0.0, True] - 0.2, means
-    assert means[5.0, False] == means[0.0, True]  # no record, no cloning: the same updates bit for bit
-
-
-def test_shield_imitation_needs_the_shields_actions():
-    with pytest.raises(ValueError, match="needs learn_shield_actions"):
-        make_algorithm("ippo", OBS_DIM, F, M, seed=0, shield_imitation=1.0)
-
-
-def test_normalised_critic_keeps_its_predictions_while_its_statistics_follow_the_targets():
-    from sfdpo_sumo.algos.models import Critic
-
-    torch.manual_seed(0)
-    critic = Critic(OBS_DIM, (16,), out_dim=3, normalized=True)
-    x = torch.randn(64, OBS_DIM)
-    targets = torch.randn(500, 3) * torch.tensor([30.0, 0.5, 0.0]) + torch.tensor([-10.0, 2.0, 0.0])
-    before = critic(x)
-    for _ in range(40):  # the same batch: the running statistics converge to its own
-        critic.fit_target_scale(targets)
-    torch.testing.assert_close(critic(x), before, rtol=1e-4, atol=1e-4)
-    torch.testing.assert_close(critic.target_mean, targets.mean(0), rtol=1e-3, atol=1e-3)
-    expected_std = targets.std(0, unbiased=False).clamp(min=Critic.MIN_TARGET_STD)
-    torch.testing.assert_close(critic.target_std, expected_std, rtol=1e-3, atol=1e-3)
-    plain = Critic(OBS_DIM, (16,), out_dim=3)
-    plain.fit_target_scale(targets)  # a no-op without normalisation
-    assert plain.target_scale() is None and "target_std" not in plain.state_dict()
-
-
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_value_norm_measures_every_critics_error_in_its_targets_std(name):
-    """value_norm: one update fits every critic's statistics to its returns, and the value loss is
-    the error in those units, so returns 1000 times larger give a loss of the same size (not the
-    same: the untrained critic's raw outputs are not scaled with them); without it the loss grows
-    with the returns' square."""
-    losses = {}
-    for norm in (False, True):
-        for scale in (1.0, 1000.0):
-            algo = make_algorithm(name, OBS_DIM, F, M, seed=0, value_norm=norm, value_clip=0.0, **SMALL)
-            batch = make_batch(algo)
-            batch.features = batch.features * scale
-            stats = algo.update(batch)
-            losses[norm, scale] = stats["value_loss"]
-            critics = list(algo.learner_modules().values())
-            assert all(c.normalized == norm for c in critics)
-            if norm:
-                assert all(bool((c.batches_fitted == 1).all()) for c in critics)
-                assert all(bool((c.target_std > 0.1 * scale).all()) for c in critics)
-    assert losses[False, 1000.0] > 1e4 * losses[False, 1.0]
-    assert 0.5 < losses[True, 1000.0] / losses[True, 1.0] < 2.0, losses
-
-
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_average_from_keeps_the_mean_of_the_actors_weights_after_the_updates_past_it(name):
-    algo = make_algorithm(name, OBS_DIM, F, M, seed=0, average_from=0.5, **SMALL)
-    batch = make_batch(algo)
-    flat = lambda state: torch.cat([v.flatten() for s in state.values() for v in s.values()])  # noqa: E731
-    after = []
-    for fraction in (0.0, 0.4, 0.5, 0.9):
-        algo.set_progress(fraction)
-        algo.update(batch)
-        algo.after_update()
-        after.append(flat(algo.actor_state_dict()))
-        if fraction < 0.5:  # before average_from: checkpoints keep the current weights
-            assert torch.equal(flat(algo.evaluation_actor_state_dict()), after[-1])
-    assert algo.averaged_updates == 2
-    torch.testing.assert_close(flat(algo.evaluation_actor_state_dict()), (after[2] + after[3]) / 2)
-    assert not torch.equal(flat(algo.evaluation_actor_state_dict()), after[3])
-
-    restored = make_algorithm(name, OBS_DIM, F, M, seed=1, average_from=0.5, **SMALL)
-    restored.load_state_dict(algo.state_dict())  # a resumed run goes on with the same average
-    assert restored.averaged_updates == 2
-    assert torch.equal(flat(restored.evaluation_actor_state_dict()), flat(algo.evaluation_actor_state_dict()))
-
-
-def test_average_from_must_lie_in_the_run():
-    with pytest.raises(ValueError, match="average_from"):
-        make_algorithm("ippo", OBS_DIM, F, M, seed=0, average_from=1.0)

@@ -184,7 +184,7 @@ def test_generated_demand_and_route_time_limits(scenario):
     try:
         run_episode(env, constant((0.0, 0.0)), seed=2)
         kinds = set(_kinds(env).values())
-        limits = dict(env._time_limit)
+        limits = dict(env.roster.time_limit)
     finally:
         env.close()
     assert kinds == {"av", "hv"} and limits

@@ -240,28 +240,6 @@ def test_standing_minor_road_av_sees_that_going_now_would_meet_priority_traffic(
     assert (standing[:, EGO["stop_margin"]] >= 0).all()
 
 
-def test_a_timeout_costs_the_goal_feature_its_penalty():
-    env = make_env(
-        "crossing",
-        av_count=1,
-        av_routes=("W_E",),
-        av_depart_window=(0.0, 0.0),
-        horizon=30.0,
-        max_time_in_network=8.0,
-        timeout_penalty=3.0,
-    )
-    try:
-        observations, _ = env.reset(seed=0)
-        while env.agents:
-            observations, rewards, terminations, truncations, infos = env.step(
-                {a: np.array([-1.0, 0.0]) for a in env.agents}
-            )
-        (info,) = infos.values()
-    finally:
-        env.close()
-    assert info["outcome"] == "timeout" and info["features"]["goal"] == -3.0
-
-
 def test_the_leader_is_seen_however_crowded_and_across_the_junction():
     """SUMO's leader along the route, not a search among the K nearest: with K = 1 the nearest vehicle
     is often not the leader (a car in the other lane, one behind), and the leader may be on the
@@ -310,32 +288,6 @@ def test_time_cost_charges_every_second_standing_included():
     assert (rewards[0.05][-3:] < 0).all(), "standing still now costs"
 
 
-def test_priority_conflict_severity_grows_as_the_predicted_pet_shrinks_once_committed():
-    from sfdpo_sumo.env.features import CONFLICT_PET, priority_conflict_severity
-
-    pet = np.array([np.inf, 2.0, CONFLICT_PET, 0.0, -CONFLICT_PET, -5.0, -5.0])
-    committed = np.array([True, True, True, True, True, True, False])
-    np.testing.assert_allclose(priority_conflict_severity(pet, committed), [0, 0, 0, 0.5, 1, 1, 0])
-
-
-def test_a_minor_road_av_running_into_priority_traffic_pays_the_conflict_cost():
-    costs = {}
-    for cost in (0.0, 1.0):
-        env = make_env("crossing", av_routes=("N_S",), conflict_cost=cost)
-        safety = []
-        try:
-            observations, _ = env.reset(seed=3)
-            while env.agents:
-                observations, _, _, _, infos = env.step({a: np.array([1.0, 0.0]) for a in env.agents})
-                safety += [i["features"]["safety"] for i in infos.values()]
-        finally:
-            env.close()
-        costs[cost] = np.array(safety)
-    assert len(costs[0.0]) == len(costs[1.0])  # the cost changes the reward, not the traffic
-    extra = costs[0.0] - costs[1.0]
-    assert (extra >= 0).all() and (extra > 0.2).sum() >= 3
-
-
 def observe_rollout(steps: int, **options) -> np.ndarray:
     """Every agent's observation over `steps` decisions of the same actions on traffic seed 7000 (a
     seed with leaders and conflicts in range), so that two settings see the same traffic."""
@@ -376,7 +328,7 @@ def test_tanh_gap_encoding_sharpens_the_safety_margins_around_their_thresholds()
 
 
 def test_the_shield_brakes_for_the_line_only_when_a_decision_would_commit_to_an_unsafe_gap():
-    from sfdpo_sumo.env.actions import shield
+    from sfdpo_sumo.env.shield import shield
 
     decel, dt = 4.5, 1.0
     # speed, distance to the entry, go-now PET with priority traffic, requested acceleration
@@ -419,48 +371,6 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     assert all(m["shield_interventions"] == 0 for m in results[False])
 
 
-def test_shield_cost_charges_exactly_the_decisions_the_shield_changed():
-    """The cost changes rewards only: the same traffic, the same shielded driving, and the safety
-    feature lower by shield_cost on as many agent-steps as the shield vetoed, and on no others;
-    scaled, by a part of it on those same steps."""
-    safety = FEATURES.index("safety")
-    runs = {}
-    for cost, scaled in ((0.0, False), (0.7, False), (0.7, True)):
-        env = make_env(
-            "crossing",
-            av_routes=("N_S", "S_N"),
-            safety_shield=True,
-            shield_cost=cost,
-            shield_cost_scaled=scaled,
-        )
-        features, changed, interventions = [], [], 0
-        try:
-            for seed in range(3):
-                env.reset(seed=seed)
-                while env.agents:
-                    _, _, _, _, infos = env.step(constant((1.0, 0.0))(env.agents))
-                    features += [infos[a]["feature_vector"][safety] for a in sorted(infos)]
-                    changed += ["shield_throttle" in infos[a] for a in sorted(infos)]  # the agents it braked
-                interventions += env.shield_interventions
-        finally:
-            env.close()
-        runs[cost, scaled] = np.array(features), np.array(changed), interventions
-    (free, braked, vetoes), (charged, braked_charged, _), (scaled_charge, _, _) = runs.values()
-    assert vetoes > 0 and braked.sum() == vetoes and (braked == braked_charged).all()
-    assert free.shape == charged.shape == scaled_charge.shape
-    difference = free - charged  # 0.7 on exactly the agent-steps the shield braked, 0 on the others
-    assert np.isclose(difference[braked], 0.7).all() and np.isclose(difference[~braked], 0.0).all()
-    part = free - scaled_charge
-    assert np.isclose(part[~braked], 0.0).all() and (part[braked] > 0).all() and (part[braked] < 0.7).all()
-
-
-def test_shield_cost_needs_the_shield():
-    with pytest.raises(UserError, match="safety_shield=true"):
-        make_env("crossing", shield_cost=0.5)
-    with pytest.raises(UserError, match="from 0 to 1"):
-        make_env("crossing", safety_shield=True, shield_cost=2.0)
-
-
 def test_the_shield_holds_avs_before_the_line_not_just_past_it():
     """Braking aimed at the line itself overshot it by a centimetre, so AVs it held stood inside the
     junction, where it no longer acts (18 such decisions here with shield_stop_margin=0, when written)."""
@@ -479,7 +389,7 @@ def test_the_shield_holds_avs_before_the_line_not_just_past_it():
                             elif vehicle.getLanePosition(agent) < 0.5:
                                 standing_inside += 1
                     env.step(constant((1.0, 0.0))(env.agents))
-                interventions += env.shield_interventions
+                interventions += env.shield.interventions
         finally:
             env.close()
         assert interventions > 0 and standing_before > 0  # held for priority traffic, at full throttle
@@ -487,22 +397,16 @@ def test_the_shield_holds_avs_before_the_line_not_just_past_it():
 
 
 def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction():
-    """speedMode: the shield adds SUMO's braking for red lights (bit 4), and its safe speed (bit 0)
-    unless shield_safe_speed is off;
+    """speedMode: the shield adds SUMO's braking for red lights (bit 4) and its safe speed (bit 0);
     shield_inside_foes clears bit 5, so SUMO keeps an AV from driving into a vehicle already inside
     the junction, while foes still approaching stay the learner's (bit 3 off throughout)."""
     from sfdpo_sumo.errors import UserError
     from sfdpo_sumo.sim.kernel import AV_SPEED_MODE
 
-    expected = {
-        (False, False, True): 0b100110,
-        (True, False, True): 0b110111,
-        (True, True, True): 0b010111,
-        (True, False, False): 0b110110,
-    }
-    assert AV_SPEED_MODE == expected[False, False, True]
-    for (shielded, inside, safe_speed), mode in expected.items():
-        env = make_env("crossing", safety_shield=shielded, shield_inside_foes=inside, shield_safe_speed=safe_speed)
+    expected = {(False, False): 0b100110, (True, False): 0b110111, (True, True): 0b010111}
+    assert AV_SPEED_MODE == expected[False, False]
+    for (shielded, inside), mode in expected.items():
+        env = make_env("crossing", safety_shield=shielded, shield_inside_foes=inside)
         try:
             env.reset(seed=0)
             assert env.agents and {env.kernel.connection.vehicle.getSpeedMode(a) for a in env.agents} == {mode}
@@ -582,3 +486,16 @@ def test_conflict_zones_change_only_the_gap_acceptance_fields():
     ]
     beyond_ego = [c for c in range(len(layout.EGO_FIELDS), whole.shape[1]) if c not in neighbour_pet]
     np.testing.assert_array_equal(whole[:, beyond_ego], zoned[:, beyond_ego])
+
+
+def test_a_retired_setting_is_read_at_its_retired_value_and_refused_at_any_other():
+    """Old checkpoints carry retired knobs: at the value that today's code reproduces they are
+    dropped; any other value is refused in one line that names the commit that still has the knob."""
+    from sfdpo_sumo.retired import LAST_COMMIT
+
+    env = make_env("crossing", shield_cost=0.0, shield_safe_speed=True)
+    env.close()
+    with pytest.raises(UserError, match=f"shield_cost=0.5 was retired.*{LAST_COMMIT}"):
+        make_env("crossing", shield_cost=0.5)
+    with pytest.raises(UserError, match="shield_safe_speed=False was retired"):
+        make_env("crossing", shield_safe_speed=False)

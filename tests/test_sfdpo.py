@@ -178,25 +178,6 @@ def test_crash_threshold_matches_the_env_features():
     assert -COLLISION_PENALTY < COLLISION_SAFETY < -TTC_RATE * Settings().decision_interval
 
 
-def test_share_crash_cost_switch_reaches_the_socialised_reward():
-    def crash_outcome(w: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        features = np.zeros(w.shape)
-        features[:, PROGRESS] = 0.5
-        features[0, SAFETY] = -5.0  # the first agent crashed
-        return features
-
-    persona = np.tile(YIELDER, (4, 1))
-    rewards = {}
-    for share in (False, True):
-        algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, share_crash_cost=share, **SMALL)
-        batch = group_batch(algo, persona, 2.0 * persona, 2, crash_outcome, np.random.default_rng(0))
-        rewards[share] = algo.prepare(algo.check_batch(batch)).r_s
-        assert algo.update(batch)["crash_rows"] == 1.0
-    kept_cost = 2.0 * 0.1 * -5.0  # the collider's safety weight (persona_w) times the crash
-    torch.testing.assert_close(rewards[False][:2] - rewards[True][:2], torch.tensor([kept_cost / 2, -kept_cost / 2]))
-    torch.testing.assert_close(rewards[False][2:], rewards[True][2:])  # the other pair is untouched
-
-
 # --- (d) the meta-gradient is a real part of Omega's step -----------------------------------------
 
 

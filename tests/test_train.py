@@ -3,7 +3,6 @@ SIGINT and SIGKILL + --resume."""
 
 from __future__ import annotations
 
-import copy
 import os
 import re
 import shutil
@@ -122,46 +121,6 @@ def test_the_acting_context_a_rollout_makes_once_per_agent_holds_for_its_whole_e
         env.close()
 
 
-@pytest.mark.parametrize("algo", ["ippo", "sfdpo"])
-def test_learn_shield_actions_records_the_throttle_the_shield_drove_with(algo):
-    """The same episodes with and without learn_shield_actions (the record changes, not the driving):
-    the rows differ exactly where the shield vetoed, and there hold its throttle (a brake), the
-    sampled lane intent and the log-prob of that action under the acting policy."""
-    env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True)
-    played, vetoes = {}, 0
-    try:
-        for learn in (False, True):
-            algorithm = make_algorithm(
-                algo, env.obs_size, len(FEATURES), N_OBJECTIVE, seed=0, learn_shield_actions=learn
-            )
-            with torch.no_grad():  # pushing on: minor-road AVs launch into the priority traffic
-                algorithm.policy.mean[-1].bias[0] = 1.0
-            algorithm.generator.manual_seed(3)
-            played[learn] = [play_episode(env, algorithm, seed, np.random.default_rng(3)) for seed in range(3)]
-            vetoes = sum(e.metrics["shield_interventions"] for e in played[False])
-    finally:
-        env.close()
-
-    def arrays(learn: bool, name: str) -> np.ndarray:
-        return np.concatenate([e.arrays[name] for e in played[learn]])
-
-    plain, learned = arrays(False, "actions"), arrays(True, "actions")
-    assert vetoes > 0 and plain.shape == learned.shape
-    for name in ("obs", "features", "done"):  # the same traffic, the same driving
-        np.testing.assert_array_equal(arrays(False, name), arrays(True, name))
-    changed = (plain != learned).any(axis=1)
-    assert changed.sum() == vetoes
-    assert (learned[changed, 0] <= 0).all() and (plain[changed, 0] > learned[changed, 0]).all()
-    np.testing.assert_array_equal(plain[:, 1], learned[:, 1])
-    assert (arrays(True, "shielded") == changed).all() and not arrays(False, "shielded").any()
-    obs, context, logp = arrays(True, "obs"), arrays(True, "context"), arrays(True, "logp")
-    np.testing.assert_array_equal(logp[~changed], arrays(False, "logp")[~changed])
-    with torch.no_grad():  # through the policy's distribution, not the acting path
-        x = algorithm.policy_input(torch.as_tensor(obs[changed]), torch.as_tensor(context[changed]))
-        expected = algorithm.policy(x).log_prob(torch.as_tensor(learned[changed])).sum(-1).numpy()
-    np.testing.assert_allclose(logp[changed], expected, rtol=1e-5, atol=1e-5)
-
-
 # A fixed-seed CoPO rollout (sums and absolute sums of its arrays), recorded before the env's state,
 # its named layouts and the CLI were refactored (issue 15), again when left turns became one
 # movement through both internal pieces (observations, features and groups of left-turners and
@@ -180,7 +139,6 @@ RECORDED_ROLLOUT = {
     "step_id": ((141,), 2980.0, 2980.0),
     "neighbours": ((141, 1), 2853.0, 3051.0),
     "group": ((141, 4), 18524.0, 19122.0),
-    "shielded": ((141,), 0.0, 0.0),  # no shield in this episode
 }
 
 
@@ -271,54 +229,13 @@ def test_a_short_shielded_training_on_the_signalised_corridor_runs_no_red_light(
 
 
 @pytest.mark.slow
-def test_overlapped_sampling_hands_each_update_the_weights_that_sampled_its_batch(tmp_path, monkeypatch):
-    """overlap_sampling: the workers sample batch k+1 while the learner updates on batch k, with the
-    weights from before that update. The first batch is sampled by the current weights; each later
-    update is told the weights that sampled its batch, those after the update before last."""
-    from sfdpo_sumo.algos.sfdpo import SFDPO
-    from sfdpo_sumo.train.trainer import TrainConfig, train
-
-    told: list[dict | None] = []
-    before: list[dict] = []  # the learner's actor as each update starts
-    update = SFDPO.update
-
-    def recording_update(self, batch, behaviour_actor=None):
-        told.append(behaviour_actor)
-        before.append(copy.deepcopy(self.actor_state_dict()))
-        return update(self, batch, behaviour_actor=behaviour_actor)
-
-    monkeypatch.setattr(SFDPO, "update", recording_update)
-    config = TrainConfig(
-        algo="sfdpo",
-        steps=1200,
-        steps_per_iteration=400,
-        workers=1,
-        validation_episodes=0,
-        overlap_sampling=True,
-        out=str(tmp_path / "run"),
-    )
-    progress = _progress(train(config, progress=False))
-    assert len(progress) == 3 and progress["env_steps"].iloc[-1] >= 1200
-    assert told[0] is None  # nothing was sampling before the first update
-
-    def same(a: dict, b: dict) -> bool:
-        return all(torch.equal(a[m][k], b[m][k]) for m in a for k in a[m])
-
-    for k in (1, 2):  # batch k came from the weights update k-1 started from
-        assert told[k] is not None and same(told[k], before[k - 1]) and not same(told[k], before[k])
-
-
-@pytest.mark.slow
-def test_validating_or_averaging_leaves_training_unchanged(tmp_path):
+def test_validating_during_the_update_leaves_training_unchanged(tmp_path):
     """The workers validate the policy that sampled a batch while the learner updates on it: the run
-    learns exactly what it learns with no validation at all (same losses, same final weights). With
-    average_from the run learns the same weights too, and its checkpoints keep the average of the
-    actors after the updates past that fraction of the run."""
+    learns exactly what it learns with no validation at all (same losses, same final weights)."""
     runs = {}
     for name, extra in (
         ("validated", ("--validate-every", "1", "--validation-episodes", "4")),
         ("none", ("--validation-episodes", "0")),
-        ("averaged", ("--validation-episodes", "0", "--algo-set", "average_from=0.3")),
     ):
         out = tmp_path / name
         done = subprocess.run(
@@ -332,19 +249,6 @@ def test_validating_or_averaging_leaves_training_unchanged(tmp_path):
         assert validated[column].tolist() == plain[column].tolist(), column
     for key, weights in without["actor"]["policy"].items():
         assert torch.equal(weights, with_validation["actor"]["policy"][key]), key
-
-    averaged, averaged_state = runs["averaged"]
-    for column in ("env_steps", "policy_loss", "value_loss", "success_rate"):
-        assert averaged[column].tolist() == plain[column].tolist(), column
-    learner = averaged_state["algorithm"]
-    past = sum(steps / 3000 >= 0.3 for steps in [0, *averaged["env_steps"].tolist()[:-1]])
-    assert learner["average"]["updates"] == past >= 1
-    for key, weights in without["actor"]["policy"].items():
-        assert torch.equal(learner["actor"]["policy"][key], weights), key  # the learner's own weights
-        assert torch.equal(averaged_state["actor"]["policy"][key], learner["average"]["actor"]["policy"][key])
-    assert not torch.equal(
-        averaged_state["actor"]["policy"]["mean.0.weight"], without["actor"]["policy"]["mean.0.weight"]
-    )
 
 
 @pytest.mark.slow

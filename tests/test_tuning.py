@@ -354,7 +354,7 @@ def test_table1_leaves_out_an_evaluation_short_of_its_episodes(tmp_path: Path, m
 
 
 def test_table1_evaluates_with_a_methods_eval_options(tmp_path: Path, monkeypatch) -> None:
-    """`eval_options` (config-shield-taught.toml): a policy trained with the shield is evaluated
+    """`eval_options`, a method's evaluation settings: a policy trained with the shield is evaluated
     without it, its own settings otherwise."""
     import json
 

@@ -1,4 +1,4 @@
-"""What the env costs over bare SUMO, and a digest of everything it returns (README, Performance).
+"""What the env costs over bare SUMO, and a digest of everything it returns (docs/performance.md).
 
     python experiments/probes/env_cost.py [--episodes 30] [--repeats 3] [--digest]
     python experiments/probes/env_cost.py --play 60   # under a profiler: py-spy record ... -- python ...

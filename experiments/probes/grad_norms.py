@@ -5,8 +5,8 @@
 Loads a training checkpoint (the learner's whole state: policy, critics, optimiser), plays one batch
 of 2,000 env steps with its policy on its own scenario and settings, runs one update on it as the
 run would have, and reports, over the update's minibatch steps, the gradient norms of the policy and
-of the critics before the clip and the factor by which the clip (`max_grad_norm`, over both together
-unless `clip_per_network`) scaled the policy's gradient.
+of the critics before the clip and the factor by which the clip (`max_grad_norm`, over both together)
+scaled the policy's gradient.
 """
 
 from __future__ import annotations
@@ -52,16 +52,13 @@ def main() -> None:
     steps: list[tuple[float, float, float]] = []  # policy norm, critics' norm, factor on the policy
     clip = torch.nn.utils.clip_grad_norm_
 
-    every = [p for group in algo.optimizer.param_groups for p in group["params"]]
-
     def observed_clip(params, max_norm, *rest, **options):
         params = list(params)
-        # Both norms from every parameter: with clip_per_network each call sees one network's alone.
-        grads = [(id(p) in policy_ids, p.grad) for p in every if p.grad is not None]
+        grads = [(id(p) in policy_ids, p.grad) for p in params if p.grad is not None]
         policy = float(torch.sqrt(sum((g**2).sum() for own, g in grads if own) or torch.zeros(())))
         critics = float(torch.sqrt(sum((g**2).sum() for own, g in grads if not own) or torch.zeros(())))
         total = clip(params, max_norm, *rest, **options)
-        if any(id(p) in policy_ids for p in params):  # the policy's own call (or the joint one)
+        if any(id(p) in policy_ids for p in params):  # the PPO step's clip (SFDPO's Omega has its own)
             steps.append((policy, critics, min(1.0, max_norm / (float(total) + 1e-6))))
         return total
 

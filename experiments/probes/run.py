@@ -4,7 +4,7 @@
         [--eval-set K=V ...] [--scenario crossing-allav] [--policy best]
 
 Trains into runs/probes/NAME (resumed if it exists), evaluates its final policy (checkpoints/latest.pt,
-as Table 1 does since session 23; `--policy best`: best.pt, as every probe before) with mean actions
+as Table 1 does since cacd7d6; `--policy best`: best.pt, as every probe before) with mean actions
 on 100 traffic seeds from 7000 (a development set: neither the training, validation nor Table 1
 seeds, 5000-5099 and 9000-9099), and appends one row to experiments/results/probes.csv. A probe whose
 row is there already is skipped, so a queue of probes can be rerun after a kill.

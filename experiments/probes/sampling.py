@@ -1,5 +1,5 @@
 """How fast rollout workers sample, and what overlapping sampling with the update would buy
-(README, Performance).
+(docs/performance.md).
 
     python experiments/probes/sampling.py worker [--algo sfdpo] [--repeats 3]
     python experiments/probes/sampling.py overlap [--algo sfdpo] [--iterations 6] [--repeats 2]
@@ -14,9 +14,10 @@ compiled sampler, reset, the rest), timed in place with perf_counter around each
 the trainer's default 2,000 env steps, timed two ways, alternately: "serial" as the trainer runs
 (sample with both workers, then update while they wait) and "overlapped" (the workers sample the
 next batch, with the weights from before the update, while the learner updates on this one: every
-batch one update stale, as the trainer's `--overlap-sampling` has it since session 29, whose
-real runs the README times instead). Prints agent-steps per second of wall time and the seconds
-spent in updates.
+batch one update stale, as the trainer's `--overlap-sampling` had it from ba46ef0 until it was
+retired; commit 58ede15 still has it, and docs/performance.md gives its real runs' times). This
+probe overlaps on its own, without the trainer's flag. Prints agent-steps per second of wall time
+and the seconds spent in updates.
 
 `digest`: a SHA-256 of every array of 18 fixed-seed rollouts on the crossing (`play_episode`: IPPO,
 CoPO and SFDPO, each with fresh weights, traffic seeds 0-2, sampled and mean actions): a change to

@@ -73,7 +73,7 @@ def main() -> None:
                 row = now.rows.get(agent)
                 if row is None:
                     continue
-                pet = env._shield_go_pet.get(agent, np.inf)
+                pet = env.shield.go_pet.get(agent, np.inf)
                 light = int(view.signal_state[row])
                 if light == GREEN and not view.in_junction[row]:
                     decisions_at_green += 1

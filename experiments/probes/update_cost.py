@@ -1,4 +1,4 @@
-"""What one learner update costs, per method and variant, on one real batch (README, Performance).
+"""What one learner update costs, per method and variant, on one real batch (docs/performance.md).
 
     python experiments/probes/update_cost.py [--scenario crossing-allav] [--repeats 3]
 

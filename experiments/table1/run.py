@@ -21,8 +21,7 @@ other policy's tables and other seeds' add -best / -final and -seed<N> (table1-b
 A method trains with its defaults unless experiments/table1/configs/<algo>.toml exists (the tuning
 study's best settings, experiments/tuning/run.py): its [algo_config] is merged under the study's
 [algo_config] (the same for every method: the update passes per batch) and then the method's own, so
-an ablation runs SFDPO's tuned settings with its switch. A method's `overlap_sampling = true` trains
-it with the trainer's --overlap-sampling.
+an ablation runs SFDPO's tuned settings with its switch.
 """
 
 from __future__ import annotations
@@ -43,7 +42,9 @@ from typing import Any
 import pandas as pd
 import torch
 
+from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
+from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, without_retired
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -51,7 +52,7 @@ RESULTS = REPO / "experiments" / "results"
 CONFIGS = HERE / "configs"  # tuned settings per algorithm, written by experiments/tuning/run.py
 METRICS = HEADLINE_METRICS  # the figures every summary shows, timeouts included
 # What a run contributes to the table: its final policy (the end of training), or best.pt, the
-# trainer's pick by its 20-episode validation (which saturates early with the shield: experiments/README.md).
+# trainer's pick by its 20-episode validation (which saturates early with the shield: experiments/notes/table1.md).
 POLICIES = {
     "final": "each run's final policy (the end of training)",
     "best": "each run's best.pt (the trainer's validation)",
@@ -222,6 +223,10 @@ def commit_folder(folder: Path, message: str, tries: int = 5) -> None:
 def _train_and_evaluate(
     config: dict, name: str, method: dict, seed: int, folder: Path, run: Path, commit: bool
 ) -> None:
+    try:  # a retired trainer setting in the method's table: refused unless at its retired value
+        without_retired({k: v for k, v in method.items() if k in RETIRED_TRAIN_CONFIG}, RETIRED_TRAIN_CONFIG, name)
+    except UserError as error:
+        raise SystemExit(f"error: {error}") from None
     args = [
         "train",
         "--scenario",
@@ -244,8 +249,6 @@ def _train_and_evaluate(
         args += ["--algo-set", *(f"{k}={json.dumps(v)}" for k, v in settings.items())]
     if method.get("env_options"):  # scenario settings of this method's runs; evaluation reads them from the policy
         args += ["--set", *(f"{k}={json.dumps(v)}" for k, v in method["env_options"].items())]
-    if method.get("overlap_sampling"):  # the trainer's: sampling beside the update, batches one update stale
-        args.append("--overlap-sampling")
     if (run / "checkpoints" / "latest.pt").exists():
         saved = json.loads((run / "config.json").read_text())["config"]
         refuse_other_settings(saved, run, settings, method.get("env_options", {}))
@@ -258,7 +261,7 @@ def _train_and_evaluate(
     shutil.copy(run / "progress.csv", folder / "progress.csv")
     policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
     # The end of training too: where validation saturates early (the shield rows), best.pt is its first
-    # validation's policy, 10,000 of 150,000 env steps in (experiments/README.md).
+    # validation's policy, 10,000 of 150,000 env steps in (experiments/notes/table1.md).
     policy_file(run / "checkpoints" / "latest.pt", folder / "final_policy.pt")
     policy = protocol_policy(config)
     sh(

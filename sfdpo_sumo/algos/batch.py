@@ -34,22 +34,12 @@ class RolloutBatch:
     done: Tensor  # [N] 1.0 on the last row of each trajectory (terminal, no bootstrap)
     neighbours: Tensor  # [N, Kn] int rows (same step_id) of OTHER agents within 40 m, -1 padded
     group: Tensor  # [N, Kg] int rows of the interaction group at that step, incl. itself, -1 padded
-    # [N] 1.0 where the safety shield vetoed the sample, whose row then holds the shield's throttle
-    # (PPOConfig.learn_shield_actions); None: no such record (0 everywhere)
-    shielded: Tensor | None = None
 
     def __len__(self) -> int:
         return int(self.obs.shape[0])
 
     def to(self, device: torch.device | str) -> RolloutBatch:
-        return dataclasses.replace(
-            self,
-            **{
-                f.name: getattr(self, f.name).to(device)
-                for f in dataclasses.fields(self)
-                if getattr(self, f.name) is not None
-            },
-        )
+        return dataclasses.replace(self, **{f.name: getattr(self, f.name).to(device) for f in dataclasses.fields(self)})
 
     def validate(self, obs_dim: int, feature_dim: int, context_dim: int) -> None:
         """Raise ValueError with one clear line if the batch breaks the layout the learners rely on."""
@@ -82,10 +72,6 @@ class RolloutBatch:
         for name in _FLOAT_FIELDS:
             if not torch.isfinite(getattr(self, name)).all():
                 raise ValueError(f"RolloutBatch.{name} contains NaN or inf")
-        if self.shielded is not None and (
-            tuple(self.shielded.shape) != (n,) or not bool(((self.shielded == 0) | (self.shielded == 1)).all())
-        ):
-            raise ValueError(f"RolloutBatch.shielded must be [{n}] of 0 and 1")
 
         # done must sit exactly on the last row of each trajectory, and trajectories must be
         # contiguous: GAE reads trajectory boundaries from done alone.
@@ -120,15 +106,12 @@ class RolloutBatch:
         if not batches:
             raise ValueError("RolloutBatch.concat needs at least one batch")
         parts: dict[str, list[Tensor]] = {f.name: [] for f in dataclasses.fields(RolloutBatch)}
-        recorded = any(b.shielded is not None for b in batches)
         row_offset, traj_offset, step_offset = 0, 0, 0
         k_nei = max(b.neighbours.shape[1] for b in batches)
         k_grp = max(b.group.shape[1] for b in batches)
         for b in batches:
             for name in _FLOAT_FIELDS:
                 parts[name].append(getattr(b, name))
-            if recorded:
-                parts["shielded"].append(b.shielded if b.shielded is not None else torch.zeros_like(b.done))
             for name, width in (("neighbours", k_nei), ("group", k_grp)):
                 idx = getattr(b, name)
                 shifted = torch.where(idx >= 0, idx + row_offset, idx)
@@ -142,7 +125,7 @@ class RolloutBatch:
             row_offset += len(b)
             traj_offset += int(traj.max()) + 1 if len(b) else 0
             step_offset += int(step.max()) + 1 if len(b) else 0
-        return RolloutBatch(**{name: torch.cat(ts, dim=0) for name, ts in parts.items() if ts})
+        return RolloutBatch(**{name: torch.cat(ts, dim=0) for name, ts in parts.items()})
 
 
 def gather_mean(values: Tensor, index: Tensor, empty_value: Tensor) -> Tensor:

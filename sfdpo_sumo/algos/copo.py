@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import torch
@@ -127,9 +126,7 @@ class CoPO(Algorithm):
     def sample_context(self, n_agents: int, rng: np.random.Generator) -> np.ndarray:
         return self.lcf.sample_angle(n_agents, rng)[:, None]
 
-    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
-        # behaviour_actor is not read: the batch records the LCF draws the agents drove with (with a
-        # batch one update stale, the noise behind each is read off under the current parameters).
+    def update(self, batch: RolloutBatch) -> dict[str, float]:
         cfg = self.config
         b = self.check_batch(batch)
         x = self.policy_input(b.obs, b.context)
@@ -160,8 +157,7 @@ class CoPO(Algorithm):
             CriticTarget(self.critic_nei, x, v_nei, ret_nei),
             CriticTarget(self.critic_global, x, v_global, ret_global),
         ]
-        self.fit_value_scales(critics)
-        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(coordinated), critics, b.shielded)
+        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(coordinated), critics)
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
 
         stats.update(

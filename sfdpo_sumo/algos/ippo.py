@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import torch
 from torch import nn
@@ -29,8 +28,8 @@ class IPPO(Algorithm):
     def learner_modules(self) -> dict[str, nn.Module]:
         return {"critic": self.critic}
 
-    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
-        cfg = self.config  # behaviour_actor is not read: the batch's log-probs are all it needs of it
+    def update(self, batch: RolloutBatch) -> dict[str, float]:
+        cfg = self.config
         b = self.check_batch(batch)
         x = self.policy_input(b.obs, b.context)
 
@@ -41,8 +40,7 @@ class IPPO(Algorithm):
             advantages, returns = gae(reward, values, b.done, cfg.gamma, cfg.gae_lambda)
 
         critics = [CriticTarget(self.critic, x, values, returns)]
-        self.fit_value_scales(critics)
-        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(advantages), critics, b.shielded)
+        stats = self.ppo_epochs(x, b.actions, b.logp, self.prepare_advantages(advantages), critics)
         stats["approx_kl"] = self.policy_kl(x, b.actions, b.logp)
         stats["reward_mean"] = reward.mean().item()
         return stats

@@ -98,61 +98,13 @@ def entropy(dist: Normal) -> Tensor:
 
 
 class Critic(nn.Module):
-    """State-value MLP. out_dim=1 returns [N]; out_dim=F returns [N, F] (e.g. successor features).
+    """State-value MLP. out_dim=1 returns [N]; out_dim=F returns [N, F] (e.g. successor features)."""
 
-    normalized=True: the MLP predicts targets in units of their running mean and std (buffers, one
-    per output), and forward returns them in return units. `fit_target_scale` moves the statistics
-    towards a batch's returns and rescales the last layer so that every prediction stays what it
-    was (Pop-Art's output preservation, van Hasselt et al. 2016): the old values an update clips
-    against and the advantages already computed remain valid.
-    """
-
-    # The std's floor, in return units: a target that never varies (a feature that stays 0) would
-    # otherwise divide its loss by ~0.
-    MIN_TARGET_STD = 1e-2
-    # Statistics of the first 1/RATE batches are averaged alike; later ones follow the returns'
-    # drift with that memory.
-    MIN_FIT_RATE = 0.05
-    target_mean: Tensor
-    target_square: Tensor
-    target_std: Tensor
-    batches_fitted: Tensor
-
-    def __init__(self, in_dim: int, hidden_sizes: Sequence[int], out_dim: int = 1, normalized: bool = False) -> None:
+    def __init__(self, in_dim: int, hidden_sizes: Sequence[int], out_dim: int = 1) -> None:
         super().__init__()
         self.out_dim = out_dim
-        self.normalized = normalized
         self.net = mlp(in_dim, hidden_sizes, out_dim, out_gain=1.0)
-        if normalized:
-            self.register_buffer("target_mean", torch.zeros(out_dim))
-            self.register_buffer("target_square", torch.ones(out_dim))  # running E[target^2]
-            self.register_buffer("target_std", torch.ones(out_dim))
-            self.register_buffer("batches_fitted", torch.zeros((), dtype=torch.long))
 
     def forward(self, x: Tensor) -> Tensor:
         v = self.net(x)
-        if self.normalized:
-            v = v * self.target_std + self.target_mean
         return v.squeeze(-1) if self.out_dim == 1 else v
-
-    @torch.no_grad()
-    def fit_target_scale(self, returns: Tensor) -> None:
-        """Update the running mean and std with a batch of targets ([N] or [N, F]), outputs preserved."""
-        if not self.normalized or returns.numel() == 0:
-            return
-        targets = returns.reshape(-1, self.out_dim).to(self.target_mean.dtype)
-        self.batches_fitted += 1
-        rate = max(1.0 / int(self.batches_fitted), self.MIN_FIT_RATE)
-        old_mean, old_std = self.target_mean.clone(), self.target_std.clone()
-        self.target_mean.lerp_(targets.mean(0), rate)
-        self.target_square.lerp_((targets**2).mean(0), rate)
-        variance = (self.target_square - self.target_mean**2).clamp(min=self.MIN_TARGET_STD**2)
-        self.target_std.copy_(variance.sqrt())
-        last = self.net[-1]
-        assert isinstance(last, nn.Linear)
-        last.weight.mul_((old_std / self.target_std).unsqueeze(1))
-        last.bias.copy_((old_std * last.bias + old_mean - self.target_mean) / self.target_std)
-
-    def target_scale(self) -> Tensor | None:
-        """The std that divides this critic's errors in its loss (None: losses in return units)."""
-        return self.target_std if self.normalized else None

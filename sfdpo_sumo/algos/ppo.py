@@ -25,6 +25,7 @@ from sfdpo_sumo.algos.models import (
     gaussian_log_prob_numpy,
     log_prob,
 )
+from sfdpo_sumo.retired import LAST_COMMIT
 
 ACTION_DIM = 2  # the env's Box(-1, 1, (2,)): longitudinal acceleration, lane intent
 
@@ -40,14 +41,8 @@ class PPOConfig:
     epochs: int = 5
     minibatch_size: int = 512
     hidden_sizes: tuple[int, ...] = (128, 128)
+    # One gradient-norm clip over the policy and the critics together (CleanRL's).
     max_grad_norm: float = 0.5
-    # False: one gradient-norm clip over the policy and the critics together (CleanRL's, for a shared
-    # trunk). With separate networks and unnormalised returns the critics' gradient is the larger one
-    # (experiments/probes/grad_norms.py on Table 1's IPPO seed-0 run: median 2.7 against the policy's
-    # 1.9), so the joint clip shrinks the policy's step most in the minibatches whose returns the
-    # critic misjudges most. True: the policy and the critics each clipped to max_grad_norm alone.
-    # Measured (experiments/README.md): no gain for IPPO or SFDPO on the crossing, so not the default.
-    clip_per_network: bool = False
     # 0.0 as in CleanRL's continuous PPO and RLlib's default (CoPO's base): the learned log-std
     # already explores, and a bonus on a state-independent std only inflates it.
     entropy_coef: float = 0.0
@@ -57,13 +52,6 @@ class PPOConfig:
     # returns are tens of units.
     value_clip: float = 10.0
     normalize_advantages: bool = True
-    # Return normalisation for every critic (Pop-Art's output-preserving kind, models.Critic): each
-    # learns its targets in units of their running std, so a crash's return (25-40 in returns of a
-    # few units otherwise) weighs in the loss as many stds as it is, whatever the reward's scale.
-    # value_clip stays in return units; progress.csv's value_loss is then in normalised units.
-    # Measured (experiments/README.md): no gain for IPPO, a loss for SFDPO, whose feature targets
-    # have stds of 0.1-0.5, so normalising scales its critic's loss up; off by default.
-    value_norm: bool = False
     # std = e^-0.5 ~ 0.6: wide enough to explore [-1, 1], narrow enough that most samples are not
     # clipped by the env (CleanRL's 0.0 puts a third of them outside the box).
     init_log_std: float = -0.5
@@ -76,29 +64,6 @@ class PPOConfig:
     # not learned but annealed linearly from its initial value to this one over the run, so the
     # policy that is trained ends close to the mean-action policy that is evaluated.
     final_log_std: float | None = None
-    # The PPO optimiser's rate falls linearly from lr to 0 over the run (CleanRL's anneal_lr): late
-    # updates refine the policy rather than move it. Method-specific rates (LCF, Omega) keep theirs.
-    anneal_lr: bool = False
-    # From this fraction of the run on (None: never), the policy that checkpoints keep for evaluation
-    # and validation is the running uniform average of the actor's weights after each update
-    # (stochastic weight averaging); the workers still act, and PPO still learns, with the current
-    # weights. The last iterates of a plateaued PPO run scatter around the policy it converged to,
-    # and Table 1 evaluates whichever one the run ended on. The fraction is of the run's steps as
-    # the trainer has them now: a run resumed with another --steps starts averaging at its new share.
-    # Measured (experiments/README.md): the average of the second half drives as the last iterate.
-    average_from: float | None = None
-    # With the safety shield in training: a row the shield vetoed records the throttle the vehicle
-    # drove with (and its log-prob under the acting policy), not the policy's sample, so PPO credits
-    # the outcome to what was done. With the sample, a launch into an unsafe gap was credited with the
-    # shield's safe stop, and the policy learnt to lean on the shield: run without it, the shield
-    # rows' policies crash 1.16 times per episode (experiments/README.md).
-    learn_shield_actions: bool = False
-    # With learn_shield_actions, the weight of a behaviour-cloning term that pulls the policy's mean
-    # throttle towards the shield's on the rows it vetoed (squared error, summed over those rows and
-    # divided by the minibatch's size, as the surrogate's mean is). Where the shield acts, every
-    # sample that would commit is replaced by the same brake, so their advantages are about equal
-    # and PPO alone has nothing to learn there; the shield is the expert on exactly those states.
-    shield_imitation: float = 0.0
     device: str = "cpu"
 
     def __post_init__(self) -> None:
@@ -115,17 +80,10 @@ class PPOConfig:
             "entropy_coef": self.entropy_coef >= 0,
             "value_coef": self.value_coef >= 0,
             "value_clip": self.value_clip >= 0,
-            "shield_imitation": self.shield_imitation >= 0,
-            "average_from": self.average_from is None or 0 <= self.average_from < 1,
         }
         for name, ok in checks.items():
             if not ok:
                 raise ValueError(f"{type(self).__name__}.{name} has an invalid value: {getattr(self, name)!r}")
-        if self.shield_imitation and not self.learn_shield_actions:
-            raise ValueError(
-                f"{type(self).__name__}.shield_imitation needs learn_shield_actions=true: it clones the throttle "
-                "the shield drove with, which only those rows record"
-            )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -188,18 +146,12 @@ def clipped_surrogate(logp: Tensor, logp_old: Tensor, advantages: Tensor, clip: 
     return -surrogate.mean()
 
 
-def clipped_value_loss(v: Tensor, v_old: Tensor, target: Tensor, clip: float, scale: Tensor | None = None) -> Tensor:
-    """Squared error, pessimistic over the value clipped to v_old +- clip (clip 0: plain MSE).
-
-    scale: the targets' std (per output column): errors are measured in stds, as a normalised
-    critic's own output is.
-    """
+def clipped_value_loss(v: Tensor, v_old: Tensor, target: Tensor, clip: float) -> Tensor:
+    """Squared error, pessimistic over the value clipped to v_old +- clip (clip 0: plain MSE)."""
     loss = (v - target) ** 2
     if clip > 0:
         v_clipped = v_old + (v - v_old).clamp(-clip, clip)
         loss = torch.max(loss, (v_clipped - target) ** 2)
-    if scale is not None:
-        loss = loss / scale**2
     return loss.mean()
 
 
@@ -275,9 +227,6 @@ class Algorithm:
             "ppo": torch.optim.Adam(ppo_params, lr=self.config.lr, eps=1e-5)
         }
         self.build_optimizers()
-        self.progress = 0.0  # the run's fraction done, from set_progress
-        self.averaged_updates = 0  # updates in the evaluation policy's average (average_from)
-        self.averaged_actor: dict[str, Any] | None = None
 
     # --- to be provided by subclasses --------------------------------------------------------
     policy: GaussianPolicy
@@ -296,11 +245,8 @@ class Algorithm:
         """Modules a rollout worker needs to act."""
         return {"policy": self.policy}
 
-    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
-        """One update on a batch. behaviour_actor: the actor weights (`actor_state_dict`) that sampled
-        the batch where they are not the current ones (TrainConfig.overlap_sampling: one update
-        older). PPO's ratio needs only the behaviour log-probs the batch records, so a method reads
-        it only where it rebuilds more of what the agents drove with (SFDPO: Omega's draws)."""
+    def update(self, batch: RolloutBatch) -> dict[str, float]:
+        """One update on a batch, sampled by the current actor weights."""
         raise NotImplementedError
 
     @property
@@ -333,23 +279,13 @@ class Algorithm:
         return policy
 
     def make_critic(self, out_dim: int = 1) -> Critic:
-        """A critic on the policy's input, the same size for every method (normalised with value_norm)."""
-        return Critic(self.policy_input_dim, self.config.hidden_sizes, out_dim, normalized=self.config.value_norm)
-
-    def fit_value_scales(self, critics: Sequence[CriticTarget]) -> None:
-        """Move each normalised critic's statistics towards this batch's returns (value_norm);
-        called once per update, before its passes, so every pass measures errors alike."""
-        for target in critics:
-            target.critic.fit_target_scale(target.returns)
+        """A critic on the policy's input, the same size for every method."""
+        return Critic(self.policy_input_dim, self.config.hidden_sizes, out_dim)
 
     def set_progress(self, fraction: float) -> None:
-        """Tell the learner how far the run is (0 at the start, 1 at the end): the rate and std schedules."""
+        """Tell the learner how far the run is (0 at the start, 1 at the end): the std schedule."""
         cfg = self.config
         fraction = min(max(float(fraction), 0.0), 1.0)
-        self.progress = fraction
-        if cfg.anneal_lr:
-            for group in self.optimizers["ppo"].param_groups:
-                group["lr"] = cfg.lr * (1.0 - fraction)
         if cfg.final_log_std is None:
             return
         start = torch.tensor([cfg.init_log_std, cfg.lane_init_log_std], dtype=torch.float32)
@@ -451,24 +387,14 @@ class Algorithm:
         logp_old: Tensor,
         advantages: Tensor,
         critics: Sequence[CriticTarget],
-        shielded: Tensor | None = None,
     ) -> dict[str, float]:
-        """`epochs` passes of shuffled minibatches on clipped surrogate + value losses (+ the
-        shield's behaviour cloning on the `shielded` rows, with shield_imitation).
+        """`epochs` passes of shuffled minibatches on clipped surrogate + value losses.
 
         advantages are used as given (callers normalise them where the config says so).
         """
         cfg = self.config
         params = [p for group in self.optimizer.param_groups for p in group["params"]]
-        policy_ids = {id(p) for p in self.policy.parameters()}
-        clip_groups = (
-            [[p for p in params if id(p) in policy_ids], [p for p in params if id(p) not in policy_ids]]
-            if cfg.clip_per_network
-            else [params]
-        )
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}
-        if cfg.shield_imitation:
-            totals["shield_imitation_loss"] = 0.0  # a column in every row of progress.csv
         n_updates = 0
         for _ in range(cfg.epochs):
             for idx in minibatch_indices(len(actions), cfg.minibatch_size, self.generator):
@@ -477,26 +403,15 @@ class Algorithm:
                 ent = entropy(dist).mean()
                 v_loss = sum(
                     (
-                        clipped_value_loss(
-                            c.critic(c.inputs[idx]),
-                            c.old_values[idx],
-                            c.returns[idx],
-                            cfg.value_clip,
-                            c.critic.target_scale(),
-                        )
+                        clipped_value_loss(c.critic(c.inputs[idx]), c.old_values[idx], c.returns[idx], cfg.value_clip)
                         for c in critics
                     ),
                     torch.zeros((), device=self.device),
                 )
                 loss = pg_loss - cfg.entropy_coef * ent + cfg.value_coef * v_loss
-                if cfg.shield_imitation and shielded is not None:
-                    cloned = (shielded[idx] * (dist.loc[:, 0] - actions[idx, 0]) ** 2).sum() / len(idx)
-                    loss = loss + cfg.shield_imitation * cloned
-                    totals["shield_imitation_loss"] += cloned.item()
                 self.optimizer.zero_grad()
                 loss.backward()
-                for group in clip_groups:
-                    nn.utils.clip_grad_norm_(group, cfg.max_grad_norm)
+                nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
                 self.optimizer.step()
                 totals["policy_loss"] += pg_loss.item()
                 totals["value_loss"] += v_loss.item()
@@ -520,31 +435,6 @@ class Algorithm:
     def actor_state_dict(self) -> dict[str, Any]:
         return {name: m.state_dict() for name, m in self.actor_modules().items()}
 
-    @torch.no_grad()
-    def after_update(self) -> None:
-        """Called by the trainer after each update: adds the new weights to the evaluation policy's
-        average once the run is past average_from (set_progress says how far it is)."""
-        start = self.config.average_from
-        if start is None or self.progress < start:
-            return
-        current = self.actor_state_dict()
-        self.averaged_updates += 1
-        if self.averaged_actor is None:
-            self.averaged_actor = {name: {k: v.clone() for k, v in s.items()} for name, s in current.items()}
-            return
-        weight = 1.0 / self.averaged_updates
-        for name, module_state in current.items():
-            for key, value in module_state.items():
-                if value.is_floating_point():
-                    self.averaged_actor[name][key].lerp_(value, weight)
-
-    def evaluation_actor_state_dict(self) -> dict[str, Any]:
-        """The actor that checkpoints keep for evaluation: the average (average_from) once it has
-        begun, else the current weights."""
-        if self.averaged_actor is None:
-            return self.actor_state_dict()
-        return {name: {k: v.clone() for k, v in s.items()} for name, s in self.averaged_actor.items()}
-
     def load_actor_state_dict(self, state: dict[str, Any]) -> None:
         modules = self.actor_modules()
         if set(state) != set(modules):
@@ -560,12 +450,18 @@ class Algorithm:
             "learner": {name: m.state_dict() for name, m in self.learner_modules().items()},
             "optimizers": {name: o.state_dict() for name, o in self.optimizers.items()},
             "generator": self.generator.get_state(),
-            "average": {"updates": self.averaged_updates, "actor": self.averaged_actor},
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         if state.get("name") != self.name:
             raise ValueError(f"checkpoint is for {state.get('name')!r}, not {self.name!r}")
+        # Older checkpoints hold an "average" entry (a retired setting's running average of the actor's
+        # weights): empty unless the run averaged, which today's learner cannot go on doing.
+        if state.get("average", {}).get("actor") is not None:
+            raise ValueError(
+                f"{self.name}: this checkpoint keeps a running average of the actor's weights, a retired "
+                f"setting; check out commit {LAST_COMMIT} to resume it"
+            )
         self.load_actor_state_dict(state["actor"])
         learners = self.learner_modules()
         if set(state["learner"]) != set(learners):
@@ -578,14 +474,6 @@ class Algorithm:
         for name, o in self.optimizers.items():
             o.load_state_dict(state["optimizers"][name])
         self.generator.set_state(state["generator"])
-        average = state.get("average", {"updates": 0, "actor": None})  # none in checkpoints from before it
-        self.averaged_updates, saved = int(average["updates"]), average["actor"]
-        # Own copies on the learner's device (checkpoints are read onto the CPU).
-        self.averaged_actor = (
-            None
-            if saved is None
-            else {name: {k: v.detach().to(self.device).clone() for k, v in s.items()} for name, s in saved.items()}
-        )
 
 
 def config_field_names(config_class: type[PPOConfig]) -> list[str]:

@@ -36,11 +36,9 @@ Where the abstract is silent, the choice and its reason are written where it is 
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
 
 import numpy as np
 import torch
@@ -101,10 +99,6 @@ class SFDPOConfig(PPOConfig):
     # ~1/25 of Omega's step. 0.005 puts the two at a comparable size (progress.csv logs both norms).
     lambda_prefer: float = 0.005
     meta_epochs: int = 1  # passes over the batch in minibatches, one Omega step each
-    # False: the cost of a crash (its safety feature, times the collider's safety weight) stays
-    # whole with the agent that crashed, outside the loss sharing; True: shared like any shortfall
-    # (the earlier behaviour, kept for an ablation), which leaves the collider 1/|group| of it.
-    share_crash_cost: bool = False
     # Ablations.
     # meta=False: no look-ahead; Omega follows only the preference surrogate (with social), or
     #   stays at its initialisation (without social).
@@ -296,8 +290,7 @@ class SFDPO(Algorithm):
         # The context is Omega's standard-normal noise, not w itself: sample_context does not see the
         # persona, and w = squash(mean(persona) + std * noise) is re-made from it exactly wherever
         # needed. That needs the Omega that sampled the batch: the one that updates on it (actor
-        # weights sent every iteration, one update per batch), or, with the trainer's
-        # overlap_sampling, the one before it (update's behaviour_actor).
+        # weights sent every iteration, one update per batch).
         return rng.standard_normal((n_agents, self.context_dim)).astype(np.float32)
 
     def persona(self, obs: Tensor) -> Tensor:
@@ -364,19 +357,19 @@ class SFDPO(Algorithm):
 
     # --- 1. per-row quantities ---------------------------------------------------------------
     def kept_cost(self, w: Tensor, b: RolloutBatch) -> Tensor | None:
-        """What each row keeps out of the loss sharing: its crash cost (None: everything shared)."""
-        if self.config.share_crash_cost or self.safety is None:
+        """What each row keeps out of the loss sharing: its crash cost (the safety feature times its
+        safety weight), which stays whole with the agent that crashed (None: no safety feature)."""
+        if self.safety is None:
             return None
         return crash_cost(w, b.features, b.done, self.safety)
 
     @torch.no_grad()
-    def prepare(self, b: RolloutBatch, behaviour: PreferenceModel | None = None) -> Prepared:
-        """Per-row quantities of the batch. behaviour: the Omega that sampled it where it is not the
-        current one (update's behaviour_actor): the draws, the weights and the policy input are
-        rebuilt from the noise through it, as the agents had them, and its log-probs of the draws are
-        the old ones of Omega's surrogate."""
+    def prepare(self, b: RolloutBatch) -> Prepared:
+        """Per-row quantities of the batch: the draws, the weights and the policy input rebuilt from
+        the noise through Omega (the one that sampled the batch), as the agents had them, and its
+        log-probs of the draws, the old ones of Omega's surrogate."""
         cfg = self.config
-        omega = self.omega if behaviour is None else behaviour
+        omega = self.omega
         persona = self.persona(b.obs)
         z = omega.sample(persona, b.context)
         x = torch.cat([b.obs, omega.squash(z)], dim=-1)
@@ -442,9 +435,7 @@ class SFDPO(Algorithm):
         cfg = self.config
         # Omega's weights with gradient through the re-parameterised draw: equal to the weights the
         # agents drove with, so the derivative is taken where the batch was sampled (the mean would
-        # differentiate at weights nobody drove with), and it reaches the std too. (With a batch one
-        # update stale, overlap_sampling, they are the current Omega's for the same noise: the
-        # derivative is taken at the parameters being updated.)
+        # differentiate at weights nobody drove with), and it reaches the std too.
         w = self.omega.weights(self.omega.sample(prep.persona, b.context), b.persona_w)
         # The inner step is the object level's L^P: A^P normalised, here over the inner rows and
         # with gradient through their mean and std.
@@ -560,25 +551,20 @@ class SFDPO(Algorithm):
         logp: Tensor,
         advantages: Tensor,
         critics: list[CriticTarget],
-        shielded: Tensor | None = None,
     ) -> dict[str, float]:
         """`ppo_epochs` for `passes` passes (it reads the count from the config, so lend it that)."""
         epochs = self.config.epochs
         self.config.epochs = passes
         try:
-            return self.ppo_epochs(x, actions, logp, advantages, critics, shielded)
+            return self.ppo_epochs(x, actions, logp, advantages, critics)
         finally:
             self.config.epochs = epochs
 
     # --- the iteration ----------------------------------------------------------------------------
-    def update(self, batch: RolloutBatch, behaviour_actor: dict[str, Any] | None = None) -> dict[str, float]:
+    def update(self, batch: RolloutBatch) -> dict[str, float]:
         cfg = self.config
         b = self.check_batch(batch)
-        behaviour = None
-        if behaviour_actor is not None:  # the batch's Omega, one update older than this one
-            behaviour = copy.deepcopy(self.omega)
-            behaviour.load_state_dict(behaviour_actor["omega"])
-        prep = self.prepare(b, behaviour)
+        prep = self.prepare(b)
         stats = self.meta_update(b, prep)
 
         # Object level on the weights the agents drove with: the policy's input is Omega's action,
@@ -591,22 +577,19 @@ class SFDPO(Algorithm):
         if cfg.social:
             assert prep.v_s is not None and prep.ret_s is not None  # prepared whenever cfg.social
             critics.append(CriticTarget(self.social_critic, prep.x, prep.v_s, prep.ret_s))
-        self.fit_value_scales(critics)
         personal_passes = -(-cfg.epochs // 2) if cfg.social else cfg.epochs
         personal = self.ppo_passes(
-            personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p), critics, b.shielded
+            personal_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.a_p), critics
         )
         stats["loss_p"] = personal["policy_loss"]
         stats["value_loss"] = personal["value_loss"]
         stats["entropy"] = personal["entropy"]
         stats["policy_loss"] = personal["policy_loss"]
-        if cfg.shield_imitation:
-            stats["shield_imitation_loss"] = personal["shield_imitation_loss"]
         if cfg.social:
             assert prep.adv_s is not None and prep.r_s is not None  # prepared whenever cfg.social
             social_passes = cfg.epochs - personal_passes
             social = self.ppo_passes(
-                social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s), critics, b.shielded
+                social_passes, prep.x, b.actions, b.logp, self.prepare_advantages(prep.adv_s), critics
             )
             stats["loss_s"] = social["policy_loss"]
             stats["value_loss"] = (
@@ -617,11 +600,6 @@ class SFDPO(Algorithm):
                 personal_passes * personal["policy_loss"] + social_passes * social["policy_loss"]
             ) / cfg.epochs
             stats["social_reward_mean"] = prep.r_s.mean().item()
-            if cfg.shield_imitation:
-                stats["shield_imitation_loss"] = (
-                    personal_passes * personal["shield_imitation_loss"]
-                    + social_passes * social["shield_imitation_loss"]
-                ) / cfg.epochs
         if self.safety is not None:
             stats["crash_rows"] = float(collided(b.features, b.done, self.safety).sum().item())
 

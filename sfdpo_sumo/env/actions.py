@@ -14,7 +14,6 @@ import numpy as np
 from numba import njit
 
 LANE_INTENT = 0.5  # |a[1]| above this requests a lane change (left positive)
-STOP_LINE_MIN = 0.1  # m: closer to the line than this, braking for it means holding still
 
 
 @njit(cache=True)
@@ -38,38 +37,19 @@ def commands(action, rows, speed, speed_limit, lane_index, lane_mask, in_junctio
     return acceleration, target_lane
 
 
-@njit(cache=True)
-def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt, margin):
-    """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns which
-    (a boolean per agent).
-
-    room[i]: metres agent i may still drive and stop short of the vehicles it must give way to (to
-    the junction's entry; inf: no limit, as inside the junction). An AV is committed once it
-    can no longer stop within its room at its comfortable decel. A decision that would leave it
-    unable to stop `margin` m short of the end of its room at the next decision, while even full
-    acceleration would meet that vehicle less than `min_pet` s apart, becomes the constant braking
-    that stops it there (SUMO's steps overshoot a stop by a centimetre or so; the margin keeps that
-    outside the junction). AVs already committed keep their action: braking then would leave them
-    standing in the other's way; one inside the margin, not yet past the line, is still held.
-    """
-    vetoed = np.zeros(rows.size, np.bool_)
-    for i in range(rows.size):
-        r = rows[i]
-        v, d, a = speed[r], room[i], acceleration[i]
-        if not yield_go_pet[i] < min_pet or not math.isfinite(d):
-            continue
-        if d - v * v / (2.0 * decel) < 0.0:
-            continue  # committed already
-        aim = max(d - margin, 0.0)
-        # Where this decision leaves it: speed and distance after dt at `a` (stopping on the way).
-        if a < 0.0 and v + a * dt <= 0.0:
-            v_next, travelled = 0.0, v * v / (-2.0 * a)
-        else:
-            v_next = v + a * dt
-            travelled = 0.5 * (v + v_next) * dt
-        if aim - travelled - v_next * v_next / (2.0 * decel) >= 0.0:
-            continue  # it could still stop short of the aim at the next decision
-        stop = -v * v / (2.0 * aim) if aim > STOP_LINE_MIN else -v / dt
-        acceleration[i] = max(min(a, stop), -decel)
-        vetoed[i] = True
-    return vetoed
+def action_array(actions: dict[str, np.ndarray], live: list[str]) -> np.ndarray:
+    """Actions of the live agents as one array; an agent without an action keeps a zero action."""
+    zero = (0.0, 0.0)
+    try:
+        action = np.array([actions.get(agent, zero) for agent in live], dtype=np.float64).reshape(len(live), 2)
+    except (ValueError, TypeError):
+        bad = next(a for a in live if np.asarray(actions.get(a, zero)).size != 2)
+        raise ValueError(
+            f"action for {bad} must have 2 entries (acceleration, lane intent), got {np.asarray(actions[bad]).shape}"
+        ) from None
+    if not all(map(math.isfinite, action.ravel().tolist())):  # no numpy reduction: cheaper after a SUMO step
+        bad = live[int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])]
+        raise ValueError(
+            f"action for {bad} is not finite ({action[live.index(bad)].tolist()}); the policy produced NaN or inf"
+        )
+    return action  # clipped to the action space by env.actions.commands

@@ -105,18 +105,6 @@ def _driving_features(
     return b
 
 
-CONFLICT_PET = 1.0  # s; a predicted PET with priority traffic under this is a near miss in the making
-
-
-def priority_conflict_severity(yield_pet: np.ndarray, committed: np.ndarray) -> np.ndarray:
-    """0..1 per agent: how deep into a conflict with traffic it must give way to an agent is, once it
-    can no longer stop before the line (committed). 0 at a predicted PET of CONFLICT_PET, 1 at
-    -CONFLICT_PET (the two would meet in the junction). A surrogate safety measure that comes every
-    second of the near miss, not once at the rarer crash, so the learner sees it earlier and often."""
-    depth = np.clip((CONFLICT_PET - yield_pet) / (2.0 * CONFLICT_PET), 0.0, 1.0)  # inf (none): 0
-    return np.where(committed, depth, 0.0)
-
-
 def terminal_features(
     progress_m: np.ndarray, arrived: np.ndarray, collided: np.ndarray, collision_penalty: float = COLLISION_PENALTY
 ) -> np.ndarray:

@@ -8,6 +8,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sfdpo_sumo.env.traffic import TrafficView
+from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.sim.deadlock import DeadlockDetector
+from sfdpo_sumo.sim.kernel import STANDING_SPEED, VehicleState
+
 
 @njit(cache=True)
 def count_junctions(
@@ -46,3 +51,67 @@ def count_junctions(
         standing_s[j] += queue[j] * interval
         max_queue[j] = max(max_queue[j], queue[j])
     return stuck
+
+
+class JunctionTally:
+    """Per junction over an episode: vehicles that crossed it, vehicle-seconds standing near it, its
+    longest queue; with the deadlock detector's events, the episode's junctions.csv rows."""
+
+    def __init__(self, network: RoadNetwork, deadlocks: DeadlockDetector, interval: float) -> None:
+        self.network, self.deadlocks, self.interval = network, deadlocks, float(interval)
+        n = len(network.junction_ids)
+        self.crossings = np.zeros(n, dtype=np.int64)
+        self.standing_s = np.zeros(n)
+        self.max_queue = np.zeros(n, dtype=np.int64)
+
+    def reset(self, time: float) -> None:
+        self.crossings[:] = 0
+        self.standing_s[:] = 0.0
+        self.max_queue[:] = 0
+        self.deadlocks.reset(time)
+
+    def count(self, state: VehicleState, view: TrafficView) -> None:
+        """This read's crossings and queues, and the deadlock detector's update, in one pass."""
+        standing_for = view.standing_for  # a wait at red is not counted (env/traffic.py)
+        stuck = count_junctions(
+            view.next_junction,
+            view.dist_to_entry,
+            view.in_junction,
+            state.speed,
+            standing_for,
+            view.crossed_junctions,
+            STANDING_SPEED,
+            float(self.deadlocks.standing_time),
+            float(self.deadlocks.radius),  # the settings' deadlock_radius: the queues' too
+            self.interval,
+            self.crossings,
+            self.standing_s,
+            self.max_queue,
+        )
+        self.deadlocks.update(
+            state.time,
+            state.ids,
+            view.next_junction,
+            view.dist_to_entry,
+            view.in_junction,
+            standing_for,
+            view.crossed_junctions,
+            stuck_per_junction=stuck,
+        )
+
+    def records(self, time: float) -> list[dict]:
+        """Per junction of this episode: throughput, mean delay standing near it, longest queue, deadlocks."""
+        hours = max(time, 1e-9) / 3600.0
+        deadlocks = np.bincount([e.junction for e in self.deadlocks.events], minlength=len(self.network.junction_ids))
+        return [
+            {
+                "junction": junction_id,
+                "signalised": any(m.signal >= 0 for m in self.network.movements if m.junction == j),
+                "crossings": int(self.crossings[j]),
+                "throughput_veh_h": self.crossings[j] / hours,
+                "mean_delay_s": self.standing_s[j] / max(self.crossings[j], 1),
+                "max_queue": int(self.max_queue[j]),
+                "deadlocks": int(deadlocks[j]),
+            }
+            for j, junction_id in enumerate(self.network.junction_ids)
+        ]

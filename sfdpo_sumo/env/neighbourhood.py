@@ -410,3 +410,21 @@ def _neighbourhood(
             if (conflicting or ahead) and closing > CLOSING_MIN:
                 ttc[i, slot] = max(best_distance - VEHICLE_LENGTH, 0.0) / closing
     return index, pair_float, pair_bool, agent_float, agent_conflict, ego_float, ego_bool
+
+
+def interaction_groups(agents: list[str], near: Neighbourhood | None, radius: float) -> dict:
+    """Neighbours (other agents within `radius` m) and interaction groups (those, plus agents whose
+    paths conflict at the same next junction), per agent, including itself in its group."""
+    if not agents or near is None:
+        return {}
+    close = (near.agent_distance <= radius).tolist()
+    conflicting = near.agent_conflict.tolist()
+    # Plain lists: with a handful of agents, Python beats numpy's per-call cost here.
+    groups = {}
+    for i, agent in enumerate(agents):
+        near_i, conflict_i = close[i], conflicting[i]
+        groups[agent] = {
+            "neighbours": [other for j, other in enumerate(agents) if near_i[j] and j != i],
+            "group": [other for j, other in enumerate(agents) if near_i[j] or conflict_i[j] or j == i],
+        }
+    return groups

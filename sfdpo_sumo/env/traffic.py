@@ -12,6 +12,8 @@ where that costs nothing.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -19,7 +21,7 @@ from numba import njit
 
 from sfdpo_sumo.env.routes import DIRECTION, ENTRY, EXIT, JUNCTION, LANES, MOVEMENT, RoutePlans
 from sfdpo_sumo.scenario.network import RoadNetwork
-from sfdpo_sumo.sim.kernel import GREEN, RED, STANDING_SPEED, VehicleState
+from sfdpo_sumo.sim.kernel import GREEN, RED, STANDING_SPEED, StepEvents, SumoKernel, VehicleState
 
 
 class TrafficView(NamedTuple):
@@ -58,6 +60,23 @@ class TrafficView(NamedTuple):
     # of their own lengths:
     crossed_junctions: np.ndarray  # junctions some vehicle left since the last step (may repeat)
     ran_red: np.ndarray  # rows that entered a junction against red since the previous read
+
+
+@dataclass
+class StepState:
+    """One read of the simulation: every vehicle's state, what the traffic bookkeeping derives from
+    it, and each vehicle's row in both. The next step's actions apply to these vehicles."""
+
+    vehicles: VehicleState
+    view: TrafficView
+    rows: dict[str, int]  # vehicle id -> row in vehicles and view
+
+    @property
+    def time(self) -> float:
+        return self.vehicles.time
+
+    def rows_of(self, vehicle_ids: Sequence[str]) -> np.ndarray:
+        return np.array([self.rows[v] for v in vehicle_ids], dtype=np.int64)
 
 
 class SlotMemory(NamedTuple):
@@ -169,6 +188,49 @@ class Traffic:
         self.plan[slot] = self.plans.plan_of(route)
         self.depart[slot] = time
         return slot
+
+    def record(self, events: StepEvents, kernel: SumoKernel, pending_avs: set[str]) -> list[str]:
+        """Register the departures, arrivals and collisions of SUMO's last steps; returns the AVs
+        that departed (taken out of `pending_avs`)."""
+        newcomers = []
+        for vehicle_id, time in events.departed.items():
+            is_av = vehicle_id in pending_avs
+            self.register(vehicle_id, kernel.route_of(vehicle_id), kernel.type_of(vehicle_id), is_av, time)
+            if is_av:
+                pending_avs.discard(vehicle_id)
+                newcomers.append(vehicle_id)
+        for vehicle_id, time in events.arrived.items():
+            if vehicle_id in self.slot_of:
+                self.finish(vehicle_id, "arrived", time)
+        for collider, victim, _, time in events.collisions:
+            for vehicle_id in (collider, victim):
+                if vehicle_id in self.slot_of:
+                    self.finish(vehicle_id, "collision", time)
+        return newcomers
+
+    def outcomes(
+        self, agents: list[str], now: float, horizon_reached: bool, time_limit: dict[str, float]
+    ) -> dict[str, str]:
+        """The agents whose trip ended in this step: arrived, collision (recorded while advancing) or
+        timeout (longer in the network than its time limit, or the horizon), which is recorded here."""
+        outcome: dict[str, str] = {}
+        for agent in agents:
+            slot = self.slot_of[agent]
+            recorded = self.outcome[slot]
+            if recorded in ("arrived", "collision"):
+                outcome[agent] = recorded
+            elif horizon_reached or now - self.depart[slot] >= time_limit[agent]:
+                outcome[agent] = "timeout"
+                self.finish(agent, "timeout", now)
+        return outcome
+
+    def finish_episode(self, avs: list[str], now: float) -> None:
+        """The episode ends: its AVs still driving time out, its HVs still on their way are unfinished."""
+        for agent in avs:
+            if agent in self.slot_of:
+                self.finish(agent, "timeout", now)
+        for vehicle_id in self.ids:
+            self.finish(vehicle_id, "unfinished", now)
 
     def finish(self, vehicle_id: str, outcome: str, time: float) -> None:
         slot = self.slot_of[vehicle_id]

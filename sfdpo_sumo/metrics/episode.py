@@ -1,5 +1,5 @@
-"""Episode metrics from vehicle records: the paper's three, made precise (README, The environment;
-every column in docs/outputs.md).
+"""Episode metrics from vehicle records: the paper's three, made precise (docs/environment.md, Episode
+metrics; every column in docs/outputs.md).
 
 - success_rate: AVs that reached the end of their route without collision / AVs that entered.
 - disparity_ratio: highest over lowest AV mean speed (distance driven / time in network). An AV that

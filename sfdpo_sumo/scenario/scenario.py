@@ -17,6 +17,7 @@ from typing import Any
 
 from sfdpo_sumo.errors import ScenarioError, UserError
 from sfdpo_sumo.feature_names import FEATURES
+from sfdpo_sumo.retired import RETIRED_SETTINGS, without_retired
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.scenario.signals import SignalPlan, signal_plan
 
@@ -71,7 +72,7 @@ class Settings:
     av_count: int = 8  # AVs inserted per episode (not with av_penetration)
     # Share (0-1) of the demand's vehicles that are AVs, instead of av_count's added AVs: each vehicle
     # SUMO inserts within av_depart_window becomes an AV with this probability, drawn from the
-    # episode's seed and its id (env/driving_env.py). None (the default): av_count AVs are added.
+    # episode's seed and its id (env/av_roster.py). None (the default): av_count AVs are added.
     av_penetration: float | None = None
     # s; av_count's AV departures are drawn uniformly in it; with av_penetration, the vehicles that
     # depart in it are the ones that may be AVs.
@@ -89,9 +90,6 @@ class Settings:
     # 1,000-10,000 s, switched by a player) runs them as one timed program with phases this long at
     # most (sfdpo_sumo/scenario/signals.py). Real programs stay as they are.
     max_phase_duration: float = 90.0
-    # The goal feature of a trip that times out (or is cut by the horizon) is -timeout_penalty: a
-    # trip abandoned is a failure, not a free stop. At 0 a timeout cost only the goal not reached.
-    timeout_penalty: float = 0.0
     # Each second in the network costs this much of the progress feature (units of 100 m): standing
     # is no longer free. 0.139 would make progress the delay against free flow at 50 km/h. At 0,
     # trained AVs on the minor road froze 20-100 m before the line with gaps of 4-7 s open and timed
@@ -103,21 +101,6 @@ class Settings:
     # Taken from the safety feature each time an AV enters a junction against red (env/traffic.py
     # counts the runs). At most 1: SFDPO reads a safety feature at -2.5 or below as a crash.
     red_light_cost: float = 1.0
-    # Per second, in the safety feature, of a near miss with priority traffic: committed to the
-    # junction (too close to stop, or in it) on a predicted PET under 1 s with a vehicle ego must give
-    # way to (features.priority_conflict_severity). 0: no such cost.
-    conflict_cost: float = 0.0
-    # In the safety feature, per decision the safety shield changed (a veto of an acceleration that
-    # would have committed the AV to an unsafe gap). The shield then acts as a teacher: each attempt
-    # to force a gap costs, where without it only the rarer crash does, so a policy trained with it
-    # can be run without the shield. 0: no such cost. At most 1: SFDPO reads a safety feature at
-    # -2.5 or below as a crash (sfdpo_sumo/algos/sfdpo.py).
-    shield_cost: float = 0.0
-    # True: each veto costs shield_cost times the share of the AV's acceleration range (max accel +
-    # comfortable decel) the shield took away, not shield_cost whole. Charged whole, the vetoes of
-    # exploration's small pushes at the line taught AVs to wait back from it, and they timed out
-    # (experiments/README.md).
-    shield_cost_scaled: bool = False
     # How the observation encodes the junction's safety margins (PETs, stopping margin): "tanh"
     # (steepest where the decision flips) or "linear" (value / scale, like every other field; what
     # runs before the option saw). With "linear", +-0.5 s of PET was +-0.05 of the input, and 85 % of
@@ -125,7 +108,7 @@ class Settings:
     # success from 94.6 to 96.6 % (IPPO) and cut SFDPO's collisions from 0.17 to 0.06 per episode
     # (experiments/README.md). sfdpo_sumo/env/observations.py.
     gap_encoding: str = "tanh"
-    # A safety shield between the policy and the vehicle (sfdpo_sumo/env/actions.py `shield`): an AV
+    # A safety shield between the policy and the vehicle (sfdpo_sumo/env/shield.py `shield`): an AV
     # that can still stop before the junction may not take a decision after which it could not,
     # while even full acceleration would meet a vehicle it must give way to less than `shield_pet` s
     # apart (the go-now PET of the observation); it brakes for the line instead. The learner keeps
@@ -137,11 +120,6 @@ class Settings:
     # where the shield no longer acts, and the policy drove it on into the vehicles it had been held
     # for (experiments/README.md).
     shield_stop_margin: float = 0.5
-    # With the shield SUMO also keeps the AV to a safe speed behind its leader (speedMode bit 0). False:
-    # the learner follows its leader alone, as without the shield, while the shield still holds it
-    # at the line: a shield that teaches (shield_cost) a policy run without it afterwards must not
-    # do its car following, or that policy rear-ends its leaders once alone (experiments/README.md).
-    shield_safe_speed: bool = True
     # The shield also minds the vehicles already inside the junction, whoever has the right of way: it
     # holds an AV at the line for one that has entered (its go-now PET under `shield_pet`), and SUMO
     # keeps the AV from driving into one once both are inside (speedMode bit 5 off, sim/kernel.py), as
@@ -202,10 +180,7 @@ class Settings:
             raise UserError(f"option time_limit_factor={self.time_limit_factor!r} must be a number >= 1")
         for name in (
             "demand_scale",
-            "timeout_penalty",
             "time_cost",
-            "conflict_cost",
-            "shield_cost",
             "time_limit_margin",
             "shield_pet",
             "shield_stop_margin",
@@ -220,8 +195,6 @@ class Settings:
             "shield_coordination",
             "shield_lane_choice",
             "conflict_zones",
-            "shield_safe_speed",
-            "shield_cost_scaled",
         ):
             if not isinstance(getattr(self, name), bool):
                 raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
@@ -229,10 +202,6 @@ class Settings:
             raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
         if self.red_light_cost > 1:
             raise UserError(f"option red_light_cost={self.red_light_cost!r} must be a number from 0 to 1")
-        if self.shield_cost > 1:
-            raise UserError(f"option shield_cost={self.shield_cost!r} must be a number from 0 to 1")
-        if self.shield_cost and not self.safety_shield:
-            raise UserError("option shield_cost is the safety shield's; set safety_shield=true too")
         if self.shield_coordination and not self.safety_shield:
             raise UserError("option shield_coordination=true is part of the safety shield; set safety_shield=true too")
         if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
@@ -535,7 +504,8 @@ AV_AMOUNT = ("av_count", "av_penetration")  # the two ways to say how many AVs a
 def _settings(raw: dict[str, Any], options: dict[str, Any]) -> Settings:
     names = {f.name for f in dataclasses.fields(Settings)}
     values: dict[str, Any] = {}
-    for source, mapping in (("scenario.toml", raw), ("options", options)):
+    for source, given in (("scenario.toml", raw), ("options", options)):
+        mapping = without_retired(given, RETIRED_SETTINGS, source)
         # How many AVs: a count or a share, never both from one source. An option's choice replaces
         # the scenario.toml's other one, so `--set av_penetration=0.5` works on the crossing (av_count = 8).
         chosen = [key for key in AV_AMOUNT if mapping.get(key) is not None]

@@ -1,4 +1,4 @@
-"""Deadlock detection (README, The environment: the deadlocks metric).
+"""Deadlock detection (docs/environment.md, Episode metrics: the deadlocks metric).
 
 A deadlock at a junction: two or more vehicles that still have to cross it, all standing
 (< 0.1 m/s) near it (within `radius` m of its entry, or inside it) for at least `standing_time`

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sfdpo_sumo.errors import UserError
-from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, run_task
+from sfdpo_sumo.train.worker_tasks import Task, WorkerSpec, build_worker, run_task
 
 if TYPE_CHECKING:
     from sfdpo_sumo.train.rollout import EpisodeRollout

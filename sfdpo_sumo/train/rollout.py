@@ -37,7 +37,6 @@ class Row(NamedTuple):
     done: bool  # its last step: terminated or truncated
     neighbours: list[str]  # other agents within neighbour_radius when it acted
     group: list[str]  # its interaction group when it acted, itself included
-    shielded: bool  # with learn_shield_actions: the shield vetoed its sample, and action holds its throttle
 
 
 @dataclass
@@ -64,8 +63,6 @@ def play_episode(
     """One episode. Sampled actions come from `sampler` (`algorithm.compiled_sampler()`, made by the
     caller for the weights it plays, or here for the episode); mean actions from `algorithm.act`."""
     observations, infos = env.reset(seed=seed)
-    # Rows as driven, where the shield vetoed the sample and the config asks for it (training only).
-    learn_shield_actions = algorithm.config.learn_shield_actions and env.settings.safety_shield and not deterministic
     contexts: dict[str, np.ndarray] = {}
     acting_contexts: dict[str, np.ndarray] = {}  # what the policy sees of each context (Algorithm.acting_context)
     # Mean actions from act, bit for bit as before; sampled ones from a compiled copy of the weights
@@ -92,8 +89,6 @@ def play_episode(
             actions, logp = sample(obs, acting)
         clipped = actions.clip(-1.0, 1.0)  # one call for all agents, not one per agent
         observations, _, terminations, truncations, infos = env.step(dict(zip(agents, clipped)))
-        if learn_shield_actions:
-            actions, logp = _shield_actions(algorithm, agents, obs, context, actions, logp, infos)
         for i, agent in enumerate(agents):
             info = infos[agent]
             rows.append(
@@ -110,32 +105,11 @@ def play_episode(
                     done=terminations[agent] or truncations[agent],
                     neighbours=last_info[agent]["neighbours"],
                     group=last_info[agent]["group"],
-                    shielded=learn_shield_actions and "shield_throttle" in info,
                 )
             )
         last_info.update(infos)
         t += 1
     return EpisodeRollout(_layout(rows), env.episode_metrics(), env_steps=t)
-
-
-def _shield_actions(
-    algorithm: Algorithm,
-    agents: list[str],
-    obs: np.ndarray,
-    context: np.ndarray,
-    actions: np.ndarray,
-    logp: np.ndarray,
-    infos: dict,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The actions as driven: where the safety shield vetoed an agent's throttle, the one it drove
-    with instead (its lane intent kept), and that action's log-prob under the acting policy."""
-    vetoed = [i for i, agent in enumerate(agents) if "shield_throttle" in infos[agent]]
-    if not vetoed:
-        return actions, logp
-    actions, logp = actions.copy(), logp.copy()
-    actions[vetoed, 0] = [infos[agents[i]]["shield_throttle"] for i in vetoed]
-    logp[vetoed] = algorithm.log_prob(obs[vetoed], context[vetoed], actions[vetoed])
-    return actions, logp
 
 
 def _layout(rows: list[Row]) -> dict[str, np.ndarray]:
@@ -168,7 +142,6 @@ def _layout(rows: list[Row]) -> dict[str, np.ndarray]:
         "step_id": np.array([r.t for r in rows], dtype=np.int64),
         "neighbours": indices([r.neighbours for r in rows]),
         "group": indices([r.group for r in rows]),
-        "shielded": np.array([float(r.shielded) for r in rows], dtype=np.float32),
     }
 
 

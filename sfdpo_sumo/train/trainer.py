@@ -9,8 +9,6 @@ traffic seeds, used neither for training nor for evaluation, so checkpoints comp
 the same traffic (the training episodes' own success rate is a noisy, flattering yardstick). A
 validation before the end plays the policy that sampled the iteration's batch while the learner
 updates on it, so the workers do not stand idle through the update; the last plays the final policy.
-(With `average_from` the policy a checkpoint keeps, and so the one validated, is the running average
-of the actor's weights, as it stood before the update.)
 `resume=True` continues from checkpoints/latest.pt; rows of progress.csv written after it (a kill
 between the row and the checkpoint) are dropped, so no row repeats and none is lost.
 """
@@ -42,6 +40,7 @@ from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
+from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, without_retired
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario, scenario_names
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
@@ -61,7 +60,7 @@ SEEDS_PER_TASK = 1000
 # Iterations in a row in which every worker died before sending an episode: then training stops (a
 # worker that dies at every start, such as one whose scenario crashes SUMO, is not replaced for ever).
 MAX_EMPTY_ITERATIONS = 3
-# and how often the safety shield stepped in: with shield_cost the count the policy is taught to bring down
+# progress.csv's episode columns: the headline metrics, and how often the safety shield stepped in
 EPISODE_COLUMNS = (*HEADLINE_METRICS, "shield_interventions")
 VALIDATION_COLUMNS = ("success_rate", "collisions", "disparity_ratio", "timeouts")
 BACKENDS = ("local", "ray")
@@ -93,11 +92,6 @@ class TrainConfig:
         minimum=0,
     )
     validate_every: int = option(5, "iterations between validations", minimum=1)
-    overlap_sampling: bool = option(
-        False,
-        "the workers sample the next batch while the learner updates on this one, with the weights from "
-        "before the update: every batch one update stale (README, Performance; experiments/README.md)",
-    )
 
     def validate(self) -> None:
         check(self)
@@ -204,7 +198,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         if not latest.exists():
             raise UserError(f"--resume: no checkpoint at {latest}; start a run there without --resume")
         state = load_checkpoint(latest)
-        saved = TrainConfig(**state["config"])
+        # A run from before a setting's retirement still holds it (sfdpo_sumo/retired.py).
+        saved = TrainConfig(**without_retired(state["config"], RETIRED_TRAIN_CONFIG, f"--resume: {latest}"))
         if (saved.algo, saved.scenario) != (config.algo, config.scenario):
             raise UserError(
                 f"--resume: {out} holds a {saved.algo} run on {saved.scenario}; "
@@ -271,7 +266,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             {
                 "config": dataclasses.asdict(config),
                 "algorithm": algorithm.state_dict(),
-                "actor": algorithm.evaluation_actor_state_dict(),  # the current weights, or their average
+                "actor": algorithm.actor_state_dict(),
                 "obs_dim": obs_dim,
                 "iteration": iteration,
                 "env_steps": env_steps,
@@ -312,17 +307,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
                 for w in range(config.workers)
             ]
 
-        # overlap_sampling: the weights the workers are sampling the next batch with (a copy: the
-        # update goes on in place), submitted before this iteration's update; None while nothing is.
-        stale_actor: dict[str, Any] | None = None
         while env_steps < config.steps:
             algorithm.set_progress(env_steps / config.steps)  # schedules (the std's), before sampling
-            if stale_actor is None:
-                behaviour = None  # the current weights sample the batch
-                episodes, sample_wall = pool.collect(sampling_tasks(iteration, algorithm.actor_state_dict()))
-            else:  # submitted during the last update
-                behaviour, stale_actor = stale_actor, None
-                episodes, sample_wall = pool.gather()
+            episodes, sample_wall = pool.collect(sampling_tasks(iteration, algorithm.actor_state_dict()))
             if not episodes:
                 empty_iterations += 1
                 if empty_iterations >= MAX_EMPTY_ITERATIONS:
@@ -337,29 +324,18 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             new_agent_steps = sum(e.agent_steps for e in episodes)
             last = env_steps + new_env_steps >= config.steps
             due = bool(config.validation_episodes) and ((iteration + 1) % config.validate_every == 0 or last)
-            # A validation due before the end plays the policy that sampled this batch (with
-            # average_from: the average as it stands before this update), on the workers, while the
-            # learner updates (they would stand idle otherwise); the last one plays the final policy,
-            # after its update, so the run ends with the policy it leaves validated.
+            # A validation due before the end plays the policy that sampled this batch, on the workers,
+            # while the learner updates (they would stand idle otherwise); the last one plays the final
+            # policy, after its update, so the run ends with the policy it leaves validated.
             overlapped = due and not last
             validated: dict[str, Any] | None = None  # the checkpoint state of the policy validated
             if overlapped:
                 validated = snapshot()
                 pool.submit(_validation_tasks(validated["actor"], config))
-            elif config.overlap_sampling and not last:
-                # The workers sample the next batch with the weights before this update (the std at
-                # the next batch's progress), while the learner updates. An iteration that validates
-                # keeps its workers for that, and the next one samples after the update.
-                algorithm.set_progress((env_steps + new_env_steps) / config.steps)
-                stale_actor = copy.deepcopy(algorithm.actor_state_dict())
-                pool.submit(sampling_tasks(iteration + 1, stale_actor))
-                algorithm.set_progress(env_steps / config.steps)
             batch = to_batch(episodes)
             update_start = time.perf_counter()
             updating = True  # Ctrl-C now would leave a half-updated learner: latest.pt keeps the last whole one
-            # behaviour: the weights that sampled the batch where they are not the current ones.
-            stats = algorithm.update(batch, behaviour_actor=behaviour)
-            algorithm.after_update()
+            stats = algorithm.update(batch)
             updating = False
             update_s = time.perf_counter() - update_start
             iteration += 1

@@ -1,0 +1,148 @@
+"""The safety shield between the policy and the vehicle (Settings.safety_shield).
+
+An AV that can still stop before the junction may not take a decision after which it could not,
+while even full acceleration would meet a vehicle it must give way to less than `shield_pet` s
+apart, or while its light is red or amber; it brakes for the line instead. Everything else stays
+the learner's. With the shield SUMO also brakes the AVs for red lights and keeps them to a safe
+speed behind their leader (speedMode), and may move them to a lane their route goes on from.
+
+A new shield rule goes here: `SafetyShield.hold` decides, per decision, which PET each AV is held
+for; the `shield` kernel turns that into the braking that stops it at the line.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from sfdpo_sumo.env.neighbourhood import Neighbourhood
+from sfdpo_sumo.env.traffic import TrafficView
+from sfdpo_sumo.scenario import Settings
+from sfdpo_sumo.sim.kernel import (
+    AV_LANE_CHANGE_MODE,
+    AV_SPEED_MODE,
+    IGNORE_FOES_INSIDE_BIT,
+    RED_LIGHT_BIT,
+    SAFE_SPEED_BIT,
+    STRATEGIC_LANE_CHANGE_BIT,
+    YELLOW,
+    VehicleState,
+)
+
+STOP_LINE_MIN = 0.1  # m: closer to the line than this, braking for it means holding still
+
+
+def av_speed_mode(settings: Settings) -> int:
+    """The AVs' SUMO speedMode: physical bounds only, and with the safety shield SUMO's braking for
+    red lights and its safe speed behind the leader, and with shield_inside_foes its care for
+    vehicles already in the junction."""
+    mode = AV_SPEED_MODE
+    if settings.safety_shield:
+        mode |= RED_LIGHT_BIT | SAFE_SPEED_BIT
+        if settings.shield_inside_foes:
+            mode &= ~IGNORE_FOES_INSIDE_BIT
+    return mode
+
+
+def av_lane_change_mode(settings: Settings) -> int:
+    """The AVs' SUMO laneChangeMode: the learner's requests only, and with the shield's lane choice
+    SUMO's strategic changes to a lane the route goes on from."""
+    strategic = settings.safety_shield and settings.shield_lane_choice
+    return AV_LANE_CHANGE_MODE | (STRATEGIC_LANE_CHANGE_BIT if strategic else 0)
+
+
+class SafetyShield:
+    """The shield's state over an episode: what each AV is held for, as its latest observation saw it."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self.reset()
+
+    def reset(self) -> None:
+        self.interventions = 0  # decisions the shield changed in this episode
+        # per agent at its latest observation: the go-now PET the shield holds it for
+        self.go_pet: dict[str, float] = {}
+        # per agent: the other agents it gives way to, and its go-now PET with each should it go too
+        self.start_pet: dict[str, dict[str, float]] = {}
+
+    def remember(self, ids: list[str], near: Neighbourhood) -> None:
+        """Keep what the observation of these agents (`near`, in the same order) says they are held for."""
+        s = self.settings
+        held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield_inside_foes else near.yield_go_pet
+        self.go_pet.update(zip(ids, held_for.tolist()))
+        if s.shield_coordination:
+            for i, agent in enumerate(ids):
+                finite = np.flatnonzero(np.isfinite(near.agent_yield_start_pet[i]))
+                self.start_pet[agent] = {ids[k]: float(near.agent_yield_start_pet[i, k]) for k in finite}
+
+    def hold(
+        self,
+        acceleration: np.ndarray,
+        live: list[str],
+        rows: np.ndarray,
+        state: VehicleState,
+        view: TrafficView,
+        decel: float,
+    ) -> None:
+        """Brake, in place, the accelerations of the agents `live` (at `rows` of the read) that would
+        commit them to a gap too tight or against a red or amber light."""
+        s = self.settings
+        go_pet = np.array([self.go_pet.get(a, np.inf) for a in live])
+        # A red or amber light holds an AV that can still stop before it, as a gap too tight does.
+        go_pet[(view.signal_state[rows] >= YELLOW) & ~view.in_junction[rows]] = -np.inf
+        # To the line: inside the junction, braking for one vehicle left AVs standing in the paths
+        # of others (gridlock).
+        room = np.where(view.in_junction[rows], np.inf, view.dist_to_entry[rows])
+        dt, margin = float(s.decision_interval), float(s.shield_stop_margin)
+        if s.shield_coordination:
+            # Two AVs held at their lines for each other's traffic, released in the same decision,
+            # met: each had taken the other, standing, for a car creeping. So an AV also gives way
+            # to each AV with the right of way whose own shielded decision is to speed up, as to
+            # one setting off now at full acceleration.
+            first = acceleration.copy()
+            shield(first, rows, state.speed, room, go_pet, float(s.shield_pet), decel, dt, margin)
+            going = {a for a, accel in zip(live, first) if accel > 0.0}
+            for i, agent in enumerate(live):
+                foes = self.start_pet.get(agent, {})
+                go_pet[i] = min([go_pet[i], *(pet for foe, pet in foes.items() if foe in going)])
+        vetoed = shield(acceleration, rows, state.speed, room, go_pet, float(s.shield_pet), decel, dt, margin)
+        self.interventions += int(vetoed.sum())
+
+
+@njit(cache=True)
+def shield(acceleration, rows, speed, room, yield_go_pet, min_pet, decel, dt, margin):
+    """Veto, in place, the accelerations that would commit an AV to an unsafe gap; returns which
+    (a boolean per agent).
+
+    room[i]: metres agent i may still drive and stop short of the vehicles it must give way to (to
+    the junction's entry; inf: no limit, as inside the junction). An AV is committed once it
+    can no longer stop within its room at its comfortable decel. A decision that would leave it
+    unable to stop `margin` m short of the end of its room at the next decision, while even full
+    acceleration would meet that vehicle less than `min_pet` s apart, becomes the constant braking
+    that stops it there (SUMO's steps overshoot a stop by a centimetre or so; the margin keeps that
+    outside the junction). AVs already committed keep their action: braking then would leave them
+    standing in the other's way; one inside the margin, not yet past the line, is still held.
+    """
+    vetoed = np.zeros(rows.size, np.bool_)
+    for i in range(rows.size):
+        r = rows[i]
+        v, d, a = speed[r], room[i], acceleration[i]
+        if not yield_go_pet[i] < min_pet or not math.isfinite(d):
+            continue
+        if d - v * v / (2.0 * decel) < 0.0:
+            continue  # committed already
+        aim = max(d - margin, 0.0)
+        # Where this decision leaves it: speed and distance after dt at `a` (stopping on the way).
+        if a < 0.0 and v + a * dt <= 0.0:
+            v_next, travelled = 0.0, v * v / (-2.0 * a)
+        else:
+            v_next = v + a * dt
+            travelled = 0.5 * (v + v_next) * dt
+        if aim - travelled - v_next * v_next / (2.0 * decel) >= 0.0:
+            continue  # it could still stop short of the aim at the next decision
+        stop = -v * v / (2.0 * aim) if aim > STOP_LINE_MIN else -v / dt
+        acceleration[i] = max(min(a, stop), -decel)
+        vetoed[i] = True
+    return vetoed
