@@ -55,7 +55,7 @@ test-fast: $(STAMP)
 
 # Settings `make train` trains (and so evaluates) with: the safety shield, stopping short of the line
 # and minding the vehicles already in the junction, with PETs where paths meet, as Table 1's shield
-# rows (README, Results). `make train TRAIN_SET=` trains the bare policy.
+# rows (docs/results.md). `make train TRAIN_SET=` trains the bare policy.
 TRAIN_SET ?= safety_shield=true conflict_zones=true shield_inside_foes=true
 
 # Trains ALGO on SCENARIO, then evaluates its final policy (CHECKPOINT) on held-out traffic seeds (EVAL_SEED..).
