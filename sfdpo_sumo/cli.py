@@ -36,6 +36,7 @@ class EvaluateOptions:
         False,
         "also keep SUMO's tripinfo, SSM, fcd, statistic and collision files under OUT/sumo/ and write conflicts.csv",
     )
+    gzip: bool = option(False, "once done, gzip vehicles.csv, junctions.csv, collisions.csv and conflicts.csv")
 
 
 @dataclass
@@ -159,6 +160,7 @@ def run(argv: Sequence[str] | None = None) -> int:
     args = from_args(options_class, parsed)
     if isinstance(args, EvaluateOptions):
         from sfdpo_sumo.evaluate import CSV_FILES, evaluate, summary_table
+        from sfdpo_sumo.metrics.csv_export import gzip_tables
         from sfdpo_sumo.policies import REFERENCE_POLICIES
 
         options = args.settings
@@ -175,7 +177,10 @@ def run(argv: Sequence[str] | None = None) -> int:
             policy, name, args.scenario, args.episodes, args.seed, args.out, sumo_outputs=args.sumo_outputs, **options
         )
         print(summary_table(rows))
-        written = ", ".join(name for name in CSV_FILES if (args.out / name).exists())
+        if args.gzip:
+            gzip_tables(args.out)
+        tables = [args.out / name for name in CSV_FILES] + [args.out / f"{name}.gz" for name in CSV_FILES]
+        written = ", ".join(f.name for f in tables if f.exists())
         print(
             f"wrote {written} in {args.out}"
             + (f" and SUMO's files in {args.out / 'sumo'}" if args.sumo_outputs else "")

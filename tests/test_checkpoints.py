@@ -12,7 +12,7 @@ from conftest import REPO, cli
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.train.checkpoint import load_checkpoint
 
-COMMITTED = sorted(REPO.glob("experiments/results/**/best_policy.pt"))
+COMMITTED = sorted(REPO.glob("experiments/results/**/final_policy.pt"))
 
 
 class _Trap:
@@ -73,3 +73,31 @@ def test_a_committed_policy_evaluates(tmp_path):
     done = cli("evaluate", "--checkpoint", str(sfdpo), "--episodes", "1", "--out", str(tmp_path))
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "episodes.csv").is_file()
+
+
+@pytest.mark.skipif(not COMMITTED, reason="no committed policies in this checkout")
+def test_the_manifest_lists_every_committed_run_with_the_hashes_of_its_files():
+    """experiments/results/manifest.csv is what the runners wrote: one row per final policy, and the
+    sha256 of each policy and evaluation as they are in the tree."""
+    import csv
+
+    from sfdpo_sumo.metrics.manifest import manifest_row
+
+    root = REPO / "experiments" / "results"
+    with open(root / "manifest.csv", newline="") as handle:
+        listed = {row["run"]: row for row in csv.DictReader(handle)}
+    assert set(listed) == {p.parent.relative_to(root).as_posix() for p in COMMITTED}
+    for path in COMMITTED:
+        row = {k: str(v) for k, v in manifest_row(path, root).items()}
+        assert listed[row["run"]] == row, row["run"]
+
+
+@pytest.mark.skipif(not COMMITTED, reason="no committed policies in this checkout")
+def test_no_committed_policy_was_trained_with_a_retired_knob_at_another_value():
+    """Every committed policy evaluates with today's code: its settings pass the retired keys' table."""
+    from sfdpo_sumo.retired import RETIRED_ALGO_CONFIG, RETIRED_SETTINGS, without_retired
+
+    for path in COMMITTED:
+        config = load_checkpoint(path)["config"]
+        without_retired(config.get("env_options", {}), RETIRED_SETTINGS, str(path))
+        without_retired(config.get("algo_config", {}), RETIRED_ALGO_CONFIG, str(path))

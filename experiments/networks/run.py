@@ -7,8 +7,8 @@ networks, against SUMO's driver on the same held-out traffic; then one policy ov
     python experiments/networks/run.py --tabulate      # the tables from the committed evaluations
 
 Each network's run lands in experiments/results/networks/<name>/ as soon as it is done: the final
-policy, progress.csv, and per evaluation (policy/ and sumo/) episodes.csv, junctions.csv,
-collisions.csv, evaluation.json and vehicles.csv.gz; a network whose files are there is skipped,
+policy, progress.csv, and per evaluation (policy/ and sumo/) episodes.csv, evaluation.json and
+vehicles.csv, junctions.csv and collisions.csv gzipped; a network whose files are there is skipped,
 so the study resumes after a kill. The mixed policy: experiments/results/mixed/<seed>/. The tables:
 experiments/results/networks.{md,csv}. Training runs in runs/networks/ (resumed if killed).
 """
@@ -16,7 +16,6 @@ experiments/results/networks.{md,csv}. Training runs in runs/networks/ (resumed 
 from __future__ import annotations
 
 import argparse
-import gzip
 import shutil
 import subprocess
 import sys
@@ -26,11 +25,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sfdpo_sumo.metrics.manifest import write_manifest
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
 RUNS = REPO / "runs" / "networks"
-KEPT = ("junctions.csv", "collisions.csv", "evaluation.json", "episodes.csv")
+KEPT = ("vehicles.csv.gz", "junctions.csv.gz", "collisions.csv.gz", "evaluation.json", "episodes.csv")
 BOOTSTRAP = 2000  # resamples for the 95 % intervals
 # Per-episode measures of the table, with how each reads.
 MEASURES = {
@@ -81,11 +82,8 @@ def evaluate(config: dict, scenario: str, into: Path, checkpoint: Path | None) -
     shutil.rmtree(scratch, ignore_errors=True)
     source = ["--checkpoint", str(checkpoint)] if checkpoint else ["--policy", "sumo"]
     sh("evaluate", *source, "--scenario", scenario, "--episodes", str(config["eval_episodes"]),
-       "--seed", str(config["eval_seed"]), "--out", str(scratch))  # fmt: skip
+       "--seed", str(config["eval_seed"]), "--gzip", "--out", str(scratch))  # fmt: skip
     into.mkdir(parents=True, exist_ok=True)
-    # mtime 0: the same evaluation gzips to the same bytes
-    with open(scratch / "vehicles.csv", "rb") as raw, gzip.GzipFile(into / "vehicles.csv.gz", "wb", mtime=0) as packed:
-        shutil.copyfileobj(raw, packed)
     for name in KEPT:  # episodes.csv last: its presence says the evaluation is complete
         shutil.copy(scratch / name, into / name)
 
@@ -234,6 +232,7 @@ def main() -> None:
             if args.only is None:
                 mixed(config)
     tabulate(config)
+    write_manifest(RESULTS, RESULTS / "manifest.csv")  # every committed run's settings and files, hashed
 
 
 if __name__ == "__main__":

@@ -44,6 +44,7 @@ import torch
 
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
+from sfdpo_sumo.metrics.manifest import write_manifest
 from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, without_retired
 
 HERE = Path(__file__).resolve().parent
@@ -259,11 +260,10 @@ def _train_and_evaluate(
         if stale.is_dir():
             shutil.rmtree(stale)
     shutil.copy(run / "progress.csv", folder / "progress.csv")
-    policy_file(run / "checkpoints" / "best.pt", folder / "best_policy.pt")
-    # The end of training too: where validation saturates early (the shield rows), best.pt is its first
-    # validation's policy, 10,000 of 150,000 env steps in (experiments/notes/table1.md).
-    policy_file(run / "checkpoints" / "latest.pt", folder / "final_policy.pt")
+    # Only the policy the table shows: where validation saturates early (the shield rows), best.pt is
+    # its first validation's policy, 10,000 of 150,000 env steps in (experiments/notes/table1.md).
     policy = protocol_policy(config)
+    policy_file(run / "checkpoints" / ("best.pt" if policy == "best" else "latest.pt"), folder / f"{policy}_policy.pt")
     sh(
         *evaluate_args(
             config,
@@ -294,6 +294,7 @@ def evaluate_args(
         "--seed",
         str(eval_seed),
         *settings,
+        "--gzip",  # the committed tables read episodes.csv; the per-vehicle ones stay small
         "--out",
         str(out),
     ]
@@ -793,6 +794,7 @@ def main() -> None:
             seeds=args.seeds if args.eval else None,
         )
     table = write_tables(config, policy, eval_seed)
+    write_manifest(RESULTS, RESULTS / "manifest.csv")  # every committed run's settings and files, hashed
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)
     )

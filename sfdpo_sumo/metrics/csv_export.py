@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import csv
+import gzip
 import math
+import shutil
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -49,3 +51,22 @@ def _cell(value: Any) -> Any:
     if isinstance(value, float):
         return "" if math.isnan(value) else round(value, 6)
     return value
+
+
+PACKED = ("vehicles.csv", "junctions.csv", "collisions.csv", "conflicts.csv")  # an evaluation's big tables
+
+
+def gzip_tables(folder: Path, names: tuple[str, ...] = PACKED) -> list[Path]:
+    """Replace each of these CSVs in `folder` by NAME.gz (pandas reads it as it is). mtime 0 in the
+    header: the same table packs to the same bytes, so a re-evaluation that changes nothing changes no
+    committed file."""
+    packed = []
+    for name in names:
+        table = folder / name
+        if not table.exists():
+            continue
+        with open(table, "rb") as raw, gzip.GzipFile(folder / f"{name}.gz", "wb", mtime=0) as out:
+            shutil.copyfileobj(raw, out)
+        table.unlink()
+        packed.append(folder / f"{name}.gz")
+    return packed

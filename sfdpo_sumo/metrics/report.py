@@ -268,9 +268,10 @@ def build_report(folder: Path) -> Path:
         raise UserError(f"{folder} holds neither progress.csv nor episodes.csv; run train or evaluate first")
     if evaluations:
         episodes = pd.concat([pd.read_csv(f / "episodes.csv") for f in evaluations], ignore_index=True)
-        vehicles = pd.concat(
-            [pd.read_csv(f / "vehicles.csv") for f in evaluations if (f / "vehicles.csv").exists()], ignore_index=True
-        )
+        vehicle_files = _tables(evaluations, "vehicles.csv")
+        vehicles = pd.DataFrame()
+        if vehicle_files:
+            vehicles = pd.concat([pd.read_csv(p) for p in vehicle_files], ignore_index=True)
         figures.append(("The paper's three metrics", paper_metrics(episodes, out)))
         if len(vehicles):
             figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
@@ -301,13 +302,13 @@ def build_report(folder: Path) -> Path:
 
                 approaches = list(dict.fromkeys(m.from_edge for m in RoadNetwork(net).movements))
             figures.append(("Time-space diagrams per approach", time_space(read_fcd(fcd_files[0]), out, approaches)))
-        conflict_files = [f / "conflicts.csv" for f in evaluations if (f / "conflicts.csv").exists()]
+        conflict_files = _tables(evaluations, "conflicts.csv")
         if conflict_files:
             conflicts = pd.concat([pd.read_csv(p) for p in conflict_files], ignore_index=True)
             described = folder_of_net(evaluations[0])
             if len(conflicts) and described is not None:
                 figures.append(("Conflict map", conflict_map(conflicts, described, out)))
-        collision_files = [f / "collisions.csv" for f in evaluations if (f / "collisions.csv").exists()]
+        collision_files = _tables(evaluations, "collisions.csv")
         if collision_files:
             collisions = pd.concat(
                 [pd.read_csv(p, keep_default_na=False, na_values={"pos": [""]}) for p in collision_files],
@@ -330,3 +331,11 @@ def build_report(folder: Path) -> Path:
     report = out / "report.md"
     report.write_text("\n".join(lines))
     return report
+
+
+def _tables(evaluations: list[Path], name: str) -> list[Path]:
+    """Each evaluation's table `name`, plain or gzipped (the committed results are gzipped)."""
+    found = []
+    for folder in evaluations:
+        found += [p for p in (folder / name, folder / f"{name}.gz") if p.exists()][:1]
+    return found
