@@ -49,20 +49,23 @@ format: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
-# The tests that start no training run (`slow` marks those): every module, in about 2 minutes (README).
+# The package's tests that start no training run (`slow` marks those); `make test` adds those and the
+# studies' own tests (experiments/tests/).
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" tests
 
-# Settings `make train` trains (and so evaluates) with: the safety shield, stopping short of the line
-# and minding the vehicles already in the junction, with PETs where paths meet, as Table 1's shield
-# rows (docs/results.md). `make train TRAIN_SET=` trains the bare policy.
-TRAIN_SET ?= safety_shield=true conflict_zones=true shield_inside_foes=true
+# The settings `make train` starts from, as `python -m sfdpo_sumo train` does: the "shield" preset (the
+# safety shield, stopping short of the line and minding the vehicles already in the junction, with PETs
+# where paths meet; scenario/scenario.py SETTINGS_PRESETS), as Table 1's shield rows and the networks
+# table. `make train PRESET=bare` trains the learner alone; TRAIN_SET="KEY=VALUE ..." goes on top.
+PRESET ?= shield
+TRAIN_SET ?=
 
 # Trains ALGO on SCENARIO, then evaluates its final policy (CHECKPOINT) on held-out traffic seeds (EVAL_SEED..).
 # A run folder that exists is resumed (with the settings it started with), so `make train` again continues it.
 train: $(STAMP)
 	$(PY) -m sfdpo_sumo train --scenario $(SCENARIO) --algo $(ALGO) $(if $(STEPS),--steps $(STEPS)) --seed $(SEED) \
-		--workers $(WORKERS) --out $(RUN) $(if $(TRAIN_SET),--set $(TRAIN_SET)) \
+		--workers $(WORKERS) --out $(RUN) --preset $(PRESET) $(if $(TRAIN_SET),--set $(TRAIN_SET)) \
 		$$(test -f $(RUN)/checkpoints/latest.pt && echo --resume)
 	$(PY) -m sfdpo_sumo evaluate --checkpoint $(CHECKPOINT) --scenario $(SCENARIO) --episodes $(EVAL_EPISODES) \
 		--seed $(EVAL_SEED) --out $(RUN)/eval-heldout

@@ -360,7 +360,13 @@ def _train_end_to_end(scenario: str, options: dict, workers: int, steps: int) ->
 
     with tempfile.TemporaryDirectory(prefix="sfdpo-bench-") as folder:
         config = TrainConfig(
-            scenario=scenario, algo="sfdpo", steps=steps, workers=workers, out=folder, env_options=dict(options)
+            scenario=scenario,
+            algo="sfdpo",
+            steps=steps,
+            workers=workers,
+            out=folder,
+            preset="bare",  # the learner alone, as the bench's figures have always been measured
+            env_options=dict(options),
         )
         train(config, progress=False)
         with (Path(folder) / "progress.csv").open(newline="") as handle:

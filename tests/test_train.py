@@ -20,7 +20,7 @@ from conftest import REPO, cli
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import make_algorithm
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario
+from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, SETTINGS_PRESETS, load_scenario
 from sfdpo_sumo.train.rollout import play_episode, to_batch
 
 
@@ -196,8 +196,11 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     _assert_tensorboard_is_progress(out)
     # The run pins the observation encoding it trained with (a later default must not change it).
     settings = load_scenario("crossing").settings
-    for name in PINNED_SETTINGS:
-        assert best["config"]["env_options"][name] == getattr(settings, name), name
+    # ... and the settings of the preset it started from (the CLI's default: the shield).
+    expected = {**{name: getattr(settings, name) for name in PINNED_SETTINGS}, **SETTINGS_PRESETS["shield"]}
+    for name, value in expected.items():
+        assert best["config"]["env_options"][name] == value, name
+    assert best["config"]["preset"] == "shield"
     evaluation = tmp_path / f"{algo}-eval"
     done = cli(
         "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2", "--out", str(evaluation)
@@ -344,3 +347,24 @@ def test_existing_run_needs_resume(tmp_path):
     (out / "progress.csv").write_text("iteration,env_steps\n1,10\n")
     done = cli("train", "--algo", "ippo", "--steps", "10", "--out", str(out))
     assert done.returncode == 2 and "--resume" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_make_train_and_the_cli_start_from_one_preset_which_table1s_shield_rows_are():
+    """`python -m sfdpo_sumo train` and `make train` train with the "shield" preset; Table 1's shield
+    rows list exactly its settings (crossing-allav's adding shield_coordination), its bare rows none."""
+    import re
+    import tomllib
+
+    from sfdpo_sumo.train.trainer import TrainConfig
+
+    assert TrainConfig().preset == "shield"
+    assert re.search(r"^PRESET \?= shield$", (REPO / "Makefile").read_text(), flags=re.M)
+    shield = SETTINGS_PRESETS["shield"]
+    defaults = load_scenario("crossing").settings
+    for study, extra in (("config.toml", {}), ("config-allav.toml", {"shield_coordination": True})):
+        methods = tomllib.loads((REPO / "experiments" / "table1" / study).read_text())["methods"]
+        for name, method in methods.items():
+            options = method.get("env_options", {})
+            # what the row sets beyond the scenario's defaults
+            changed = {k: v for k, v in options.items() if getattr(defaults, k) != v}
+            assert changed == ({**shield, **extra} if name.endswith("-shield") else {}), (study, name)

@@ -69,7 +69,7 @@ def train(config: dict, scenario: str, run: Path, steps: int) -> Path:
             return latest
     command = ["train", "--scenario", scenario, "--algo", config["algo"], "--steps", str(steps)]
     command += ["--seed", str(config["seed"]), "--workers", str(config["workers"]), "--out", str(run)]
-    command += ["--set", *config["train_set"]]
+    command += ["--preset", config["preset"]]
     sh(*command, *(["--resume"] if latest.is_file() else []))
     return latest
 

@@ -71,6 +71,8 @@ def main() -> None:
         return
     train = [
         "train",
+        "--preset",
+        "bare",  # the probes' settings are their --set, on the scenario's own
         "--scenario",
         args.scenario,
         "--algo",

@@ -230,6 +230,8 @@ def _train_and_evaluate(
         raise SystemExit(f"error: {error}") from None
     args = [
         "train",
+        "--preset",
+        "bare",  # a method's settings are its env_options, all of them (data, in the study's config)
         "--scenario",
         config["scenario"],
         "--algo",

@@ -216,6 +216,8 @@ def train_command(method: str, params: dict[str, Any], settings: Settings, run: 
         "-m",
         "sfdpo_sumo",
         "train",
+        "--preset",
+        "bare",  # the learners alone, as Table 1's bare rows that the study tunes
         "--scenario",
         settings.scenario,
         "--algo",

@@ -5,6 +5,7 @@ from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.scenario.scenario import (
     MAX_WEIGHT,
     PINNED_SETTINGS,
+    SETTINGS_PRESETS,
     Persona,
     Scenario,
     Settings,
@@ -18,6 +19,7 @@ __all__ = [
     "MAX_WEIGHT",
     "N_OBJECTIVE",
     "PINNED_SETTINGS",
+    "SETTINGS_PRESETS",
     "Persona",
     "RoadNetwork",
     "Scenario",

@@ -59,6 +59,15 @@ PINNED_SETTINGS: dict[str, object] = {
 }
 
 
+# Named sets of settings a training run starts from (`train --preset`; its --set options go on top).
+# "shield": the safety shield (env/shield.py) as `make train`, the networks table and Table 1's shield
+# rows train with it; "bare": the scenario's own settings, the learner alone.
+SETTINGS_PRESETS: dict[str, dict[str, object]] = {
+    "shield": {"safety_shield": True, "conflict_zones": True, "shield_inside_foes": True},
+    "bare": {},
+}
+
+
 @dataclass
 class Settings:
     """Task settings; the scenario.toml keys have the same names (sections are only for reading)."""

@@ -41,7 +41,14 @@ from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
 from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, without_retired
-from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, load_scenario, scenario_names
+from sfdpo_sumo.scenario import (
+    FEATURES,
+    N_OBJECTIVE,
+    PINNED_SETTINGS,
+    SETTINGS_PRESETS,
+    load_scenario,
+    scenario_names,
+)
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
 from sfdpo_sumo.train.workers import Task, WorkerSpec, make_pool
@@ -79,7 +86,13 @@ class TrainConfig:
     workers: int = option(2, "rollout worker processes, one SUMO each", minimum=1)
     out: str = option("", "run folder (default runs/<algo>-<scenario>-s<seed>)")
     steps_per_iteration: int = option(2000, "env steps per update, split over the workers", minimum=1)
-    env_options: dict[str, Any] = option({}, "override scenario settings", flag="--set")
+    preset: str = option(
+        "shield",
+        "the settings the run starts from, --set going on top: 'shield' (the safety shield, as `make train` and "
+        "the networks table) or 'bare' (the learner alone)",
+        choices=tuple(SETTINGS_PRESETS),
+    )
+    env_options: dict[str, Any] = option({}, "override scenario settings (over the preset's)", flag="--set")
     algo_config: dict[str, Any] = option({}, "override the method's config (below)", flag="--algo-set")
     backend: str = option(
         "local", "rollout workers as local processes or as Ray actors (pip install -e '.[ray]')", choices=BACKENDS
@@ -199,7 +212,9 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             raise UserError(f"--resume: no checkpoint at {latest}; start a run there without --resume")
         state = load_checkpoint(latest)
         # A run from before a setting's retirement still holds it (sfdpo_sumo/retired.py).
-        saved = TrainConfig(**without_retired(state["config"], RETIRED_TRAIN_CONFIG, f"--resume: {latest}"))
+        # Runs from before presets hold every setting they had in env_options: "bare" reads them as they are.
+        recorded = {"preset": "bare", **state["config"]}
+        saved = TrainConfig(**without_retired(recorded, RETIRED_TRAIN_CONFIG, f"--resume: {latest}"))
         if (saved.algo, saved.scenario) != (config.algo, config.scenario):
             raise UserError(
                 f"--resume: {out} holds a {saved.algo} run on {saved.scenario}; "
@@ -215,6 +230,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         )
     elif (out / "progress.csv").exists():
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
+    else:  # the run records the preset's settings with its own, so what it trained with is in its config
+        config = dataclasses.replace(config, env_options={**SETTINGS_PRESETS[config.preset], **config.env_options})
     # The run records the settings whose default has changed or may (PINNED_SETTINGS), so a later
     # change cannot change what its checkpoints see; a resumed run from before one existed had its old value.
     # A mix pins its first scenario's settings (the pinned ones are shared options, not the networks').

@@ -1,4 +1,5 @@
-"""The tuning study's pure parts (experiments/tuning/run.py) and Table 1's use of its result: no training."""
+"""The studies' runners: the tuning study's pure parts (experiments/tuning/run.py) and Table 1's runner
+(experiments/table1/run.py) on committed policies: no training."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import pytest
 
 from sfdpo_sumo.algos import make_algorithm
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 OBS_DIM, F, M = 10, 6, 4
 METHODS = ("ippo", "copo", "sfdpo")
 
