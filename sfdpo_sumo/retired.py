@@ -21,7 +21,13 @@ RETIRED_SETTINGS: dict[str, object] = {
     "shield_cost": 0.0,
     "shield_cost_scaled": False,
     "shield_safe_speed": True,
+    "gap_encoding": "tanh",
+    "shield_stop_margin": 0.5,
 }
+
+# Retired settings that runs recorded only from some commit on: a run or checkpoint without the key
+# was made with this value (and is refused, as it differs from the retired one).
+UNRECORDED: dict[str, object] = {"gap_encoding": "linear", "shield_stop_margin": 0.0}
 
 # A method's config (--algo-set, a run's algo_config); the PPO fields every method shares.
 RETIRED_ALGO_CONFIG: dict[str, object] = {
@@ -32,6 +38,7 @@ RETIRED_ALGO_CONFIG: dict[str, object] = {
     "learn_shield_actions": False,
     "shield_imitation": 0.0,
     "share_crash_cost": False,
+    "final_log_std": None,
 }
 
 # The trainer's own settings (a run's config.json).

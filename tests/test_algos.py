@@ -282,8 +282,8 @@ def test_the_compiled_sampler_gives_the_policy_distribution_within_rounding(name
 
 def test_a_compiled_sampler_keeps_the_weights_it_was_made_with_and_draws_from_its_seed():
     """A sampler is a snapshot (a rollout's weights stay as they are); the next one made sees the
-    policy's new weights (here the std schedule's), and the same generator state gives the same draws."""
-    algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, **SMALL, final_log_std=-3.0)
+    policy's new weights, and the same generator state gives the same draws."""
+    algo = make_algorithm("ippo", OBS_DIM, F, M, seed=0, **SMALL)
     obs = np.random.default_rng(0).normal(size=(5, OBS_DIM)).astype(np.float32)
     none = np.zeros((5, 0), np.float32)
     algo.generator.manual_seed(3)
@@ -292,7 +292,8 @@ def test_a_compiled_sampler_keeps_the_weights_it_was_made_with_and_draws_from_it
     again = algo.compiled_sampler()
     assert before is not None and again is not None
     np.testing.assert_array_equal(before(obs, none)[0], again(obs, none)[0])
-    algo.set_progress(1.0)  # the std falls to exp(-3)
+    with torch.no_grad():
+        algo.policy.log_std.fill_(-3.0)  # new weights after the snapshots
     after = algo.compiled_sampler()
     assert after is not None
     np.testing.assert_allclose(after.std, np.exp([-3.0, -3.0]), rtol=1e-6)
@@ -444,20 +445,3 @@ def test_ippo_learns_a_one_step_bandit():
         algo.update(batch)
     _, final = rollout()
     assert final > initial + 0.5, (initial, final)
-
-
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_set_progress_runs_the_std_schedule_and_leaves_the_rates_alone(name):
-    algorithm = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3, final_log_std=-3.0)
-    rates = {key: [g["lr"] for g in opt.param_groups] for key, opt in algorithm.optimizers.items()}
-    algorithm.set_progress(0.25)
-    start = torch.tensor([algorithm.config.init_log_std, algorithm.config.lane_init_log_std])
-    torch.testing.assert_close(algorithm.policy.log_std.detach(), start + 0.25 * (-3.0 - start))
-    algorithm.set_progress(2.0)  # past the end: clamped
-    torch.testing.assert_close(algorithm.policy.log_std.detach(), torch.full((2,), -3.0))
-    assert {key: [g["lr"] for g in opt.param_groups] for key, opt in algorithm.optimizers.items()} == rates
-    steady = make_algorithm(name, 40, 6, 4, seed=0, lr=1e-3)
-    before = steady.policy.log_std.detach().clone()
-    steady.set_progress(0.5)
-    assert steady.optimizers["ppo"].param_groups[0]["lr"] == 1e-3
-    torch.testing.assert_close(steady.policy.log_std.detach(), before)

@@ -111,11 +111,11 @@ def test_the_train_options_are_train_config_fields():
 
     parser = build_parser()
     assert from_args(TrainConfig, parser.parse_args(["train"])) == TrainConfig()
-    argv = ["train", "--steps", "10", "--steps-per-iteration", "500", "--set", "horizon=30", "gap_encoding=linear"]
+    argv = ["train", "--steps", "10", "--steps-per-iteration", "500", "--set", "horizon=30", "ttc_threshold=2.5"]
     argv += ["--algo-set", "epochs=2", "hidden_sizes=[64,64]", "--backend", "ray", "--out", "runs/x"]
     config = from_args(TrainConfig, parser.parse_args(argv))
     assert (config.steps, config.steps_per_iteration, config.backend, config.out) == (10, 500, "ray", "runs/x")
-    assert config.env_options == {"horizon": 30, "gap_encoding": "linear"}
+    assert config.env_options == {"horizon": 30, "ttc_threshold": 2.5}
     assert config.algo_config == {"epochs": 2, "hidden_sizes": [64, 64]}
     assert TrainConfig().run_folder().as_posix() == "runs/sfdpo-crossing-s0"
 

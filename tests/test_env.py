@@ -301,32 +301,6 @@ def observe_rollout(steps: int, **options) -> np.ndarray:
     return np.array(rows)
 
 
-def test_tanh_gap_encoding_sharpens_the_safety_margins_around_their_thresholds():
-    from sfdpo_sumo.env import observations as layout
-
-    linear, sharp = observe_rollout(25, gap_encoding="linear"), observe_rollout(25, gap_encoding="tanh")
-    assert linear.shape == sharp.shape
-    scales = {
-        "conflict_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
-        "yield_go_pet": (layout.TIME_SCALE, layout.PET_TANH_SCALE),
-        "stop_margin": (layout.JUNCTION_DISTANCE_SCALE, layout.MARGIN_TANH_SCALE),
-    }
-    for name, (linear_scale, tanh_scale) in scales.items():
-        column = EGO[name]
-        unsaturated = np.abs(linear[:, column]) < 0.999
-        assert unsaturated.sum() > 5, name
-        expected = np.tanh(linear[unsaturated, column] * linear_scale / tanh_scale)
-        np.testing.assert_allclose(sharp[unsaturated, column], expected, atol=2e-4, err_msg=name)
-    others = [
-        c
-        for c in range(len(layout.EGO_FIELDS))
-        if layout.EGO_FIELDS[c] not in ("conflict_pet", "yield_pet", "conflict_go_pet", "yield_go_pet", "stop_margin")
-    ]
-    np.testing.assert_array_equal(linear[:, others], sharp[:, others])
-    with pytest.raises(Exception, match="gap_encoding"):
-        make_env("crossing", gap_encoding="log")
-
-
 def test_the_shield_brakes_for_the_line_only_when_a_decision_would_commit_to_an_unsafe_gap():
     from sfdpo_sumo.env.shield import shield
 
@@ -371,11 +345,14 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     assert all(m["shield_interventions"] == 0 for m in results[False])
 
 
-def test_the_shield_holds_avs_before_the_line_not_just_past_it():
+def test_the_shield_holds_avs_before_the_line_not_just_past_it(monkeypatch):
     """Braking aimed at the line itself overshot it by a centimetre, so AVs it held stood inside the
-    junction, where it no longer acts (18 such decisions here with shield_stop_margin=0, when written)."""
-    for margin, may_stand_inside in ((0.0, True), (0.5, False)):
-        env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True, shield_stop_margin=margin)
+    junction, where it no longer acts (18 such decisions here with a margin of 0, when written)."""
+    from sfdpo_sumo.env import shield
+
+    for margin, may_stand_inside in ((0.0, True), (shield.SHIELD_STOP_MARGIN, False)):
+        monkeypatch.setattr(shield, "SHIELD_STOP_MARGIN", margin)
+        env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=True)
         standing_inside = standing_before = interventions = 0
         try:
             for seed in range(6):
@@ -499,3 +476,6 @@ def test_a_retired_setting_is_read_at_its_retired_value_and_refused_at_any_other
         make_env("crossing", shield_cost=0.5)
     with pytest.raises(UserError, match="shield_safe_speed=False was retired"):
         make_env("crossing", shield_safe_speed=False)
+    make_env("crossing", gap_encoding="tanh", shield_stop_margin=0.5).close()
+    with pytest.raises(UserError, match="gap_encoding='linear' was retired"):
+        make_env("crossing", gap_encoding="linear")

@@ -96,9 +96,9 @@ def test_bad_grids_are_refused_in_one_line():
         parse_grid(["demand_scale=1,2"], {"demand_scale": 1.5})
     with pytest.raises(UserError, match="KEY=VALUE1,VALUE2"):
         parse_grid(["av_penetration="], {})
-    assert parse_grid(["av_penetration=0,0.5", "gap_encoding=tanh"], {}) == [
+    assert parse_grid(["av_penetration=0,0.5", "av_type=av"], {}) == [
         ("av_penetration", [0, 0.5]),
-        ("gap_encoding", ["tanh"]),
+        ("av_type", ["av"]),
     ]
     # A point's AV share replaces a checkpoint's (or --set's) av_count.
     assert point_options({"av_count": 4, "horizon": 60}, {"av_penetration": 0.5}) == {

@@ -6,7 +6,7 @@ A trip *forces* when, at some decision before the junction, the AV could still s
 (stop margin above 2 m), even full acceleration would meet a vehicle it must give way to (go-now
 PET below -0.5 s), and it chose to accelerate. Prints the forced and other trips, each with its
 crash rate, and the last decisions of the first crashed trips. Uses the env's own observation
-fields (sfdpo_sumo/env/observations.py), so it reads the same either gap encoding.
+fields (sfdpo_sumo/env/observations.py), undoing their tanh.
 """
 
 from __future__ import annotations
@@ -24,14 +24,11 @@ from sfdpo_sumo.train.policy import CheckpointPolicy
 FIELDS = ("speed", "dist_to_entry", "stop_margin", "yield_go_pet", "in_junction")
 
 
-def decode(obs: np.ndarray, encoding: str) -> dict[str, float]:
+def decode(obs: np.ndarray) -> dict[str, float]:
     """Stop margin (m) and go-now PET with priority traffic (s) from an observation row."""
     margin, pet = float(obs[layout.EGO["stop_margin"]]), float(obs[layout.EGO["yield_go_pet"]])
-    if encoding == "tanh":
-        margin = layout.MARGIN_TANH_SCALE * math.atanh(min(max(margin, -0.999999), 0.999999))
-        pet = layout.PET_TANH_SCALE * math.atanh(min(max(pet, -0.999999), 0.999999))
-    else:
-        margin, pet = margin * layout.JUNCTION_DISTANCE_SCALE, pet * layout.TIME_SCALE
+    margin = layout.MARGIN_TANH_SCALE * math.atanh(min(max(margin, -0.999999), 0.999999))
+    pet = layout.PET_TANH_SCALE * math.atanh(min(max(pet, -0.999999), 0.999999))
     return {
         "stop_margin": margin,
         "yield_go_pet": pet,
@@ -50,7 +47,6 @@ def main() -> None:
     policy = CheckpointPolicy(args.checkpoint)
     options = {**policy.env_options, **dict(item.split("=", 1) for item in args.set)}
     env = make_env("crossing", seed=args.seed, **options)
-    encoding = env.settings.gap_encoding
     trips: list[tuple[bool, bool, list]] = []  # (forced, crashed, decisions)
     for seed in range(args.seed, args.seed + args.episodes):
         obs, _ = env.reset(seed=seed)
@@ -59,7 +55,7 @@ def main() -> None:
         while env.agents:
             actions = policy.act({a: obs[a] for a in env.agents})
             for agent in env.agents:
-                decisions.setdefault(agent, []).append({**decode(obs[agent], encoding), "throttle": actions[agent][0]})
+                decisions.setdefault(agent, []).append({**decode(obs[agent]), "throttle": actions[agent][0]})
             obs, _, _, _, infos = env.step(actions)
             for agent, info in infos.items():
                 if "outcome" in info:

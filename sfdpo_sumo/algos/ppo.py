@@ -60,10 +60,6 @@ class PPOConfig:
     # changed lane while mean actions at evaluation request none: the policy learnt in traffic unlike
     # the one it is judged in, and lane changes made half its crashes (experiments/README.md).
     lane_init_log_std: float = -2.0
-    # None: the log-std is learned (PPO's usual). A number: the log-std of every action dimension is
-    # not learned but annealed linearly from its initial value to this one over the run, so the
-    # policy that is trained ends close to the mean-action policy that is evaluated.
-    final_log_std: float | None = None
     device: str = "cpu"
 
     def __post_init__(self) -> None:
@@ -271,26 +267,13 @@ class Algorithm:
     def make_policy(self) -> GaussianPolicy:
         """The Gaussian policy over (acceleration, lane intent), the same for every method."""
         cfg = self.config
-        policy = GaussianPolicy(
+        return GaussianPolicy(
             self.policy_input_dim, ACTION_DIM, cfg.hidden_sizes, (cfg.init_log_std, cfg.lane_init_log_std)
         )
-        if cfg.final_log_std is not None:
-            policy.log_std.requires_grad_(False)  # set by set_progress, not by the optimiser
-        return policy
 
     def make_critic(self, out_dim: int = 1) -> Critic:
         """A critic on the policy's input, the same size for every method."""
         return Critic(self.policy_input_dim, self.config.hidden_sizes, out_dim)
-
-    def set_progress(self, fraction: float) -> None:
-        """Tell the learner how far the run is (0 at the start, 1 at the end): the std schedule."""
-        cfg = self.config
-        fraction = min(max(float(fraction), 0.0), 1.0)
-        if cfg.final_log_std is None:
-            return
-        start = torch.tensor([cfg.init_log_std, cfg.lane_init_log_std], dtype=torch.float32)
-        with torch.no_grad():
-            self.policy.log_std.copy_(start + fraction * (cfg.final_log_std - start))
 
     # --- acting -------------------------------------------------------------------------------
     @property

@@ -24,8 +24,8 @@ JUNCTION_DISTANCE_SCALE = 100.0  # m
 TTC_OBSERVED = 10.0  # s; longer times to collision read as 1 (no threat)
 TIME_SCALE = 10.0  # s; times to reach a junction, saturating at 1
 SIGNAL_HORIZON = 30.0  # s; a light's next switch further off than this reads as none coming
-GAP_ENCODINGS = ("linear", "tanh")
-# The "tanh" encoding's scales: tanh(x / scale) has its steepest slope where the decision flips.
+# The junction's safety margins read through tanh(x / scale), steepest where the decision flips (a PET
+# of 0 s, a stopping margin of 0 m): +-0.5 s of PET reads as +-0.24, where x / TIME_SCALE gave +-0.05.
 PET_TANH_SCALE = 2.0  # s
 MARGIN_TANH_SCALE = 10.0  # m, the stopping margin before the junction
 
@@ -143,17 +143,11 @@ def build_observations(
     plan: np.ndarray,
     plan_length: np.ndarray,
     decel: float,
-    gap_encoding: str = "linear",
 ) -> np.ndarray:
     """time_limit [A]: how long each agent may spend in the network (s); depart and plan: per traffic
     slot (Traffic's), plan_length per route plan. The ego's time in the network (as a fraction of its
     limit) and its route's length come from these in the compiled pass, which indexes them itself:
-    after a SUMO step each numpy call costs several times its warm cost (env/junction_statistics.py).
-    gap_encoding: "linear" divides the junction's safety margins (PETs, stopping margin) by their
-    scales like every other field; "tanh" squashes them with tanh around the threshold that
-    decides (a PET of 0 s, a margin of 0 m), so +-0.5 s reads as +-0.24 rather than +-0.05."""
-    if gap_encoding not in GAP_ENCODINGS:
-        raise ValueError(f"gap_encoding must be one of {GAP_ENCODINGS}, got {gap_encoding!r}")
+    after a SUMO step each numpy call costs several times its warm cost (env/junction_statistics.py)."""
     rows = np.ascontiguousarray(rows, dtype=np.int64)
     # Flat arrays, not the view and neighbourhood whole: numba unboxes a tuple argument's arrays
     # slower, and the 49 arrays of both cost 2.5 us a call more than the 41 used (measured).
@@ -206,7 +200,6 @@ def build_observations(
         plan,
         plan_length,
         float(decel),
-        gap_encoding == "tanh",
     )
 
 
@@ -217,8 +210,8 @@ def _clip(value):
 
 
 @njit(cache=True)
-def _pet(value, tanh_gap):
-    return math.tanh(value / PET_TANH_SCALE) if tanh_gap else value / TIME_SCALE
+def _pet(value):
+    return math.tanh(value / PET_TANH_SCALE)
 
 
 @njit(cache=True)
@@ -271,7 +264,6 @@ def _observations(
     plan,
     plan_length,
     decel,
-    tanh_gap,
 ):
     a, k = neighbour_rows.shape
     n_ego, n_neighbour = len(EGO_FIELDS), len(NEIGHBOUR_FIELDS)
@@ -300,7 +292,7 @@ def _observations(
         min_ttc = min(TTC_OBSERVED, leader_ttc[i])
         for slot in range(k):
             min_ttc = min(min_ttc, ttc[i, slot])
-        # Linear in either encoding: a tanh at 10 m hid standing queues 30 m ahead, which an AV at
+        # Linear, not tanh: a tanh at 10 m hid standing queues 30 m ahead, which an AV at
         # 14 m/s needs to see (rear-ends rose from 2 to 26 in 100 episodes; experiments/README.md).
         row[EGO_LEADER_GAP] = leader_gap[i] / radius if leader_gap[i] < np.inf else 1.0
         row[EGO_LEADER_CLOSING_SPEED] = leader_closing[i] / SPEED_SCALE
@@ -318,14 +310,14 @@ def _observations(
         row[EGO_YIELD_TIME_TO_ENTRY] = yield_time[i] / TIME_SCALE
         row[EGO_YIELD_IN_JUNCTION] = yield_inside[i]
         # Predicted post-encroachment times (negative: ego and the other would meet in the junction).
-        row[EGO_CONFLICT_PET] = _pet(conflict_pet[i], tanh_gap)
-        row[EGO_YIELD_PET] = _pet(yield_pet[i], tanh_gap)
-        row[EGO_CONFLICT_GO_PET] = _pet(conflict_go_pet[i], tanh_gap)
-        row[EGO_YIELD_GO_PET] = _pet(yield_go_pet[i], tanh_gap)
+        row[EGO_CONFLICT_PET] = _pet(conflict_pet[i])
+        row[EGO_YIELD_PET] = _pet(yield_pet[i])
+        row[EGO_CONFLICT_GO_PET] = _pet(conflict_go_pet[i])
+        row[EGO_YIELD_GO_PET] = _pet(yield_go_pet[i])
         # How far before the junction ego could stop at its comfortable decel (negative: it cannot).
         stopping = speed[r] * speed[r] / (2.0 * decel)
         margin = 0.0 if in_junction[r] else dist_to_entry[r] - stopping
-        row[EGO_STOP_MARGIN] = math.tanh(margin / MARGIN_TANH_SCALE) if tanh_gap else margin / JUNCTION_DISTANCE_SCALE
+        row[EGO_STOP_MARGIN] = math.tanh(margin / MARGIN_TANH_SCALE)
         for slot in range(k):  # absent neighbours stay all zeros
             if present[i, slot]:
                 j, base = neighbour_rows[i, slot], n_ego + slot * n_neighbour
@@ -339,7 +331,7 @@ def _observations(
                 row[base + NB_DIST_TO_ENTRY] = min(dist_to_entry[j] / JUNCTION_DISTANCE_SCALE, 1.0)  # inf: none ahead
                 row[base + NB_CONFLICT] = conflict[i, slot]
                 row[base + NB_HAS_RIGHT_OF_WAY] = has_right_of_way[i, slot]
-                row[base + NB_PET] = _pet(pet[i, slot], tanh_gap)  # inf (no conflict) reads 1
+                row[base + NB_PET] = _pet(pet[i, slot])  # inf (no conflict) reads 1
                 row[base + NB_PRESENT] = 1.0
         for f in range(weights.shape[1]):
             row[n_ego + k * n_neighbour + f] = weights[i, f] / MAX_WEIGHT

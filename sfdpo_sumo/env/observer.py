@@ -68,5 +68,4 @@ class Observer:
             self.traffic.plan,
             self.traffic.plans.length,
             self.decel,
-            s.gap_encoding,
         )

@@ -32,6 +32,9 @@ from sfdpo_sumo.sim.kernel import (
 )
 
 STOP_LINE_MIN = 0.1  # m: closer to the line than this, braking for it means holding still
+# m short of the line where the shield's braking aims: SUMO's steps overshoot a stop by a centimetre or
+# so, and aimed at the line itself the AV stood inside the junction, where the shield no longer acts.
+SHIELD_STOP_MARGIN = 0.5
 
 
 def av_speed_mode(settings: Settings) -> int:
@@ -95,7 +98,7 @@ class SafetyShield:
         # To the line: inside the junction, braking for one vehicle left AVs standing in the paths
         # of others (gridlock).
         room = np.where(view.in_junction[rows], np.inf, view.dist_to_entry[rows])
-        dt, margin = float(s.decision_interval), float(s.shield_stop_margin)
+        dt, margin = float(s.decision_interval), SHIELD_STOP_MARGIN
         if s.shield_coordination:
             # Two AVs held at their lines for each other's traffic, released in the same decision,
             # met: each had taken the other, standing, for a car creeping. So an AV also gives way

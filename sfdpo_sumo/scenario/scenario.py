@@ -49,10 +49,8 @@ DEFAULT_PERSONAS = (
 # the default cannot change what its checkpoints see; the value is the one runs had before the
 # setting existed, which checkpoints without it are read with (train/trainer.py, train/policy.py).
 PINNED_SETTINGS: dict[str, object] = {
-    "gap_encoding": "linear",
     "safety_shield": False,
     "conflict_zones": False,
-    "shield_stop_margin": 0.0,
     "shield_inside_foes": False,
     "shield_coordination": False,
     "shield_lane_choice": False,
@@ -110,13 +108,6 @@ class Settings:
     # Taken from the safety feature each time an AV enters a junction against red (env/traffic.py
     # counts the runs). At most 1: SFDPO reads a safety feature at -2.5 or below as a crash.
     red_light_cost: float = 1.0
-    # How the observation encodes the junction's safety margins (PETs, stopping margin): "tanh"
-    # (steepest where the decision flips) or "linear" (value / scale, like every other field; what
-    # runs before the option saw). With "linear", +-0.5 s of PET was +-0.05 of the input, and 85 % of
-    # the crashes followed a decision to go with the danger in plain sight; "tanh" lifted held-out
-    # success from 94.6 to 96.6 % (IPPO) and cut SFDPO's collisions from 0.17 to 0.06 per episode
-    # (experiments/README.md). sfdpo_sumo/env/observations.py.
-    gap_encoding: str = "tanh"
     # A safety shield between the policy and the vehicle (sfdpo_sumo/env/shield.py `shield`): an AV
     # that can still stop before the junction may not take a decision after which it could not,
     # while even full acceleration would meet a vehicle it must give way to less than `shield_pet` s
@@ -124,11 +115,6 @@ class Settings:
     # every other choice: when to go through a gap, how fast, lanes, and all it does once committed.
     safety_shield: bool = False
     shield_pet: float = 1.0  # s
-    # m short of the line where the shield's braking aims. Aimed at the line itself (0, runs before
-    # this setting), SUMO's steps overshot it by a centimetre or so: the AV stood inside the junction,
-    # where the shield no longer acts, and the policy drove it on into the vehicles it had been held
-    # for (experiments/README.md).
-    shield_stop_margin: float = 0.5
     # The shield also minds the vehicles already inside the junction, whoever has the right of way: it
     # holds an AV at the line for one that has entered (its go-now PET under `shield_pet`), and SUMO
     # keeps the AV from driving into one once both are inside (speedMode bit 5 off, sim/kernel.py), as
@@ -192,7 +178,6 @@ class Settings:
             "time_cost",
             "time_limit_margin",
             "shield_pet",
-            "shield_stop_margin",
             "red_light_cost",
         ):
             value = getattr(self, name)
@@ -235,8 +220,6 @@ class Settings:
         low, high = self.av_depart_window
         if not 0 <= low <= high < (math.inf if self.horizon is None else self.horizon):
             raise UserError(f"av_depart_window={self.av_depart_window} must lie within [0, horizon={self.horizon})")
-        if self.gap_encoding not in ("linear", "tanh"):
-            raise UserError(f"option gap_encoding={self.gap_encoding!r} must be 'linear' or 'tanh'")
         if self.av_control not in ("learner", "sumo"):
             raise UserError(f"option av_control={self.av_control!r} must be 'learner' or 'sumo'")
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from sfdpo_sumo.algos import make_algorithm
+from sfdpo_sumo.retired import UNRECORDED
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS
 from sfdpo_sumo.train.checkpoint import load_checkpoint
 
@@ -20,7 +21,7 @@ class CheckpointPolicy:
         self.name = config["algo"]
         self.env_options = dict(config.get("env_options", {}))
         # Checkpoints from before a pinned setting existed were trained with its old value.
-        for name, legacy in PINNED_SETTINGS.items():
+        for name, legacy in {**PINNED_SETTINGS, **UNRECORDED}.items():
             self.env_options.setdefault(name, legacy)
         self.obs_dim = state["obs_dim"]
         self.algorithm = make_algorithm(

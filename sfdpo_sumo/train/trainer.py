@@ -40,7 +40,7 @@ from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
-from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, without_retired
+from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, UNRECORDED, without_retired
 from sfdpo_sumo.scenario import (
     FEATURES,
     N_OBJECTIVE,
@@ -214,6 +214,7 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
         # A run from before a setting's retirement still holds it (sfdpo_sumo/retired.py).
         # Runs from before presets hold every setting they had in env_options: "bare" reads them as they are.
         recorded = {"preset": "bare", **state["config"]}
+        recorded["env_options"] = {**UNRECORDED, **recorded.get("env_options", {})}
         saved = TrainConfig(**without_retired(recorded, RETIRED_TRAIN_CONFIG, f"--resume: {latest}"))
         if (saved.algo, saved.scenario) != (config.algo, config.scenario):
             raise UserError(
@@ -325,7 +326,6 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
             ]
 
         while env_steps < config.steps:
-            algorithm.set_progress(env_steps / config.steps)  # schedules (the std's), before sampling
             episodes, sample_wall = pool.collect(sampling_tasks(iteration, algorithm.actor_state_dict()))
             if not episodes:
                 empty_iterations += 1
