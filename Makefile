@@ -46,13 +46,16 @@ format: $(STAMP)
 	$(VENV)/bin/ruff format $(LINT_PATHS)
 	$(VENV)/bin/ruff check --fix $(LINT_PATHS)
 
+# Test processes side by side (pytest-xdist), each with its own SUMO: one per core of this machine.
+TEST_JOBS ?= 2
+
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_JOBS)
 
 # The package's tests that start no training run (`slow` marks those); `make test` adds those and the
 # studies' own tests (experiments/tests/).
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -m "not slow" tests
+	$(PY) -m pytest -q -n $(TEST_JOBS) -m "not slow" tests
 
 # The settings `make train` starts from, as `python -m sfdpo_sumo train` does: the "shield" preset (the
 # safety shield, stopping short of the line and minding the vehicles already in the junction, with PETs
