@@ -165,7 +165,7 @@ def run(argv: Sequence[str] | None = None) -> int:
 
         options = args.settings
         if args.checkpoint:
-            from sfdpo_sumo.train.policy import CheckpointPolicy
+            from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
             policy = CheckpointPolicy(args.checkpoint, seed=args.seed)
             name, options = policy.name, {**policy.env_options, **options}
@@ -221,7 +221,7 @@ def _sweep(args: SweepOptions) -> None:
     # A fresh policy per point: a resumed sweep then acts as an uninterrupted one would.
     make_policy: Callable[[], Policy]
     if args.checkpoint:
-        from sfdpo_sumo.train.policy import CheckpointPolicy
+        from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
         trained = CheckpointPolicy(args.checkpoint, seed=args.seed)
         name, options = trained.name, {**trained.env_options, **args.settings}
@@ -315,7 +315,8 @@ def _replay(args: ReplayOptions) -> None:
     import os
 
     from sfdpo_sumo import make_env
-    from sfdpo_sumo.train.policy import CheckpointPolicy
+    from sfdpo_sumo.policies import run_episode
+    from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
     if args.gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         raise UserError(
@@ -326,10 +327,7 @@ def _replay(args: ReplayOptions) -> None:
     policy = CheckpointPolicy(args.checkpoint, seed=args.seed)
     env = make_env(args.scenario, backend="traci", gui=args.gui, **policy.env_options)
     try:
-        observations, _ = env.reset(seed=args.seed)
-        policy.begin_episode(args.seed)
-        while env.agents:
-            observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+        run_episode(env, policy, args.seed)
         metrics = env.episode_metrics()
     finally:
         env.close()

@@ -8,19 +8,13 @@ from __future__ import annotations
 import json
 import tempfile
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
 from sfdpo_sumo.metrics.csv_export import CsvAppender
-
-
-class Policy(Protocol):
-    av_control: str
-
-    def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]: ...
-
+from sfdpo_sumo.policies import Policy, run_episode
 
 SUMMARY_KEYS = (
     "success_rate",
@@ -137,11 +131,7 @@ def _evaluate(
     rows = []
     try:
         for episode in tqdm(range(episodes), desc=f"evaluate {policy_name}", unit="episode", disable=not progress):
-            observations, _ = env.reset(seed=seed + episode)
-            if hasattr(policy, "begin_episode"):
-                policy.begin_episode(seed + episode)
-            while env.agents:
-                observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+            run_episode(env, policy, seed + episode)
             files = env.finish_outputs() if out else None  # closes SUMO, so its files are complete
             row = {
                 "episode": episode,

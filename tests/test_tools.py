@@ -16,7 +16,7 @@ from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.policies import RandomPolicy
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
-from sfdpo_sumo.train.policy import CheckpointPolicy
+from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
 
 def test_bench_replay_reproduces_the_recorded_traffic() -> None:

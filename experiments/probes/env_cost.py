@@ -34,7 +34,7 @@ import numpy as np
 
 import sfdpo_sumo.bench as bench
 from sfdpo_sumo import make_env
-from sfdpo_sumo.policies import RandomPolicy
+from sfdpo_sumo.policies import RandomPolicy, run_episode
 
 SHIELD = {"safety_shield": True, "conflict_zones": True, "shield_inside_foes": True}
 DIGEST_SCENARIOS: tuple[tuple[str, dict[str, Any]], ...] = (
@@ -106,9 +106,7 @@ def play(episodes: int) -> None:
     policy = RandomPolicy(0)
     try:
         for seed in range(episodes):
-            observations, _ = env.reset(seed=seed)
-            while env.agents:
-                observations, *_ = env.step(policy.act({a: observations[a] for a in env.agents}))
+            run_episode(env, policy, seed)
     finally:
         env.close()
 

@@ -19,7 +19,8 @@ import numpy as np
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.env import observations as layout
-from sfdpo_sumo.train.policy import CheckpointPolicy
+from sfdpo_sumo.policies import run_episode
+from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
 FIELDS = ("speed", "dist_to_entry", "stop_margin", "yield_go_pet", "in_junction")
 
@@ -48,26 +49,23 @@ def main() -> None:
     options = {**policy.env_options, **dict(item.split("=", 1) for item in args.set)}
     env = make_env("crossing", seed=args.seed, **options)
     trips: list[tuple[bool, bool, list]] = []  # (forced, crashed, decisions)
+    decisions: dict[str, list] = {}
+
+    def record(observations: dict, actions: dict, infos: dict) -> None:
+        for agent, obs in observations.items():
+            decisions.setdefault(agent, []).append({**decode(obs), "throttle": actions[agent][0]})
+        for agent, info in infos.items():
+            if "outcome" in info:
+                steps = decisions.get(agent, [])
+                forced = any(
+                    d["stop_margin"] > 2.0 and d["yield_go_pet"] < -0.5 and d["throttle"] > 0 and not d["in_junction"]
+                    for d in steps
+                )
+                trips.append((forced, info["outcome"] == "collision", steps))
+
     for seed in range(args.seed, args.seed + args.episodes):
-        obs, _ = env.reset(seed=seed)
-        policy.begin_episode(seed)
-        decisions: dict[str, list] = {}
-        while env.agents:
-            actions = policy.act({a: obs[a] for a in env.agents})
-            for agent in env.agents:
-                decisions.setdefault(agent, []).append({**decode(obs[agent]), "throttle": actions[agent][0]})
-            obs, _, _, _, infos = env.step(actions)
-            for agent, info in infos.items():
-                if "outcome" in info:
-                    steps = decisions.get(agent, [])
-                    forced = any(
-                        d["stop_margin"] > 2.0
-                        and d["yield_go_pet"] < -0.5
-                        and d["throttle"] > 0
-                        and not d["in_junction"]
-                        for d in steps
-                    )
-                    trips.append((forced, info["outcome"] == "collision", steps))
+        decisions.clear()
+        run_episode(env, policy, seed, on_decision=record)
     env.close()
     forced = [t for t in trips if t[0]]
     other = [t for t in trips if not t[0]]

@@ -23,7 +23,7 @@ import numpy as np
 from sfdpo_sumo import make_env
 from sfdpo_sumo.policies import SumoPolicy
 from sfdpo_sumo.sim.kernel import GREEN, RED, YELLOW
-from sfdpo_sumo.train.policy import CheckpointPolicy
+from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
 LIGHT = {GREEN: "green", YELLOW: "yellow", RED: "red", -1: "none"}
 
@@ -63,8 +63,7 @@ def main() -> None:
     for episode in range(args.episodes):
         seed = args.seed + episode
         observations, _ = env.reset(seed=seed)
-        if hasattr(policy, "begin_episode"):
-            policy.begin_episode(seed)
+        policy.begin_episode(seed)
         last: dict[str, dict] = {}
         while env.agents:
             now = env.step_state

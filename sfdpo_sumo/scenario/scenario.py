@@ -47,7 +47,7 @@ DEFAULT_PERSONAS = (
 
 # Settings every training run records in its config, whatever their value, so that a later change of
 # the default cannot change what its checkpoints see; the value is the one runs had before the
-# setting existed, which checkpoints without it are read with (train/trainer.py, train/policy.py).
+# setting existed, which checkpoints without it are read with (train/trainer.py, train/checkpoint_policy.py).
 PINNED_SETTINGS: dict[str, object] = {
     "safety_shield": False,
     "conflict_zones": False,
