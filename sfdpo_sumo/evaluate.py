@@ -102,8 +102,9 @@ def _evaluate(
     )
     csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}
     if out:
-        for name in csv:
-            (out / name).unlink(missing_ok=True)  # an evaluation folder holds one evaluation
+        for name in csv:  # an evaluation folder holds one evaluation, its tables plain or gzipped
+            (out / name).unlink(missing_ok=True)
+            (out / f"{name}.gz").unlink(missing_ok=True)
         csv["collisions.csv"] = CsvAppender(out / "collisions.csv", list(crashes.COLUMNS))
         csv["collisions.csv"].write_header()  # written even when nothing crashed
         lanes = crashes.lane_geometry(env.scenario.net_file)

@@ -10,9 +10,10 @@ import torch
 from conftest import REPO, cli
 
 from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.metrics.manifest import committed_policies
 from sfdpo_sumo.train.checkpoint import load_checkpoint
 
-COMMITTED = sorted(REPO.glob("experiments/results/**/final_policy.pt"))
+COMMITTED = committed_policies(REPO / "experiments" / "results")
 
 
 class _Trap:

@@ -24,6 +24,9 @@ NET = REPO / "networks" / "crossing" / "crossing.net.xml"
 class FullThrottle:
     av_control = "learner"
 
+    def begin_episode(self, seed: int) -> None:
+        pass
+
     def act(self, observations):
         return {a: np.array([1.0, 0.0], np.float32) for a in observations}
 

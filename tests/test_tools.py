@@ -156,3 +156,21 @@ def test_learning_curves_draw_the_runs_side_by_side(tmp_path) -> None:
     assert path.stat().st_size > 5000 and (tmp_path / "one" / "losses.png").stat().st_size > 5000
     both = learning_curves({"a": tmp_path / "a.csv", "b": tmp_path / "b.csv"}, tmp_path / "two")
     assert both.stat().st_size > 5000
+
+
+def test_a_new_runs_recorded_settings_load_for_evaluation_and_an_old_runs_are_refused():
+    """What a new run records (its preset, the pinned settings, the retired ones at their value left)
+    goes through CheckpointPolicy into a scenario; a run from before the retired keys were recorded
+    read them at their old values, and is refused in one line."""
+    from sfdpo_sumo.scenario import load_scenario
+    from sfdpo_sumo.train.trainer import preset_options, recorded_options
+
+    for preset in ("shield", "bare"):
+        recorded = recorded_options("crossing", preset_options(preset, {}))
+        assert recorded["gap_encoding"] == "tanh" and recorded["shield_stop_margin"] == 0.5
+        assert recorded["safety_shield"] is (preset == "shield")
+        load_scenario("crossing", **recorded)  # no refusal
+    assert preset_options("shield", {"safety_shield": False}) == {"safety_shield": False}
+    resumed_old = recorded_options("crossing", {"gap_encoding": "linear"}, resume=True)
+    with pytest.raises(UserError, match="gap_encoding='linear' was retired"):
+        load_scenario("crossing", **resumed_old)

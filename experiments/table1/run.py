@@ -5,7 +5,7 @@ policy as reference, and write experiments/results/table1.{csv,md,png}.
     python experiments/table1/run.py            # train what is missing, evaluate, tabulate (make table1)
     python experiments/table1/run.py --eval     # re-evaluate the committed policies only (make table1-eval)
     python experiments/table1/run.py --eval --eval-seed 9000   # ... on other held-out traffic
-    python experiments/table1/run.py --eval --policy best      # ... the other policy of each run
+    python experiments/table1/run.py --eval --policy best      # ... the other policy, where a run has it
     python experiments/table1/run.py --eval --eval-seed 9000 --methods sfdpo-shield   # ... of these methods
     python experiments/table1/run.py --tabulate                # only the tables, from the committed evaluations
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
@@ -14,7 +14,9 @@ policy as reference, and write experiments/results/table1.{csv,md,png}.
     python experiments/table1/run.py --regimes   # both regimes' tables side by side (after both studies)
 
 Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
-the study can be spread over several sittings; each finished run is written there at once. The
+the study can be spread over several sittings; each finished run is written there at once (the policy
+the table shows, progress.csv, its evaluation with the big CSVs gzipped; experiments/results/
+manifest.csv lists it). The
 config's scenario names the table: table1.* for the crossing, table1-<scenario>.* for another; the
 other policy's tables and other seeds' add -best / -final and -seed<N> (table1-best-seed9000.md).
 

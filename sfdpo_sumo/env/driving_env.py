@@ -27,10 +27,10 @@ from sfdpo_sumo.env.episode_outputs import EpisodeOutputs
 from sfdpo_sumo.env.junction_statistics import JunctionTally
 from sfdpo_sumo.env.neighbourhood import Neighbourhood, interaction_groups
 from sfdpo_sumo.env.observer import Observer
-from sfdpo_sumo.env.rewards import ENDED, GOAL, RewardFeatures
+from sfdpo_sumo.env.rewards import GOAL, RewardFeatures
 from sfdpo_sumo.env.shield import SafetyShield, av_lane_change_mode, av_speed_mode
 from sfdpo_sumo.env.signals import MovementSignals
-from sfdpo_sumo.env.traffic import StepState, Traffic
+from sfdpo_sumo.env.traffic import ENDED, StepState, Traffic
 from sfdpo_sumo.scenario import FEATURES, Scenario, load_scenario
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
 from sfdpo_sumo.sim.kernel import OUTPUT_KINDS, Collision, SumoKernel

@@ -12,14 +12,13 @@ import numpy as np
 
 from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, terminal_features
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
-from sfdpo_sumo.env.traffic import StepState, Traffic
+from sfdpo_sumo.env.traffic import ENDED, StepState, Traffic
 from sfdpo_sumo.scenario import FEATURES, Settings
 from sfdpo_sumo.scenario.network import RoadNetwork
 
 GOAL = FEATURES.index("goal")
 PROGRESS = FEATURES.index("progress")
 SAFETY = FEATURES.index("safety")
-ENDED = ("arrived", "collision")  # outcomes that terminate an agent; "timeout" truncates it
 
 
 class RewardFeatures:

@@ -62,6 +62,9 @@ class TrafficView(NamedTuple):
     ran_red: np.ndarray  # rows that entered a junction against red since the previous read
 
 
+ENDED = ("arrived", "collision")  # outcomes that terminate an agent; "timeout" truncates it
+
+
 @dataclass
 class StepState:
     """One read of the simulation: every vehicle's state, what the traffic bookkeeping derives from
@@ -217,7 +220,7 @@ class Traffic:
         for agent in agents:
             slot = self.slot_of[agent]
             recorded = self.outcome[slot]
-            if recorded in ("arrived", "collision"):
+            if recorded in ENDED:
                 outcome[agent] = recorded
             elif horizon_reached or now - self.depart[slot] >= time_limit[agent]:
                 outcome[agent] = "timeout"

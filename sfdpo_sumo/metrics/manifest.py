@@ -34,9 +34,20 @@ def manifest_row(policy: Path, root: Path) -> dict:
     }
 
 
+POLICY_FILES = ("final_policy.pt", "best_policy.pt")  # the policy a table shows, per run
+
+
+def committed_policies(root: Path) -> list[Path]:
+    """Each run's policy file under `root` (its final policy, or its best where a study tables that)."""
+    found: dict[Path, Path] = {}
+    for name in reversed(POLICY_FILES):  # the final policy wins where a run has both
+        found |= {p.parent: p for p in root.rglob(name)}
+    return sorted(found.values())
+
+
 def write_manifest(root: Path, out: Path) -> int:
-    """Every final_policy.pt under `root`, one row each, sorted by run; returns the row count."""
-    rows = [manifest_row(p, root) for p in sorted(root.rglob("final_policy.pt"))]
+    """Every committed policy under `root`, one row each, sorted by run; returns the row count."""
+    rows = [manifest_row(p, root) for p in committed_policies(root)]
     with open(out, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=COLUMNS)
         writer.writeheader()

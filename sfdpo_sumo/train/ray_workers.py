@@ -1,5 +1,5 @@
 """Rollout workers as Ray actors, one SUMO each, behind the local pool's interface (the
-RolloutPool protocol of train/workers.py), so the learner does not know which backend runs.
+RolloutPool protocol of train/worker_tasks.py), so the learner does not know which backend runs.
 
 The scenario's files (network, demand, settings) travel to every actor as bytes: a cluster needs
 no shared filesystem. A dead actor is replaced and its episodes dropped, as on the local backend.
@@ -83,7 +83,7 @@ class _RolloutActor:
 
 
 class RayWorkerPool:
-    """A RolloutPool (train/workers.py) of Ray actors."""
+    """A RolloutPool (train/worker_tasks.py) of Ray actors."""
 
     def __init__(self, spec: WorkerSpec, n_workers: int, address: str | None = None) -> None:
         ray = self._ray = _import_ray()

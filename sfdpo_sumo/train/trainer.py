@@ -40,7 +40,7 @@ from sfdpo_sumo.metrics.episode import HEADLINE_METRICS
 from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.metrics.tensorboard_log import TensorBoardLog
 from sfdpo_sumo.options import check, option
-from sfdpo_sumo.retired import RETIRED_TRAIN_CONFIG, UNRECORDED, without_retired
+from sfdpo_sumo.retired import RETIRED_SETTINGS, RETIRED_TRAIN_CONFIG, UNRECORDED, without_retired
 from sfdpo_sumo.scenario import (
     FEATURES,
     N_OBJECTIVE,
@@ -111,6 +111,28 @@ class TrainConfig:
 
     def run_folder(self) -> Path:
         return Path(self.out) if self.out else Path("runs") / f"{self.algo}-{Path(self.scenario).name}-s{self.seed}"
+
+
+def recorded_options(scenario: str, options: dict[str, Any], resume: bool = False) -> dict[str, Any]:
+    """The settings a run records: its own, the settings whose default has changed or may
+    (PINNED_SETTINGS), so a later change cannot change what its checkpoints see (a resumed run from
+    before one existed had its old value), and the retired settings at their one value left (a
+    checkpoint without them is from before they were recorded: retired.UNRECORDED). A mix pins its
+    first scenario's settings (the pinned ones are shared options, not the networks')."""
+    settings = None if resume else load_scenario(scenario_names(scenario)[0], **options).settings
+    pinned = {
+        name: options[name] if name in options else getattr(settings, name, legacy)
+        for name, legacy in PINNED_SETTINGS.items()
+    }
+    retired = {name: RETIRED_SETTINGS[name] for name in UNRECORDED}  # where the run does not say
+    return {**retired, **options, **pinned}
+
+
+def preset_options(preset: str, options: dict[str, Any]) -> dict[str, Any]:
+    """A new run's settings: the preset's, under its own. A run that turns the shield off
+    (safety_shield=false) takes none of the shield preset's, which are the shield's parts."""
+    base = SETTINGS_PRESETS[preset] if options.get("safety_shield", True) else {}
+    return {**base, **options}
 
 
 def usable_cores() -> int:
@@ -232,17 +254,8 @@ def train(config: TrainConfig, resume: bool = False, progress: bool = True) -> P
     elif (out / "progress.csv").exists():
         raise UserError(f"{out} already holds a run; add --resume to continue it, or choose another --out")
     else:  # the run records the preset's settings with its own, so what it trained with is in its config
-        config = dataclasses.replace(config, env_options={**SETTINGS_PRESETS[config.preset], **config.env_options})
-    # The run records the settings whose default has changed or may (PINNED_SETTINGS), so a later
-    # change cannot change what its checkpoints see; a resumed run from before one existed had its old value.
-    # A mix pins its first scenario's settings (the pinned ones are shared options, not the networks').
-    first = scenario_names(config.scenario)[0]
-    settings = None if resume else load_scenario(first, **config.env_options).settings
-    pinned = {
-        name: config.env_options[name] if name in config.env_options else getattr(settings, name, legacy)
-        for name, legacy in PINNED_SETTINGS.items()
-    }
-    config = dataclasses.replace(config, env_options={**config.env_options, **pinned})
+        config = dataclasses.replace(config, env_options=preset_options(config.preset, config.env_options))
+    config = dataclasses.replace(config, env_options=recorded_options(config.scenario, config.env_options, resume))
     out.mkdir(parents=True, exist_ok=True)
     _setup_logging(out)
     (out / "config.json").write_text(
