@@ -40,7 +40,7 @@ from sfdpo_sumo.sim.kernel import StepEvents, SumoKernel
 
 if TYPE_CHECKING:
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
-    from sfdpo_sumo.train.workers import RolloutPool
+    from sfdpo_sumo.train.worker_tasks import RolloutPool
 
 # Growth runs on a 5 x 5 two-lane grid from netgenerate (the crossing saturates near 80 vehicles and
 # SUMO's insertion backlog then dominates) with generated demand of 1500 HV/h x these multipliers,
@@ -392,7 +392,8 @@ def _sampling_throughput(
     from sfdpo_sumo import make_env
     from sfdpo_sumo.algos import make_algorithm
     from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
-    from sfdpo_sumo.train.workers import Task, WorkerSpec, make_pool
+    from sfdpo_sumo.train.worker_tasks import Task, WorkerSpec
+    from sfdpo_sumo.train.workers import make_pool
 
     obs_dim = make_env(scenario, **options).obs_size
     spec = WorkerSpec(scenario, options, "ippo", {}, obs_dim, len(FEATURES), N_OBJECTIVE)

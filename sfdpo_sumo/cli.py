@@ -213,8 +213,7 @@ def run(argv: Sequence[str] | None = None) -> int:
 def _sweep(args: SweepOptions) -> None:
     from functools import partial
 
-    from sfdpo_sumo.evaluate import Policy
-    from sfdpo_sumo.policies import REFERENCE_POLICIES
+    from sfdpo_sumo.policies import REFERENCE_POLICIES, Policy
     from sfdpo_sumo.sweep import parse_grid, run_sweep
 
     axes = parse_grid(args.grid, args.settings)

@@ -23,9 +23,10 @@ import numpy as np
 from tqdm import tqdm
 
 from sfdpo_sumo.errors import UserError
-from sfdpo_sumo.evaluate import Policy, evaluate
+from sfdpo_sumo.evaluate import evaluate
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.options import option_value
+from sfdpo_sumo.policies import Policy
 from sfdpo_sumo.scenario.scenario import AV_AMOUNT, Settings, load_scenario
 
 # Per episode, then mean and standard error over a point's episodes (docs/outputs.md).

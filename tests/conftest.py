@@ -12,7 +12,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-def run_episode(env, policy, seed: int) -> dict:
+def episode_metrics_of(env, policy, seed: int) -> dict:
     """Play one episode with policy(obs_dict) -> action_dict; return the episode metrics."""
     observations, _ = env.reset(seed=seed)
     while env.agents:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import cli, constant, crossing_copy, run_episode
+from conftest import cli, constant, crossing_copy, episode_metrics_of
 from pettingzoo.test import parallel_api_test
 
 from sfdpo_sumo import make_env
@@ -26,13 +26,13 @@ def _kinds(env) -> dict[str, str]:
 def test_the_same_seed_makes_the_same_vehicles_avs_whichever_policy_drives():
     env = make_env("crossing", av_penetration=0.5, **WHOLE_EPISODE)
     try:
-        run_episode(env, constant((0.3, 0.0)), seed=5)
+        episode_metrics_of(env, constant((0.3, 0.0)), seed=5)
         first = _kinds(env)
-        run_episode(env, constant((0.3, 0.0)), seed=5)
+        episode_metrics_of(env, constant((0.3, 0.0)), seed=5)
         again = _kinds(env)
-        run_episode(env, RandomPolicy(3).act, seed=5)  # other driving, so other insertions
+        episode_metrics_of(env, RandomPolicy(3).act, seed=5)  # other driving, so other insertions
         other_policy = _kinds(env)
-        run_episode(env, constant((0.3, 0.0)), seed=6)
+        episode_metrics_of(env, constant((0.3, 0.0)), seed=6)
         other_seed = _kinds(env)
     finally:
         env.close()
@@ -51,7 +51,7 @@ def test_about_the_share_of_vehicles_become_avs(share):
     kinds = []
     try:
         for seed in range(200, 206):
-            run_episode(env, constant((0.0, 0.0)), seed)
+            episode_metrics_of(env, constant((0.0, 0.0)), seed)
             kinds += [r["kind"] for r in env.vehicle_records() if r["depart"] <= 119.0]
             assert env.kernel.time == pytest.approx(120.0)  # every episode runs to its horizon
     finally:
@@ -94,7 +94,7 @@ def test_converted_avs_stopped_in_the_junction_make_a_counted_deadlock():
         return {a: np.array([-1.0 if o[EGO["dist_to_entry"]] < 0.12 else 0.3, 0.0]) for a, o in observations.items()}
 
     try:
-        metrics = run_episode(env, stop_in_junction, seed=1)
+        metrics = episode_metrics_of(env, stop_in_junction, seed=1)
         events = env.deadlocks.events
         avs = set(env.possible_agents)
     finally:
@@ -153,7 +153,7 @@ def test_crossing_allav_reuses_the_crossings_files_and_has_30_to_45_agents():
     counts = []
     try:
         for seed in (1000, 1001, 1002):
-            metrics = run_episode(env, constant((0.0, 0.0)), seed)
+            metrics = episode_metrics_of(env, constant((0.0, 0.0)), seed)
             records = env.vehicle_records()
             # Every vehicle of the first 120 s is an AV.
             assert all(r["kind"] == "av" for r in records if r["depart"] <= 120.0)
@@ -182,7 +182,7 @@ def test_generated_demand_and_route_time_limits(scenario):
     route's limit (the T-junction's follow the routes, the corridor's are fixed)."""
     env = make_env(scenario, av_penetration=0.5, av_control="sumo")
     try:
-        run_episode(env, constant((0.0, 0.0)), seed=2)
+        episode_metrics_of(env, constant((0.0, 0.0)), seed=2)
         kinds = set(_kinds(env).values())
         limits = dict(env.roster.time_limit)
     finally:
@@ -200,7 +200,7 @@ def test_crossing_allav_travels_to_a_ray_actor_with_its_settings():
     crossing's files by relative path, so they travel at those paths (no Ray needed to check it)."""
     from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
     from sfdpo_sumo.train.ray_workers import _RolloutActor, scenario_files
-    from sfdpo_sumo.train.workers import WorkerSpec
+    from sfdpo_sumo.train.worker_tasks import WorkerSpec
 
     files = scenario_files("crossing-allav", {})
     assert set(files) == {"scenario.toml", "../crossing/crossing.net.xml", "../crossing/crossing.rou.xml"}

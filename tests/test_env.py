@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import constant, run_episode
+from conftest import constant, episode_metrics_of
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 from pettingzoo.utils.conversions import parallel_to_aec
 
@@ -86,7 +86,7 @@ def test_reset_starts_with_agents_and_episode_ends_with_none(crossing_env):
 
 
 def test_full_throttle_into_the_junction_collides(crossing_env):
-    metrics = [run_episode(crossing_env, constant((1.0, 0.0)), seed) for seed in (0, 1)]
+    metrics = [episode_metrics_of(crossing_env, constant((1.0, 0.0)), seed) for seed in (0, 1)]
     assert sum(m["collisions"] for m in metrics) > 0
     assert sum(m["av_collisions"] for m in metrics) > 0
     assert all(m["success_rate"] < 1.0 for m in metrics if m["collisions"])
@@ -100,7 +100,7 @@ def test_avs_stopped_inside_the_junction_make_a_counted_deadlock():
         return {a: np.array([-1.0 if o[EGO["dist_to_entry"]] < 0.12 else 0.3, 0.0]) for a, o in observations.items()}
 
     try:
-        metrics = run_episode(env, stop_in_junction, seed=1)
+        metrics = episode_metrics_of(env, stop_in_junction, seed=1)
         events = env.deadlocks.events
     finally:
         env.close()
@@ -111,7 +111,7 @@ def test_avs_stopped_inside_the_junction_make_a_counted_deadlock():
 def test_sumo_policy_crosses_safely():
     env = make_env("crossing", av_control="sumo")
     try:
-        metrics = [run_episode(env, constant((0.0, 0.0)), seed) for seed in (100, 101, 102)]
+        metrics = [episode_metrics_of(env, constant((0.0, 0.0)), seed) for seed in (100, 101, 102)]
     finally:
         env.close()
     assert all(m["collisions"] == 0 for m in metrics)
@@ -119,8 +119,8 @@ def test_sumo_policy_crosses_safely():
 
 
 def test_same_seed_same_metrics(crossing_env):
-    first = run_episode(crossing_env, RandomPolicy(7).act, seed=42)
-    second = run_episode(crossing_env, RandomPolicy(7).act, seed=42)
+    first = episode_metrics_of(crossing_env, RandomPolicy(7).act, seed=42)
+    second = episode_metrics_of(crossing_env, RandomPolicy(7).act, seed=42)
     assert first == second
     records = crossing_env.vehicle_records()
     assert {r["kind"] for r in records} == {"av", "hv"}
@@ -172,7 +172,7 @@ def test_neighbours_are_the_nearest_distinct_vehicles_within_the_radius(crossing
 
 
 def test_vehicle_records_carry_sumo_time_loss_and_waiting_time(crossing_env):
-    run_episode(crossing_env, constant((0.2, 0.0)), seed=4)
+    episode_metrics_of(crossing_env, constant((0.2, 0.0)), seed=4)
     records = [r for r in crossing_env.vehicle_records() if r["outcome"] == "arrived"]
     assert any(r["time_loss"] > 0 for r in records)
     assert any(r["waiting_time"] > 0 for r in records)
@@ -336,7 +336,7 @@ def test_with_the_shield_minor_road_avs_at_full_throttle_give_way():
     for shielded in (False, True):
         env = make_env("crossing", av_routes=("N_S", "S_N"), safety_shield=shielded)
         try:
-            results[shielded] = [run_episode(env, constant((1.0, 0.0)), seed) for seed in range(6)]
+            results[shielded] = [episode_metrics_of(env, constant((1.0, 0.0)), seed) for seed in range(6)]
         finally:
             env.close()
     crashes = {k: sum(m["av_collisions"] for m in v) for k, v in results.items()}
@@ -403,7 +403,7 @@ def test_with_shield_inside_foes_major_road_avs_are_held_for_vehicles_already_in
         env = make_env("crossing", av_routes=("W_E", "E_W"), safety_shield=True, shield_inside_foes=inside)
         try:
             interventions[inside] = [
-                run_episode(env, constant((1.0, 0.0)), seed)["shield_interventions"] for seed in range(4)
+                episode_metrics_of(env, constant((1.0, 0.0)), seed)["shield_interventions"] for seed in range(4)
             ]
         finally:
             env.close()
@@ -426,7 +426,7 @@ def test_shield_coordination_holds_an_av_for_an_av_with_the_right_of_way_that_se
             shield_coordination=coordinated,
         )
         try:
-            results[coordinated] = [run_episode(env, constant((1.0, 0.0)), seed) for seed in range(30)]
+            results[coordinated] = [episode_metrics_of(env, constant((1.0, 0.0)), seed) for seed in range(30)]
         finally:
             env.close()
     crashes = {k: sum(m["av_collisions"] for m in v) for k, v in results.items()}

@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import cli, constant, crossing_copy, run_episode
+from conftest import cli, constant, crossing_copy, episode_metrics_of
 from test_cli import _one_line_error
 
 from sfdpo_sumo import make_env
@@ -167,7 +167,7 @@ def test_a_grid_without_dead_end_fringe_gets_demand(tmp_path):
     )
     env = make_env(str(folder / "rand.net.xml"), av_count=4, horizon=80.0, av_control="sumo")
     try:
-        metrics = run_episode(env, constant((0.0, 0.0)), seed=0)
+        metrics = episode_metrics_of(env, constant((0.0, 0.0)), seed=0)
     finally:
         env.close()
     assert metrics["n_av"] > 0 and metrics["n_hv"] > 0
@@ -190,7 +190,7 @@ def test_signals_are_observed_and_red_light_running_counts(tmp_path):
     assert violations > 0, "AVs at full throttle through signalised crossings must run reds"
     env = make_env("corridor", av_control="sumo")
     try:
-        assert run_episode(env, constant((0.0, 0.0)), seed=0)["red_light_violations"] == 0
+        assert episode_metrics_of(env, constant((0.0, 0.0)), seed=0)["red_light_violations"] == 0
     finally:
         env.close()
 
@@ -201,7 +201,7 @@ def test_the_shield_holds_full_throttle_avs_at_red_and_amber():
     env = make_env("corridor", safety_shield=True)
     try:
         for seed in (0, 1):
-            metrics = run_episode(env, constant((1.0, 0.0)), seed=seed)
+            metrics = episode_metrics_of(env, constant((1.0, 0.0)), seed=seed)
             assert metrics["red_light_violations"] == 0, seed
             assert metrics["n_av"] == 8
     finally:
@@ -213,7 +213,7 @@ def test_a_red_run_counts_once_per_light():
     than lights on its route, and as many as the reads show (red before the line, red inside)."""
     env = make_env("corridor", av_count=8)
     try:
-        run_episode(env, constant((1.0, 0.0)), seed=1)
+        episode_metrics_of(env, constant((1.0, 0.0)), seed=1)
         lights_on_route = {
             vehicle: sum(env.network.movements[m].signal >= 0 for m in movements)
             for vehicle, movements in env.vehicle_movements().items()

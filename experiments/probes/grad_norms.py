@@ -21,7 +21,7 @@ from sfdpo_sumo.algos import make_algorithm
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.checkpoint import load_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
-from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, run_task
+from sfdpo_sumo.train.worker_tasks import Task, WorkerSpec, build_worker, run_task
 
 
 def main() -> None:

@@ -38,7 +38,8 @@ from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import Algorithm, make_algorithm
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.rollout import play_episode, to_batch
-from sfdpo_sumo.train.workers import Task, WorkerSpec, build_worker, make_pool, run_task
+from sfdpo_sumo.train.worker_tasks import Task, WorkerSpec, build_worker, run_task
+from sfdpo_sumo.train.workers import make_pool
 
 try:
     from sfdpo_sumo.algos.compiled_policy import CompiledSampler

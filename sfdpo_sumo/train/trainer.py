@@ -51,7 +51,8 @@ from sfdpo_sumo.scenario import (
 )
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
 from sfdpo_sumo.train.rollout import to_batch
-from sfdpo_sumo.train.workers import Task, WorkerSpec, make_pool
+from sfdpo_sumo.train.worker_tasks import Task, WorkerSpec
+from sfdpo_sumo.train.workers import make_pool
 
 if TYPE_CHECKING:
     from sfdpo_sumo.train.rollout import EpisodeRollout
