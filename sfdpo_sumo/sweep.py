@@ -11,7 +11,6 @@ kill, and a rerun with more grid values adds their rows.
 from __future__ import annotations
 
 import csv
-import dataclasses
 import itertools
 import json
 import math
@@ -27,7 +26,8 @@ from sfdpo_sumo.evaluate import evaluate
 from sfdpo_sumo.metrics.csv_export import CsvAppender
 from sfdpo_sumo.options import option_value
 from sfdpo_sumo.policies import Policy
-from sfdpo_sumo.scenario.scenario import AV_AMOUNT, Settings, load_scenario
+from sfdpo_sumo.scenario.scenario import load_scenario
+from sfdpo_sumo.scenario.settings import AV_AMOUNT, option_names
 
 # Per episode, then mean and standard error over a point's episodes (docs/outputs.md).
 METRICS = (
@@ -61,7 +61,7 @@ Axes = list[tuple[str, list[Any]]]  # (setting, its values), in the order given
 
 def parse_grid(items: Sequence[str], settings: dict[str, Any]) -> Axes:
     """--grid KEY=V1,V2,... items as axes; each KEY a Settings field, given once, not also in --set."""
-    names = {f.name for f in dataclasses.fields(Settings)}
+    names = set(option_names())
     axes: Axes = []
     for item in items:
         key, _, values = item.partition("=")

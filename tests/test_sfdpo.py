@@ -172,7 +172,7 @@ def test_socialised_reward_keeps_a_crash_with_its_collider():
 
 def test_crash_threshold_matches_the_env_features():
     from sfdpo_sumo.env.features import COLLISION_PENALTY, TTC_RATE
-    from sfdpo_sumo.scenario.scenario import Settings
+    from sfdpo_sumo.scenario.settings import Settings
 
     # Between a crash's safety feature and the largest TTC cost of a step driven on.
     assert -COLLISION_PENALTY < COLLISION_SAFETY < -TTC_RATE * Settings().decision_interval

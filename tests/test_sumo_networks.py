@@ -100,7 +100,7 @@ def test_limits_follow_the_routes_where_the_scenario_sets_none():
         free_flow = network.free_flow_time(edges)
         assert free_flow > sum(network.edge_length[e] for e in edges) / max(network.edge_speed.values())
         # a multiple of the free-flow time, a margin, and the signals' longest reds on the way
-        assert rilsa.time_limits[route_id] > s.time_limit_factor * free_flow + s.time_limit_margin
+        assert rilsa.time_limits[route_id] > s.time_limit.factor * free_flow + s.time_limit.margin
     assert rilsa.horizon == pytest.approx(s.av_depart_window[1] + max(rilsa.time_limits.values()), abs=1.0)
     fixed = load_scenario(rilsa.net_file, max_time_in_network=200.0)
     assert set(fixed.time_limits.values()) == {200.0} and fixed.horizon == s.av_depart_window[1] + 200.0

@@ -117,6 +117,7 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         "shield_inside_foes": False,
         "shield_coordination": False,
         "shield_lane_choice": False,
+        "shield_pet": 1.0,
     }
     assert policy.env_options == legacy
     save_checkpoint(

@@ -197,7 +197,7 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     # The run pins the observation encoding it trained with (a later default must not change it).
     settings = load_scenario("crossing").settings
     # ... and the settings of the preset it started from (the CLI's default: the shield).
-    expected = {**{name: getattr(settings, name) for name in PINNED_SETTINGS}, **SETTINGS_PRESETS["shield"]}
+    expected = {**{name: settings.option(name) for name in PINNED_SETTINGS}, **SETTINGS_PRESETS["shield"]}
     for name, value in expected.items():
         assert best["config"]["env_options"][name] == value, name
     assert best["config"]["preset"] == "shield"
@@ -366,5 +366,5 @@ def test_make_train_and_the_cli_start_from_one_preset_which_table1s_shield_rows_
         for name, method in methods.items():
             options = method.get("env_options", {})
             # what the row sets beyond the scenario's defaults
-            changed = {k: v for k, v in options.items() if getattr(defaults, k) != v}
+            changed = {k: v for k, v in options.items() if defaults.option(k) != v}
             assert changed == ({**shield, **extra} if name.endswith("-shield") else {}), (study, name)

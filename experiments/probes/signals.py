@@ -56,7 +56,7 @@ def main() -> None:
         options = {**policy.env_options, **parse_sets(args.set)}
     env = make_env(args.scenario, seed=args.seed, av_control=policy.av_control, **options)
     junction_ids = env.network.junction_ids
-    shield_pet = env.settings.shield_pet
+    shield_pet = env.settings.shield.pet
     held_at_green = decisions_at_green = 0
     red_runs, timeouts, deadlocks = [], [], []
     outcomes: Counter[str] = Counter()

@@ -351,7 +351,7 @@ class SumoDrivingEnv(EpisodeOutputs, ParallelEnv):
             self.observer.decel,
             float(self.settings.decision_interval),
         )
-        if self.settings.safety_shield:
+        if self.settings.shield.enabled:
             self.shield.hold(acceleration, live, r, state, view, self.observer.decel)
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 

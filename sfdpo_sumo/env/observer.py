@@ -51,7 +51,7 @@ class Observer:
         assert near is not None  # a neighbourhood comes with every non-empty set of rows
         ids = [now.vehicles.ids[i] for i in rows]
         weights = np.array([self.roster.weights[a] for a in ids]).reshape(len(rows), len(FEATURES))
-        if s.safety_shield:
+        if s.shield.enabled:
             self.shield.remember(ids, near)
         return build_observations(
             now.vehicles,

@@ -1,4 +1,4 @@
-"""The safety shield between the policy and the vehicle (Settings.safety_shield).
+"""The safety shield between the policy and the vehicle (settings.shield, option safety_shield).
 
 An AV that can still stop before the junction may not take a decision after which it could not,
 while even full acceleration would meet a vehicle it must give way to less than `shield_pet` s
@@ -42,9 +42,9 @@ def av_speed_mode(settings: Settings) -> int:
     red lights and its safe speed behind the leader, and with shield_inside_foes its care for
     vehicles already in the junction."""
     mode = AV_SPEED_MODE
-    if settings.safety_shield:
+    if settings.shield.enabled:
         mode |= RED_LIGHT_BIT | SAFE_SPEED_BIT
-        if settings.shield_inside_foes:
+        if settings.shield.inside_foes:
             mode &= ~IGNORE_FOES_INSIDE_BIT
     return mode
 
@@ -52,7 +52,7 @@ def av_speed_mode(settings: Settings) -> int:
 def av_lane_change_mode(settings: Settings) -> int:
     """The AVs' SUMO laneChangeMode: the learner's requests only, and with the shield's lane choice
     SUMO's strategic changes to a lane the route goes on from."""
-    strategic = settings.safety_shield and settings.shield_lane_choice
+    strategic = settings.shield.enabled and settings.shield.lane_choice
     return AV_LANE_CHANGE_MODE | (STRATEGIC_LANE_CHANGE_BIT if strategic else 0)
 
 
@@ -73,9 +73,9 @@ class SafetyShield:
     def remember(self, ids: list[str], near: Neighbourhood) -> None:
         """Keep what the observation of these agents (`near`, in the same order) says they are held for."""
         s = self.settings
-        held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield_inside_foes else near.yield_go_pet
+        held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield.inside_foes else near.yield_go_pet
         self.go_pet.update(zip(ids, held_for.tolist()))
-        if s.shield_coordination:
+        if s.shield.coordination:
             for i, agent in enumerate(ids):
                 finite = np.flatnonzero(np.isfinite(near.agent_yield_start_pet[i]))
                 self.start_pet[agent] = {ids[k]: float(near.agent_yield_start_pet[i, k]) for k in finite}
@@ -99,18 +99,18 @@ class SafetyShield:
         # of others (gridlock).
         room = np.where(view.in_junction[rows], np.inf, view.dist_to_entry[rows])
         dt, margin = float(s.decision_interval), SHIELD_STOP_MARGIN
-        if s.shield_coordination:
+        if s.shield.coordination:
             # Two AVs held at their lines for each other's traffic, released in the same decision,
             # met: each had taken the other, standing, for a car creeping. So an AV also gives way
             # to each AV with the right of way whose own shielded decision is to speed up, as to
             # one setting off now at full acceleration.
             first = acceleration.copy()
-            shield(first, rows, state.speed, room, go_pet, float(s.shield_pet), decel, dt, margin)
+            shield(first, rows, state.speed, room, go_pet, float(s.shield.pet), decel, dt, margin)
             going = {a for a, accel in zip(live, first) if accel > 0.0}
             for i, agent in enumerate(live):
                 foes = self.start_pet.get(agent, {})
                 go_pet[i] = min([go_pet[i], *(pet for foe, pet in foes.items() if foe in going)])
-        vetoed = shield(acceleration, rows, state.speed, room, go_pet, float(s.shield_pet), decel, dt, margin)
+        vetoed = shield(acceleration, rows, state.speed, room, go_pet, float(s.shield.pet), decel, dt, margin)
         self.interventions += int(vetoed.sum())
 
 

@@ -2,17 +2,8 @@
 
 from sfdpo_sumo.feature_names import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.scenario.network import RoadNetwork
-from sfdpo_sumo.scenario.scenario import (
-    MAX_WEIGHT,
-    PINNED_SETTINGS,
-    SETTINGS_PRESETS,
-    Persona,
-    Scenario,
-    Settings,
-    known_scenarios,
-    load_scenario,
-    scenario_names,
-)
+from sfdpo_sumo.scenario.scenario import MAX_WEIGHT, Persona, Scenario, known_scenarios, load_scenario, scenario_names
+from sfdpo_sumo.scenario.settings import PINNED_SETTINGS, SETTINGS_PRESETS, Settings
 
 __all__ = [
     "FEATURES",

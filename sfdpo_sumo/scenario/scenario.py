@@ -7,7 +7,6 @@ a default, and `make_env(..., **options)` overrides any of them by name.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import tomllib
 import xml.etree.ElementTree as ElementTree
@@ -17,8 +16,8 @@ from typing import Any
 
 from sfdpo_sumo.errors import ScenarioError, UserError
 from sfdpo_sumo.feature_names import FEATURES
-from sfdpo_sumo.retired import RETIRED_SETTINGS, without_retired
 from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.settings import Settings, build_settings
 from sfdpo_sumo.scenario.signals import SignalPlan, signal_plan
 
 MAX_WEIGHT = 10.0  # persona weights live in [0, MAX_WEIGHT]; the observation scales them to [0, 1]
@@ -45,189 +44,6 @@ DEFAULT_PERSONAS = (
 )
 
 
-# Settings every training run records in its config, whatever their value, so that a later change of
-# the default cannot change what its checkpoints see; the value is the one runs had before the
-# setting existed, which checkpoints without it are read with (train/trainer.py, train/checkpoint_policy.py).
-PINNED_SETTINGS: dict[str, object] = {
-    "safety_shield": False,
-    "conflict_zones": False,
-    "shield_inside_foes": False,
-    "shield_coordination": False,
-    "shield_lane_choice": False,
-}
-
-
-# Named sets of settings a training run starts from (`train --preset`; its --set options go on top).
-# "shield": the safety shield (env/shield.py) as `make train`, the networks table and Table 1's shield
-# rows train with it; "bare": the scenario's own settings, the learner alone.
-SETTINGS_PRESETS: dict[str, dict[str, object]] = {
-    "shield": {"safety_shield": True, "conflict_zones": True, "shield_inside_foes": True},
-    "bare": {},
-}
-
-
-@dataclass
-class Settings:
-    """Task settings; the scenario.toml keys have the same names (sections are only for reading)."""
-
-    step_length: float = 0.1  # s, SUMO step
-    # 1 Hz decisions, as highway-env's default policy frequency: braking from 50 km/h spans ~3 of them.
-    decision_interval: float = 1.0  # s between agent decisions
-    # s of simulated time per episode. None (the default): until the last AV could have departed and
-    # used its whole time limit, av_depart_window's end + the longest AV route's limit (rounded up).
-    horizon: float | None = None
-    av_count: int = 8  # AVs inserted per episode (not with av_penetration)
-    # Share (0-1) of the demand's vehicles that are AVs, instead of av_count's added AVs: each vehicle
-    # SUMO inserts within av_depart_window becomes an AV with this probability, drawn from the
-    # episode's seed and its id (env/av_roster.py). None (the default): av_count AVs are added.
-    av_penetration: float | None = None
-    # s; av_count's AV departures are drawn uniformly in it; with av_penetration, the vehicles that
-    # depart in it are the ones that may be AVs.
-    av_depart_window: tuple[float, float] = (0.0, 40.0)
-    av_type: str = "av"  # vType id of the AVs in the demand file
-    av_routes: tuple[str, ...] = ()  # route ids AVs may take; empty: every route in the demand
-    # s; an AV still driving after this times out. None (the default): each AV's own limit from its
-    # route, time_limit_factor x the route's free-flow travel time (alone, at every speed limit) +
-    # time_limit_margin (signals, giving way, queues). A fixed 90 s cut SUMO's own drivers on routes
-    # of 1-2 km (SUMO's OSM-derived and real-world nets) at 25-62 % success (docs/networks.md).
-    max_time_in_network: float | None = None
-    time_limit_factor: float = 2.0
-    time_limit_margin: float = 60.0  # s
-    # s; a traffic light whose static programs hold a phase longer than this (SUMO's game networks:
-    # 1,000-10,000 s, switched by a player) runs them as one timed program with phases this long at
-    # most (sfdpo_sumo/scenario/signals.py). Real programs stay as they are.
-    max_phase_duration: float = 90.0
-    # Each second in the network costs this much of the progress feature (units of 100 m): standing
-    # is no longer free. 0.139 would make progress the delay against free flow at 50 km/h. At 0,
-    # trained AVs on the minor road froze 20-100 m before the line with gaps of 4-7 s open and timed
-    # out; 0.05 cut the timeouts from 0.35 to 0.03 per episode (experiments/README.md).
-    time_cost: float = 0.05
-    # The safety feature on a crash (sfdpo_sumo/env/features.py). Above 2.5: SFDPO tells a crash's
-    # row by safety <= -2.5 (sfdpo_sumo/algos/sfdpo.py).
-    collision_penalty: float = 5.0
-    # Taken from the safety feature each time an AV enters a junction against red (env/traffic.py
-    # counts the runs). At most 1: SFDPO reads a safety feature at -2.5 or below as a crash.
-    red_light_cost: float = 1.0
-    # A safety shield between the policy and the vehicle (sfdpo_sumo/env/shield.py `shield`): an AV
-    # that can still stop before the junction may not take a decision after which it could not,
-    # while even full acceleration would meet a vehicle it must give way to less than `shield_pet` s
-    # apart (the go-now PET of the observation); it brakes for the line instead. The learner keeps
-    # every other choice: when to go through a gap, how fast, lanes, and all it does once committed.
-    safety_shield: bool = False
-    shield_pet: float = 1.0  # s
-    # The shield also minds the vehicles already inside the junction, whoever has the right of way: it
-    # holds an AV at the line for one that has entered (its go-now PET under `shield_pet`), and SUMO
-    # keeps the AV from driving into one once both are inside (speedMode bit 5 off, sim/kernel.py), as
-    # it does for its own drivers; vehicles still approaching stay the learner's. Most crashes left
-    # with the shield were such vehicles: a left-turner waiting at its internal stop point, or one
-    # that had not given way, struck by an AV counting on its priority (experiments/README.md).
-    shield_inside_foes: bool = False
-    # The shield reads the AVs' decisions together: an AV also gives way to every AV with the right of
-    # way whose own (shielded) decision is to speed up, taken to set off now at full acceleration.
-    # Without it, two AVs held at their lines were released in the same decision and met, each having
-    # taken the other, standing, for a car creeping at 1 m/s (experiments/README.md). One round: an
-    # AV held for one the second pass holds in turn stays held this decision (cautious, not optimal).
-    shield_coordination: bool = False
-    # With the shield (only), SUMO also moves an AV to a lane from which its route goes on, as it does
-    # for its own drivers (strategic lane changes; the learner's own requests come first). Without it, AVs that
-    # entered the corridor's middle edge in the lane of the other turn stood at its end (sim/kernel.py).
-    shield_lane_choice: bool = True
-    # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
-    # conflict zone (scenario/network.py), at each path's own speed limit inside the junction, not
-    # over the whole junction at the present speed: a vehicle past that zone, or waiting short of
-    # it, is no longer seen as in the way, one standing in it is, for as long as it stands. Over the
-    # whole junction (False, the default) every two vehicles inside it on foe paths look alike. Off
-    # by default: trained with it, IPPO seed 0 did no better on the development seeds (96.2 % and
-    # 0.14 collisions against 97.0 and 0.12; with the shield 97.1 and 0.09 against 97.5 and 0.07;
-    # experiments/README.md).
-    conflict_zones: bool = False
-    neighbours: int = 6  # K nearest vehicles in the observation
-    observation_radius: float = 60.0  # m, vehicles farther away are not observed
-    neighbour_radius: float = 40.0  # m, CoPO's neighbourhood and SFDPO's interaction groups
-    ttc_threshold: float = 3.0  # s, time-to-collision below this counts as unsafe
-    deadlock_time: float = 10.0  # s standing before a standstill counts as a deadlock
-    deadlock_radius: float = 30.0  # m before a junction's entry that counts as "near it"
-    demand_scale: float = 1.0  # multiplies the HV flows (SUMO --scale)
-    vehicles_per_hour: float = 1000.0  # HV demand when the scenario has no .rou.xml and it is generated
-    demand_seed: int = 0  # seeds the routes of generated demand
-    av_control: str = "learner"  # "learner": the actions drive the AVs; "sumo": SUMO's driver model does
-
-    def validate(self) -> None:
-        positive = (
-            "step_length",
-            "decision_interval",
-            "horizon",
-            "max_time_in_network",
-            "observation_radius",
-            "neighbour_radius",
-            "ttc_threshold",
-            "deadlock_time",
-            "deadlock_radius",
-            "max_phase_duration",
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if value is None and name in ("horizon", "max_time_in_network"):
-                continue  # from the routes, once they are known (Scenario.time_limits)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise UserError(f"option {name}={value!r} must be a positive number")
-        if not isinstance(self.time_limit_factor, (int, float)) or not 1 <= self.time_limit_factor < math.inf:
-            raise UserError(f"option time_limit_factor={self.time_limit_factor!r} must be a number >= 1")
-        for name in (
-            "demand_scale",
-            "time_cost",
-            "time_limit_margin",
-            "shield_pet",
-            "red_light_cost",
-        ):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise UserError(f"option {name}={value!r} must be a number >= 0")
-        for name in (
-            "safety_shield",
-            "shield_inside_foes",
-            "shield_coordination",
-            "shield_lane_choice",
-            "conflict_zones",
-        ):
-            if not isinstance(getattr(self, name), bool):
-                raise UserError(f"option {name}={getattr(self, name)!r} must be true or false")
-        if self.shield_inside_foes and not self.safety_shield:
-            raise UserError("option shield_inside_foes=true is part of the safety shield; set safety_shield=true too")
-        if self.red_light_cost > 1:
-            raise UserError(f"option red_light_cost={self.red_light_cost!r} must be a number from 0 to 1")
-        if self.shield_coordination and not self.safety_shield:
-            raise UserError("option shield_coordination=true is part of the safety shield; set safety_shield=true too")
-        if not isinstance(self.collision_penalty, (int, float)) or not self.collision_penalty > 2.5:
-            raise UserError(
-                f"option collision_penalty={self.collision_penalty!r} must be a number above 2.5 "
-                "(SFDPO tells a crash by a safety feature of -2.5 or less)"
-            )
-        share = self.av_penetration
-        if share is not None and (
-            not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 <= share <= 1
-        ):
-            raise UserError(f"option av_penetration={share!r} must be a number from 0 to 1")
-        for name in ("av_count", "neighbours"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise UserError(f"option {name}={value!r} must be a whole number >= 1")
-        ratio = self.decision_interval / self.step_length
-        if abs(ratio - round(ratio)) > 1e-6:
-            raise UserError(
-                f"decision_interval={self.decision_interval} must be a multiple of step_length={self.step_length}"
-            )
-        low, high = self.av_depart_window
-        if not 0 <= low <= high < (math.inf if self.horizon is None else self.horizon):
-            raise UserError(f"av_depart_window={self.av_depart_window} must lie within [0, horizon={self.horizon})")
-        if self.av_control not in ("learner", "sumo"):
-            raise UserError(f"option av_control={self.av_control!r} must be 'learner' or 'sumo'")
-
-    @property
-    def steps_per_decision(self) -> int:
-        return int(round(self.decision_interval / self.step_length))
-
-
 @dataclass
 class Scenario:
     name: str
@@ -238,7 +54,7 @@ class Scenario:
     personas: tuple[Persona, ...]
     routes: dict[str, tuple[str, ...]]  # route id -> edges, from the demand files
     network: RoadNetwork = field(repr=False)
-    # Route id -> s an AV on it may drive before it times out (settings.max_time_in_network where set).
+    # Route id -> s an AV on it may drive before it times out (max_time_in_network where set).
     time_limits: dict[str, float] = field(default_factory=dict)
     signals: SignalPlan = field(default_factory=SignalPlan)
     # The scenario.toml names the network or demand ([files]) rather than the folder holding them.
@@ -379,7 +195,7 @@ def load_scenario(name_or_path: str | Path, **options: Any) -> Scenario:
     else:  # a .sumocfg or a bare .net.xml: the settings are the defaults and the options
         raw, named = {}, (None, None)
     personas = _personas(raw.pop("personas", None), folder)
-    settings = _settings(raw, options)
+    settings = build_settings(raw, options)
     network = RoadNetwork(net_file)
     if not route_files:
         from sfdpo_sumo.scenario.demand import generate_demand
@@ -462,8 +278,9 @@ def _time_limits(
 
 def route_time_limit(settings: Settings, network: RoadNetwork, edges: tuple[str, ...], signals: SignalPlan) -> float:
     """The time limit (s) of an AV on these edges (see _time_limits)."""
-    if settings.max_time_in_network is not None:
-        return float(settings.max_time_in_network)
+    limit = settings.time_limit
+    if limit.fixed is not None:
+        return float(limit.fixed)
     red = 0.0
     for a, b in zip(edges[:-1], edges[1:]):
         movement = network.movement(a, b)
@@ -471,7 +288,7 @@ def route_time_limit(settings: Settings, network: RoadNetwork, edges: tuple[str,
             light = network.signal_ids[movement.signal]
             red += max((signals.longest_red.get((light, k), 0.0) for k in movement.signal_links), default=0.0)
     free_flow = network.free_flow_time(edges)
-    return settings.time_limit_factor * free_flow + settings.time_limit_margin + red
+    return limit.factor * free_flow + limit.margin + red
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
@@ -488,35 +305,6 @@ def _read_toml(path: Path) -> dict[str, Any]:
         else:
             flat[key] = value
     return flat
-
-
-AV_AMOUNT = ("av_count", "av_penetration")  # the two ways to say how many AVs an episode has
-
-
-def _settings(raw: dict[str, Any], options: dict[str, Any]) -> Settings:
-    names = {f.name for f in dataclasses.fields(Settings)}
-    values: dict[str, Any] = {}
-    for source, given in (("scenario.toml", raw), ("options", options)):
-        mapping = without_retired(given, RETIRED_SETTINGS, source)
-        # How many AVs: a count or a share, never both from one source. An option's choice replaces
-        # the scenario.toml's other one, so `--set av_penetration=0.5` works on the crossing (av_count = 8).
-        chosen = [key for key in AV_AMOUNT if mapping.get(key) is not None]
-        if len(chosen) == 2:
-            raise UserError(
-                f"av_count and av_penetration are both set in {source}; give one: av_count adds that many AVs, "
-                "av_penetration makes that share of the demand's vehicles AVs"
-            )
-        for key in chosen:
-            values.pop(next(other for other in AV_AMOUNT if other != key), None)
-        for key, value in mapping.items():
-            if key not in names:
-                raise UserError(f"unknown setting {key!r} in {source}; known: {', '.join(sorted(names))}")
-            if key in ("av_depart_window", "av_routes"):
-                value = tuple(value)
-            values[key] = value
-    settings = Settings(**values)
-    settings.validate()
-    return settings
 
 
 def _personas(raw: Any, folder: Path) -> tuple[Persona, ...]:

@@ -122,7 +122,7 @@ def recorded_options(scenario: str, options: dict[str, Any], resume: bool = Fals
     first scenario's settings (the pinned ones are shared options, not the networks')."""
     settings = None if resume else load_scenario(scenario_names(scenario)[0], **options).settings
     pinned = {
-        name: options[name] if name in options else getattr(settings, name, legacy)
+        name: options[name] if name in options else settings.option(name) if settings else legacy
         for name, legacy in PINNED_SETTINGS.items()
     }
     retired = {name: RETIRED_SETTINGS[name] for name in UNRECORDED}  # where the run does not say
