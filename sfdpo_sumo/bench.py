@@ -29,6 +29,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -194,24 +195,12 @@ def run_bench(
     # and source state, then cached), which is no part of a step's cost.
     _env_episode(env, seed, policy)
     _recording_kernel(env).stop_recording()
-    raw_wall = raw_sim = raw_cpu = env_wall = env_sim = env_cpu = 0.0
-    vehicles: list[int] = []
-    agents: list[int] = []
-    replayed: list[int] = []
-    recordings: list[Recording] = []  # replayed again around the training run, for its bound
     try:
-        for episode in range(episodes):
-            wall, sim, v, a, cpu = _env_episode(env, seed + episode, policy)
-            recording = _recording_kernel(env).stop_recording()
-            recordings.append(recording)
-            env_wall, env_sim, env_cpu = env_wall + wall, env_sim + sim, env_cpu + cpu
-            vehicles += v
-            agents += a
-            wall, sim, counts, cpu = _raw_episode(env, seed + episode, recording)
-            replayed += counts
-            raw_wall, raw_sim, raw_cpu = raw_wall + wall, raw_sim + sim, raw_cpu + cpu
+        measured = _env_against_replay(env, episodes, seed, policy)
     finally:
         env.close()
+    raw_wall, raw_sim, raw_cpu, env_wall, env_sim, env_cpu = measured.times
+    vehicles, agents, replayed, recordings = measured.vehicles, measured.agents, measured.replayed, measured.recordings
     # What the bare loop delivers, counted in the decisions the env episodes' agents took.
     raw_agent_decisions_per_s = sum(agents) / raw_wall
     grid = str(_growth_network())
@@ -234,6 +223,48 @@ def run_bench(
             grid, seed, growth_seconds, {**options, "vehicles_per_hour": GROWTH_VEHICLES_PER_HOUR}
         ),
     }
+    result.update(_training_figures(scenario, seed, options, recordings, agents))
+    return result
+
+
+@dataclass
+class _Measured:
+    """The env's episodes and their replays on the bare loop: (raw wall, raw sim, raw cpu, env wall,
+    env sim, env cpu) seconds, vehicles and agents per decision, vehicles per replayed decision."""
+
+    times: tuple[float, float, float, float, float, float]
+    vehicles: list[int]
+    agents: list[int]
+    replayed: list[int]
+    recordings: list[Recording]  # replayed again around the training run, for its bound
+
+
+def _env_against_replay(env: Any, episodes: int, seed: int, policy: RandomPolicy) -> _Measured:
+    """Each episode through the env, then its recorded commands replayed on the bare loop."""
+    raw_wall = raw_sim = raw_cpu = env_wall = env_sim = env_cpu = 0.0
+    vehicles: list[int] = []
+    agents: list[int] = []
+    replayed: list[int] = []
+    recordings: list[Recording] = []
+    for episode in range(episodes):
+        wall, sim, v, a, cpu = _env_episode(env, seed + episode, policy)
+        recording = _recording_kernel(env).stop_recording()
+        recordings.append(recording)
+        env_wall, env_sim, env_cpu = env_wall + wall, env_sim + sim, env_cpu + cpu
+        vehicles += v
+        agents += a
+        wall, sim, counts, cpu = _raw_episode(env, seed + episode, recording)
+        replayed += counts
+        raw_wall, raw_sim, raw_cpu = raw_wall + wall, raw_sim + sim, raw_cpu + cpu
+    return _Measured((raw_wall, raw_sim, raw_cpu, env_wall, env_sim, env_cpu), vehicles, agents, replayed, recordings)
+
+
+def _training_figures(
+    scenario: str, seed: int, options: dict, recordings: list[Recording], agents: list[int]
+) -> dict[str, Any]:
+    """Sampling throughput with 1 and 2 workers (and Ray's), and a short training run end to end
+    against the bound of the bare loop."""
+    result: dict[str, Any] = {}
     for workers in (1, 2):
         result[f"train_agent_steps_per_s_{workers}w"] = _sampling_throughput(scenario, workers, options)
     result["train_speedup_2w"] = result["train_agent_steps_per_s_2w"] / result["train_agent_steps_per_s_1w"]

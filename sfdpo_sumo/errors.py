@@ -7,3 +7,8 @@ class UserError(Exception):
 
 class ScenarioError(UserError):
     """A scenario, network or demand file that cannot be used."""
+
+
+def one_line(error: BaseException) -> str:
+    """An error's message on one line (SUMO's and XML parsers' span several)."""
+    return " ".join(str(error).split())

@@ -83,8 +83,6 @@ def _evaluate(
     **options: Any,
 ) -> list[dict]:
     from sfdpo_sumo import make_env
-    from sfdpo_sumo.metrics import collisions as crashes
-    from sfdpo_sumo.metrics.sumo_outputs import read_conflicts
     from sfdpo_sumo.sim.kernel import OUTPUT_KINDS
 
     if sumo_outputs and out is not None:
@@ -100,29 +98,7 @@ def _evaluate(
         sumo_output_kinds=OUTPUT_KINDS if sumo_outputs else MEASURE_KINDS,
         **options,
     )
-    csv = {name: CsvAppender(out / name) for name in CSV_FILES} if out else {}
-    if out:
-        for name in csv:  # an evaluation folder holds one evaluation, its tables plain or gzipped
-            (out / name).unlink(missing_ok=True)
-            (out / f"{name}.gz").unlink(missing_ok=True)
-        csv["collisions.csv"] = CsvAppender(out / "collisions.csv", list(crashes.COLUMNS))
-        csv["collisions.csv"].write_header()  # written even when nothing crashed
-        lanes = crashes.lane_geometry(env.scenario.net_file)
-        (out / "evaluation.json").write_text(
-            json.dumps(
-                {
-                    "policy": policy_name,
-                    "scenario": scenario,
-                    "net_file": _portable(env.scenario.net_file),
-                    "episodes": episodes,
-                    "first_seed": seed,
-                    "options": options,
-                },
-                indent=2,
-                default=str,
-            )
-            + "\n"
-        )
+    tables = _EvaluationTables(out, env, policy_name, scenario, episodes, seed, options) if out else None
     ttc_threshold = env.settings.ttc_threshold
     if sumo_outputs and out is not None:
         from sfdpo_sumo.metrics.sumo_outputs import write_vtypes
@@ -142,29 +118,63 @@ def _evaluate(
                 **env.episode_metrics(),
             }
             rows.append(row)
-            if not out:
-                continue
-            assert files is not None
-            records = env.vehicle_records()
-            junctions = env.junction_records()
-            collisions = crashes.read_collisions(
-                files["collisions"], env.network, env.settings.av_type, env.vehicle_movements(), lanes
-            )
-            csv["collisions.csv"].append({"episode": episode, **c} for c in collisions)
-            if "ssm" in files:
-                kinds = {r["vehicle_id"]: r["kind"] for r in records}
-                conflicts = read_conflicts(files["ssm"], kinds, env.network.junction_ids, env.network.junction_xy)
-                csv["conflicts.csv"].append({"episode": episode, **c} for c in conflicts)
-                for junction in junctions:
-                    junction["conflicts_below_ttc"] = sum(
-                        c["junction"] == junction["junction"] and c["min_ttc"] < ttc_threshold for c in conflicts
-                    )
-            csv["episodes.csv"].append([row])
-            csv["vehicles.csv"].append({"episode": episode, **record} for record in records)
-            csv["junctions.csv"].append({"episode": episode, **junction} for junction in junctions)
+            if tables is not None:
+                assert files is not None
+                tables.write(episode, row, files, ttc_threshold)
     finally:
         env.close()
     return rows
+
+
+class _EvaluationTables:
+    """An evaluation folder's tables (episodes, vehicles, junctions, conflicts, collisions) and its
+    evaluation.json, written as the episodes come."""
+
+    def __init__(
+        self, out: Path, env: Any, policy_name: str, scenario: str, episodes: int, seed: int, options: dict
+    ) -> None:
+        from sfdpo_sumo.metrics import collisions as crashes
+
+        self.env, self.crashes = env, crashes
+        self.csv = {name: CsvAppender(out / name) for name in CSV_FILES}
+        for name in self.csv:  # an evaluation folder holds one evaluation, its tables plain or gzipped
+            (out / name).unlink(missing_ok=True)
+            (out / f"{name}.gz").unlink(missing_ok=True)
+        self.csv["collisions.csv"] = CsvAppender(out / "collisions.csv", list(crashes.COLUMNS))
+        self.csv["collisions.csv"].write_header()  # written even when nothing crashed
+        self.lanes = crashes.lane_geometry(env.scenario.net_file)
+        recorded = {
+            "policy": policy_name,
+            "scenario": scenario,
+            "net_file": _portable(env.scenario.net_file),
+            "episodes": episodes,
+            "first_seed": seed,
+            "options": options,
+        }
+        (out / "evaluation.json").write_text(json.dumps(recorded, indent=2, default=str) + "\n")
+
+    def write(self, episode: int, row: dict, files: dict[str, Path], ttc_threshold: float) -> None:
+        """One episode's rows, from the env and SUMO's output files of the episode just finished."""
+        from sfdpo_sumo.metrics.sumo_outputs import read_conflicts
+
+        env, csv = self.env, self.csv
+        records = env.vehicle_records()
+        junctions = env.junction_records()
+        collisions = self.crashes.read_collisions(
+            files["collisions"], env.network, env.settings.av_type, env.vehicle_movements(), self.lanes
+        )
+        csv["collisions.csv"].append({"episode": episode, **c} for c in collisions)
+        if "ssm" in files:
+            kinds = {r["vehicle_id"]: r["kind"] for r in records}
+            conflicts = read_conflicts(files["ssm"], kinds, env.network.junction_ids, env.network.junction_xy)
+            csv["conflicts.csv"].append({"episode": episode, **c} for c in conflicts)
+            for junction in junctions:
+                junction["conflicts_below_ttc"] = sum(
+                    c["junction"] == junction["junction"] and c["min_ttc"] < ttc_threshold for c in conflicts
+                )
+        csv["episodes.csv"].append([row])
+        csv["vehicles.csv"].append({"episode": episode, **record} for record in records)
+        csv["junctions.csv"].append({"episode": episode, **junction} for junction in junctions)
 
 
 def _portable(path: Path) -> str:

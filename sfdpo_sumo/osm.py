@@ -81,7 +81,7 @@ def convert(osm_file: Path, output: Path) -> Path:
 
 SCENARIO_TOML = """\
 # Built from {source} by `python -m sfdpo_sumo networks --osm` (netconvert, SUMO's recommended OSM
-# options for cars). Every setting is optional and defaults as in sfdpo_sumo/scenario/scenario.py
+# options for cars). Every setting is optional and defaults as in sfdpo_sumo/scenario/settings.py
 # (Settings); `--set KEY=VALUE` overrides any of them. Demand is generated from the network (routes
 # through its junctions, 1000 HV/h); each AV's time limit and the episode's horizon follow its route's
 # free-flow travel time (docs/networks.md). For example:

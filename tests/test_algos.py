@@ -12,8 +12,14 @@ from sfdpo_sumo.algos import ALGORITHMS, RolloutBatch, make_algorithm
 from sfdpo_sumo.algos.batch import gather_mean, step_mean
 from sfdpo_sumo.algos.compiled_policy import CompiledSampler
 from sfdpo_sumo.algos.models import log_prob
-from sfdpo_sumo.algos.ppo import Algorithm, gae
-from sfdpo_sumo.algos.sfdpo import group_min, personalised_advantage, preference_advantage, socialised_reward
+from sfdpo_sumo.algos.ppo import Algorithm
+from sfdpo_sumo.algos.ppo_losses import gae
+from sfdpo_sumo.algos.sfdpo_preferences import (
+    group_min,
+    personalised_advantage,
+    preference_advantage,
+    socialised_reward,
+)
 
 OBS_DIM, F, M = 10, 6, 4
 SMALL = dict(hidden_sizes=(16, 16), epochs=2, minibatch_size=32)

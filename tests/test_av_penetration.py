@@ -13,7 +13,7 @@ from sfdpo_sumo.env.observations import EGO
 from sfdpo_sumo.errors import UserError
 from sfdpo_sumo.policies import RandomPolicy
 from sfdpo_sumo.scenario import load_scenario
-from sfdpo_sumo.sim.kernel import AV_SPEED_MODE
+from sfdpo_sumo.sim.sumo_codes import AV_SPEED_MODE
 
 # The crossing's demand with AVs drawn among the vehicles of the first 119 s of a 120 s episode.
 WHOLE_EPISODE = {"av_depart_window": (0.0, 119.0)}

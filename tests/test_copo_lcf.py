@@ -12,7 +12,7 @@ from torch.func import functional_call
 from sfdpo_sumo.algos import RolloutBatch, make_algorithm
 from sfdpo_sumo.algos.copo import CoPO
 from sfdpo_sumo.algos.models import log_prob
-from sfdpo_sumo.algos.ppo import clipped_surrogate
+from sfdpo_sumo.algos.ppo_losses import clipped_surrogate
 
 # Small nets; lcf_lr 2x the default so that a few updates move the LCF by degrees, not tenths.
 BANDIT = dict(hidden_sizes=(32, 32), epochs=2, minibatch_size=512, lcf_lr=2e-3)

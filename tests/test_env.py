@@ -209,7 +209,7 @@ def test_gap_acceptance_sees_who_has_the_right_of_way():
 
 
 def test_time_to_cover_follows_the_kinematics():
-    from sfdpo_sumo.env.neighbourhood import time_to_cover
+    from sfdpo_sumo.env.kinematics import time_to_cover
 
     assert time_to_cover(10.0, 0.0, 2.6, 13.89) == pytest.approx((2 * 10.0 / 2.6) ** 0.5)  # still ramping up
     assert time_to_cover(50.0, 13.89, 2.6, 13.89) == pytest.approx(50.0 / 13.89)  # at the limit: cruising
@@ -378,7 +378,7 @@ def test_shield_inside_foes_lets_sumo_mind_the_vehicles_already_in_the_junction(
     shield_inside_foes clears bit 5, so SUMO keeps an AV from driving into a vehicle already inside
     the junction, while foes still approaching stay the learner's (bit 3 off throughout)."""
     from sfdpo_sumo.errors import UserError
-    from sfdpo_sumo.sim.kernel import AV_SPEED_MODE
+    from sfdpo_sumo.sim.sumo_codes import AV_SPEED_MODE
 
     expected = {(False, False): 0b100110, (True, False): 0b110111, (True, True): 0b010111}
     assert AV_SPEED_MODE == expected[False, False]

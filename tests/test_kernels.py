@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from sfdpo_sumo.env.actions import LANE_INTENT, commands
-from sfdpo_sumo.env.neighbourhood import CLOSING_MIN, VEHICLE_LENGTH, neighbourhood, time_to_cover
+from sfdpo_sumo.env.kinematics import time_to_cover
+from sfdpo_sumo.env.neighbourhood import CLOSING_MIN, VEHICLE_LENGTH, neighbourhood
 
 SEEDS = range(6)
 
@@ -307,6 +308,10 @@ def reference_neighbourhood(
             "agent_distance": agent_distance,
             "agent_conflict": agent_conflict,
             "agent_yield_start_pet": agent_yield_start_pet,
+            # Without waiting points inside the junction the shield's line PETs are the others.
+            "line_yield_go_pet": per_agent["yield_go_pet"],
+            "line_inside_go_pet": per_agent["inside_go_pet"],
+            "wait_room": np.full(len(agents), np.inf),
         }
     )
 

@@ -13,6 +13,7 @@ from test_cli import _one_line_error
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.env.observations import EGO
+from sfdpo_sumo.scenario import load_scenario
 from sfdpo_sumo.sim.backend import sumo_binary
 
 
@@ -204,6 +205,48 @@ def test_the_shield_holds_full_throttle_avs_at_red_and_amber():
             metrics = episode_metrics_of(env, constant((1.0, 0.0)), seed=seed)
             assert metrics["red_light_violations"] == 0, seed
             assert metrics["n_av"] == 8
+    finally:
+        env.close()
+
+
+def test_the_corridors_left_turns_wait_inside_the_junction_for_the_oncoming_approach():
+    """SUMO's internal junctions: each left turn of the corridor waits at the end of its first
+    internal lane, for the vehicles of the opposite approach (every movement from it it conflicts
+    with), and nothing else has a waiting point."""
+    network = load_scenario("corridor").network
+    opposite = {"J2_J1": "W_J1", "W_J1": "J2_J1", "N1_J1": "S1_J1", "S1_J1": "N1_J1"}
+    opposite |= {"J1_J2": "E_J2", "E_J2": "J1_J2", "N2_J2": "S2_J2", "S2_J2": "N2_J2"}
+    waiting = [m for m in network.movements if np.isfinite(network.wait_point[m.index])]
+    assert sorted(m.direction for m in waiting) == [0] * 8  # the eight left turns
+    for m in waiting:
+        assert 0 < network.wait_point[m.index] < network.path_length[m.index]
+        waited_for = {network.movements[b].from_edge for b in np.flatnonzero(network.waits_inside[m.index])}
+        assert waited_for == {opposite[m.from_edge]}, m
+
+
+def test_permissive_turns_hand_the_left_turns_to_sumos_right_of_way_safely():
+    """With shield_permissive_turns (and shield_red_timing) AVs at full throttle all the way still
+    cross the corridor without a crash or a red run; left-turners get SUMO's right of way on the
+    way and lose it once through."""
+    env = make_env(
+        "corridor", safety_shield=True, shield_inside_foes=True, shield_permissive_turns=True, shield_red_timing=True
+    )
+    try:
+        given = set()
+        original = env.shield.speed_mode_changes
+
+        def recorded(live):
+            changes = original(live)
+            given.update(agent for agent, mode in changes.items() if mode & 0b1000)
+            return changes
+
+        env.shield.speed_mode_changes = recorded
+        for seed in (0, 1):
+            metrics = episode_metrics_of(env, constant((1.0, 0.0)), seed=seed)
+            assert metrics["red_light_violations"] == 0 and metrics["collisions"] == 0, seed
+            assert metrics["success_rate"] > 0.5, seed
+            assert not env.shield.given_right_of_way - set(env.possible_agents), seed
+        assert given  # some AV turned left at a permissive green
     finally:
         env.close()
 
@@ -418,7 +461,7 @@ def test_each_movement_reads_its_light_and_when_it_next_switches():
     """The corridor's lights (netconvert's: 42 s green, 3 s amber per approach, from t = 0): a movement
     green in the first phase switches to stop at 42 s; one red in it goes at 45 s, after the other
     approach's amber; "G" is a priority green, "g" (a left turn) a permissive one."""
-    from sfdpo_sumo.sim.kernel import GREEN, RED
+    from sfdpo_sumo.sim.sumo_codes import GREEN, RED
 
     env = make_env("corridor", av_control="sumo")
     try:

@@ -15,7 +15,8 @@ import pytest
 import torch
 
 from sfdpo_sumo.algos import RolloutBatch, make_algorithm
-from sfdpo_sumo.algos.sfdpo import COLLISION_SAFETY, SFDPO, crash_cost, socialised_reward
+from sfdpo_sumo.algos.sfdpo import SFDPO
+from sfdpo_sumo.algos.sfdpo_preferences import COLLISION_SAFETY, crash_cost, socialised_reward
 
 OBS_DIM, F, M = 10, 6, 4
 PROGRESS, SAFETY, COURTESY, HARMONY = 0, 2, 4, 5

@@ -118,6 +118,8 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         "shield_coordination": False,
         "shield_lane_choice": False,
         "shield_pet": 1.0,
+        "shield_permissive_turns": False,
+        "shield_red_timing": False,
     }
     assert policy.env_options == legacy
     save_checkpoint(

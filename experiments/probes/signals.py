@@ -22,7 +22,7 @@ import numpy as np
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.policies import SumoPolicy
-from sfdpo_sumo.sim.kernel import GREEN, RED, YELLOW
+from sfdpo_sumo.sim.sumo_codes import GREEN, RED, YELLOW
 from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
 
 LIGHT = {GREEN: "green", YELLOW: "yellow", RED: "red", -1: "none"}

@@ -29,6 +29,7 @@ def load_script(path: Path, name: str):
 
 tuning = load_script(REPO / "experiments" / "tuning" / "run.py", "tuning_run")
 table1 = load_script(REPO / "experiments" / "table1" / "run.py", "table1_run")
+table1_study, table1_tables = sys.modules["study"], sys.modules["tabulation"]  # run.py's own modules
 
 
 @pytest.fixture(scope="module")
@@ -144,7 +145,7 @@ def test_table1_runs_a_second_scenario_with_the_crossings_protocol() -> None:
     folder = REPO / "experiments" / "table1"
     crossing = table1.tomllib.loads((folder / "config.toml").read_text())
     allav = table1.tomllib.loads((folder / "config-allav.toml").read_text())
-    assert table1.table_name(crossing) == "table1" and table1.table_name(allav) == "table1-crossing-allav"
+    assert table1_study.table_name(crossing) == "table1" and table1_study.table_name(allav) == "table1-crossing-allav"
     protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "policy", "seeds")
     assert {k: allav[k] for k in protocol} == {k: crossing[k] for k in protocol}
     assert list(allav["methods"]) == list(crossing["methods"])
@@ -193,7 +194,7 @@ def test_table1_will_not_table_a_committed_run_of_another_protocol(tmp_path: Pat
     folder = tmp_path / "crossing" / "ippo" / "0"
     folder.mkdir(parents=True)
     shutil.copy(committed / "final_policy.pt", folder)
-    monkeypatch.setattr(table1, "RESULTS", tmp_path)
+    monkeypatch.setattr(table1_study, "RESULTS", tmp_path)
     config = table1.tomllib.loads((REPO / "experiments" / "table1" / "config.toml").read_text())
     config["seeds"] = [0]
     method = config["methods"]["ippo"]
@@ -207,24 +208,24 @@ def test_table1_names_follow_its_policy() -> None:
     """The study's own table shows its config's policy; the other policy's and other seeds' tables and
     evaluation folders say which they are, and SUMO's driver has one evaluation per seed set."""
     config = {"eval_seed": 5000, "policy": "final"}
-    assert table1.protocol_policy(config) == "final" and table1.protocol_policy({}) == "best"
-    assert table1.table_suffix(config, "final", 5000) == ""
-    assert table1.table_suffix(config, "final", 9000) == "-seed9000"
-    assert table1.table_suffix(config, "best", 9000) == "-best-seed9000"
-    assert [table1.eval_folder(config, p, s) for p in ("final", "best") for s in (5000, 9000)] == [
+    assert table1_study.protocol_policy(config) == "final" and table1_study.protocol_policy({}) == "best"
+    assert table1_study.table_suffix(config, "final", 5000) == ""
+    assert table1_study.table_suffix(config, "final", 9000) == "-seed9000"
+    assert table1_study.table_suffix(config, "best", 9000) == "-best-seed9000"
+    assert [table1_study.eval_folder(config, p, s) for p in ("final", "best") for s in (5000, 9000)] == [
         "eval-final",
         "eval-final-seed9000",
         "eval",
         "eval-seed9000",
     ]
-    assert table1.sumo_folder(config, 9000) == "eval-seed9000"
-    assert table1.table_name({"scenario": "crossing"}) == "table1"
-    assert table1.table_name({"scenario": "crossing-allav", "table": "table1-more"}) == "table1-more"
+    assert table1_study.sumo_folder(config, 9000) == "eval-seed9000"
+    assert table1_study.table_name({"scenario": "crossing"}) == "table1"
+    assert table1_study.table_name({"scenario": "crossing-allav", "table": "table1-more"}) == "table1-more"
     with pytest.raises(SystemExit, match="policy = 'last'"):
-        table1.protocol_policy({"policy": "last"})
+        table1_study.protocol_policy({"policy": "last"})
     for name in ("config.toml", "config-allav.toml"):
         study = table1.tomllib.loads((REPO / "experiments" / "table1" / name).read_text())
-        assert table1.protocol_policy(study) == "final", name
+        assert table1_study.protocol_policy(study) == "final", name
 
 
 def _shield_study(eval_episodes: int) -> dict:
@@ -244,7 +245,7 @@ def _shield_study(eval_episodes: int) -> dict:
 def _runs_under(tmp_path: Path, monkeypatch) -> None:
     """Run folders (and their locks) under tmp_path, not the real runs/: a study training there must
     not make a test skip a run."""
-    monkeypatch.setattr(table1, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
+    monkeypatch.setattr(table1_study, "run_folder", lambda config, name, seed: tmp_path / "runs" / f"{name}-s{seed}")
 
 
 def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch) -> None:
@@ -262,14 +263,14 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
             run.mkdir(parents=True)
             shutil.copy(committed / "final_policy.pt", run)
             shutil.copy(committed / "progress.csv", run)
-        monkeypatch.setattr(table1, "RESULTS", results)
+        monkeypatch.setattr(table1_study, "RESULTS", results)
         _runs_under(tmp_path, monkeypatch)
         table1.evaluate_all(config, 5000, "final", jobs=jobs)
         frames[jobs] = [
             pd.read_csv(results / "crossing" / path / "episodes.csv")
             for path in ("ippo-shield/0/eval-final", "ippo-shield/1/eval-final", "sumo/eval")
         ]
-        table = table1.tabulate(config)
+        table = table1_tables.tabulate(config)
         assert list(table["method"]) == ["ippo-shield", "sumo"] and table["runs"].tolist() == [2, 1]
         assert "final policy" in (results / "table1.md").read_text()
     for one, two in zip(frames[1], frames[2]):
@@ -288,7 +289,7 @@ def _committed_policy_as(methods: dict, tmp_path: Path, monkeypatch) -> tuple[di
     for name in methods:
         (results / "crossing" / name / "0").mkdir(parents=True)
         shutil.copy(committed / "final_policy.pt", results / "crossing" / name / "0")
-    monkeypatch.setattr(table1, "RESULTS", results)
+    monkeypatch.setattr(table1_study, "RESULTS", results)
     _runs_under(tmp_path, monkeypatch)
     return config, results
 
@@ -318,7 +319,7 @@ def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, mo
         run = results / "crossing" / "ippo-shield" / str(seed)
         run.mkdir(parents=True)
         shutil.copy(committed / "final_policy.pt", run)
-    monkeypatch.setattr(table1, "RESULTS", results)
+    monkeypatch.setattr(table1_study, "RESULTS", results)
     _runs_under(tmp_path, monkeypatch)
     other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
     try:
@@ -349,8 +350,8 @@ def test_table1_leaves_out_an_evaluation_short_of_its_episodes(tmp_path: Path, m
     shutil.copytree(committed / "sumo", results / "crossing" / "sumo")
     short = results / "crossing" / "ippo-shield" / "1" / "eval-final" / "episodes.csv"
     pd.read_csv(short).head(40).to_csv(short, index=False)
-    monkeypatch.setattr(table1, "RESULTS", results)
-    table = table1.tabulate(config).set_index("method")
+    monkeypatch.setattr(table1_study, "RESULTS", results)
+    table = table1_tables.tabulate(config).set_index("method")
     assert table.loc["ippo-shield", "runs"] == 1 and table.loc["ippo-shield", "episodes"] == 100
 
 

@@ -19,15 +19,8 @@ from torch.func import functional_call, jvp
 
 from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, step_mean
 from sfdpo_sumo.algos.models import log_prob
-from sfdpo_sumo.algos.ppo import (
-    Algorithm,
-    CriticTarget,
-    PPOConfig,
-    clipped_surrogate,
-    gae,
-    minibatch_indices,
-    normalize,
-)
+from sfdpo_sumo.algos.ppo import Algorithm, CriticTarget, PPOConfig
+from sfdpo_sumo.algos.ppo_losses import clipped_surrogate, gae, minibatch_indices, normalize
 
 HALF_PI = math.pi / 2
 

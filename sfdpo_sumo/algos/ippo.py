@@ -8,7 +8,8 @@ import torch
 from torch import nn
 
 from sfdpo_sumo.algos.batch import RolloutBatch
-from sfdpo_sumo.algos.ppo import Algorithm, CriticTarget, PPOConfig, gae
+from sfdpo_sumo.algos.ppo import Algorithm, CriticTarget, PPOConfig
+from sfdpo_sumo.algos.ppo_losses import gae
 
 
 @dataclass

@@ -38,36 +38,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 import torch
 from torch import Tensor, nn
-from torch.distributions import Normal
-from torch.func import functional_call
 
-from sfdpo_sumo.algos.batch import RolloutBatch, gather_mean, members_with_self
-from sfdpo_sumo.algos.models import log_prob, mlp
-from sfdpo_sumo.algos.ppo import (
-    Algorithm,
-    CriticTarget,
-    PPOConfig,
-    clipped_surrogate,
-    gae,
-    minibatch_indices,
-    normalize,
+from sfdpo_sumo.algos.batch import RolloutBatch
+from sfdpo_sumo.algos.ppo import Algorithm, CriticTarget, PPOConfig
+from sfdpo_sumo.algos.ppo_losses import clipped_surrogate, gae, normalize
+from sfdpo_sumo.algos.sfdpo_meta import GradientLog, look_ahead_loss, meta_minibatches
+from sfdpo_sumo.algos.sfdpo_preferences import (
+    OMEGA_LOG_STD_BOUNDS,
+    PreferenceModel,
+    collided,
+    crash_cost,
+    personalised_advantage,
+    preference_advantage,
+    socialised_reward,
 )
 from sfdpo_sumo.feature_names import FEATURES
 
 # Feature order of the environment (sfdpo_sumo/feature_names.py): 4 objective, then 2 subjective.
 DEFAULT_FEATURE_NAMES = FEATURES
-# A crash puts -COLLISION_PENALTY = -5 in the safety feature of the trip's last row
-# (sfdpo_sumo/env/features.py, terminal_features); a row that drives on carries at most the small
-# TTC cost (-TTC_RATE * dt). Half the penalty tells them apart without the learners importing the env.
-COLLISION_SAFETY = -2.5
-# Bounds on Omega's log-std (in logit units): below 0.05 a subjective weight barely varies between
-# episodes and the preference surrogate goes blind; above 2 the sigmoid saturates most draws.
-OMEGA_LOG_STD_BOUNDS = (math.log(0.05), math.log(2.0))
 
 
 @dataclass
@@ -131,126 +123,6 @@ class SFDPOConfig(PPOConfig):
         for name, ok in checks.items():
             if not ok:
                 raise ValueError(f"SFDPOConfig.{name} has an invalid value: {getattr(self, name)!r}")
-
-
-class PreferenceModel(nn.Module):
-    """Omega: a diagonal Gaussian over the logits z of the learned weights, given the persona.
-
-    Learned are the subjective weights, and the objective ones too when objective_range > 0.
-    `squash(z)` gives what the policy sees: sigmoid levels in (0, 1) for subjective weights, tanh
-    modulations in (-1, 1) for objective ones; `weights(z, persona_w)` the reward weights in the
-    env's units, anchored on the exact persona weights of the batch.
-
-    Omega's input is the persona alone, not the whole observation: a draw lasts the episode
-    (sfdpo_sumo/train/rollout.py draws an agent's context once, when it appears), so its
-    distribution can depend only on what is fixed for the episode. The paper's w_{i,t} may change
-    over time; a draw per step would need the rollout to redraw contexts every step, and a mean
-    that follows the observation under noise fixed per episode has no likelihood to train on.
-    """
-
-    def __init__(
-        self,
-        feature_dim: int,
-        n_objective: int,
-        hidden_sizes: tuple[int, ...],
-        objective_range: float,
-        subjective_max: float,
-        init_std: float,
-    ) -> None:
-        super().__init__()
-        self.n_objective = n_objective
-        self.n_learned_objective = n_objective if objective_range > 0 else 0
-        self.objective_range = objective_range
-        self.subjective_max = subjective_max
-        dim = feature_dim - n_objective + self.n_learned_objective
-        # Small last layer: Omega starts at z ~ 0, i.e. objective weights = persona, subjective
-        # weights at mid-range (neither selfish nor self-effacing before learning).
-        self.net = mlp(feature_dim, hidden_sizes, dim, out_gain=0.01)
-        # State-independent, like the base policy's: how widely to try weights is one choice per weight.
-        self.log_std = nn.Parameter(torch.full((dim,), math.log(init_std)))
-
-    def mean(self, persona: Tensor) -> Tensor:
-        return self.net(persona)
-
-    def std(self) -> Tensor:
-        return self.log_std.clamp(*OMEGA_LOG_STD_BOUNDS).exp()
-
-    def sample(self, persona: Tensor, noise: Tensor) -> Tensor:
-        """z = mean + std * noise: the draw itself, and its re-parameterisation (differentiable)."""
-        return self.mean(persona) + self.std() * noise
-
-    def log_prob(self, persona: Tensor, z: Tensor) -> Tensor:
-        return Normal(self.mean(persona), self.std()).log_prob(z).sum(dim=-1)
-
-    def squash(self, z: Tensor) -> Tensor:
-        k = self.n_learned_objective
-        if not k:  # the default: subjective weights only (the same values as the concatenation below)
-            return torch.sigmoid(z)
-        return torch.cat([torch.tanh(z[:, :k]), torch.sigmoid(z[:, k:])], dim=-1)
-
-    def weights(self, z: Tensor, persona_w: Tensor) -> Tensor:
-        u = self.squash(z)
-        m, k = self.n_objective, self.n_learned_objective
-        objective = persona_w[:, :m] * (1.0 + self.objective_range * u[:, :k]) if k else persona_w[:, :m]
-        return torch.cat([objective, self.subjective_max * u[:, k:]], dim=-1)
-
-
-def personalised_advantage(w: Tensor, adv_b: Tensor) -> Tensor:
-    """A^P = w . A^B: linear in w, so the gradient of anything built on A^P reaches Omega."""
-    return (w * adv_b).sum(dim=-1)
-
-
-def collided(features: Tensor, done: Tensor, safety: int) -> Tensor:
-    """[N] bool: the rows on which a trip ended in a crash.
-
-    A crash ends the trip, so it sits on a terminal row, whose safety feature is then -5 (see
-    COLLISION_SAFETY). Both vehicles of a crash leave the traffic and both, if AVs, have such a row.
-    """
-    return (done > 0.5) & (features[:, safety] <= COLLISION_SAFETY)
-
-
-def crash_cost(w: Tensor, features: Tensor, done: Tensor, safety: int) -> Tensor:
-    """The part of each row's personalised reward that is a crash's cost (0 on every other row)."""
-    return torch.where(collided(features, done, safety), w[:, safety] * features[:, safety], torch.zeros_like(done))
-
-
-def socialised_reward(
-    w: Tensor, features: Tensor, free_flow: Tensor, group: Tensor, kept: Tensor | None = None
-) -> Tensor:
-    """Loss sharing: r^S_i = ideal_i - mean_{j in group(i)} (ideal_j - r^P_j) (+ kept_i, see below).
-
-    ideal = w . free_flow (what the agent would get alone at the speed limit), r^P = w . B. Each
-    agent keeps its own ideal and carries an equal share of the group's total shortfall, so an agent
-    that gains at the others' expense gains only 1/|group| of it. A lone agent gets r^S = r^P.
-    kept [N] (a part of r^P, e.g. `crash_cost`) is taken out of the shared shortfall and stays whole
-    with its own row: whoever crashed pays for the crash, the others of its group pay nothing of it.
-    Linear in w, so differentiable in Omega's weights.
-    """
-    ideal = (w * free_flow).sum(dim=-1)
-    shortfall = ideal - (w * features).sum(dim=-1)
-    if kept is not None:
-        shortfall = shortfall + kept  # kept is a cost (<= 0): the shortfall without it
-    members, _ = members_with_self(group)
-    shared = ideal - gather_mean(shortfall, members, shortfall)
-    return shared if kept is None else shared + kept
-
-
-def group_min(values: Tensor, group: Tensor) -> Tensor:
-    """min over j in group(i) of values_j, the row itself included."""
-    members, valid = members_with_self(group)
-    return values[members.clamp(min=0)].masked_fill(~valid, float("inf")).min(dim=1).values
-
-
-def preference_advantage(returns: Tensor, values: Tensor, group: Tensor) -> Tensor:
-    """A^prefer_i = min_{j in group(i)} G_j - min_{j in group(i)} V_j: the worst-off member's advantage.
-
-    G are the members' lambda-returns and V their values, in the same units. The min is taken over
-    outcomes, then the baseline subtracted: a max-min (fair compromise, paper 2.3) of what the
-    members get. The min over members' advantages G_j - V_j instead would compare gains, and for
-    small changes in w its surrogate gradient is the members' mean slope: utilitarian, not fair.
-    A lone agent gets its own advantage G_i - V_i.
-    """
-    return group_min(returns, group) - group_min(values, group)
 
 
 @dataclass
@@ -408,27 +280,6 @@ class SFDPO(Algorithm):
         return prep
 
     # --- 2. meta level --------------------------------------------------------------------------
-    def look_ahead_loss(
-        self, inner: tuple[Tensor, Tensor, Tensor, Tensor], outer: tuple[Tensor, Tensor, Tensor, Tensor]
-    ) -> Tensor:
-        """Outer PPO loss at theta' = theta - alpha grad_theta L^P(theta).
-
-        inner, outer: (policy input, actions, behaviour log-probs, advantages) of two sets of rows;
-        differentiable in both advantages.
-        """
-        cfg = self.config
-        # Only the trained parameters move (the log-std may be set by a schedule instead).
-        params: dict[str, Tensor] = {k: v for k, v in self.policy.named_parameters() if v.requires_grad}
-
-        def policy_logp(p: dict[str, Tensor], x: Tensor, actions: Tensor) -> Tensor:
-            return log_prob(functional_call(self.policy, p, (x,)), actions)
-
-        x, actions, logp_old, adv = inner
-        loss = clipped_surrogate(policy_logp(params, x, actions), logp_old, adv, cfg.clip)
-        grads = torch.autograd.grad(loss, list(params.values()), create_graph=True)
-        fast = {k: v - cfg.inner_lr * g for (k, v), g in zip(params.items(), grads)}
-        x, actions, logp_old, adv = outer
-        return clipped_surrogate(policy_logp(fast, x, actions), logp_old, adv, cfg.clip)
 
     def meta_loss(self, b: RolloutBatch, prep: Prepared, outer: Tensor, inner: Tensor) -> Tensor:
         """L^S(theta'(Omega), Omega) on rows `outer`, the inner step taken on rows `inner`."""
@@ -451,7 +302,10 @@ class SFDPO(Algorithm):
             outer_adv = normalize(adv_s[outer])
         else:
             outer_adv = normalize(prep.a_persona[outer])
-        return self.look_ahead_loss(
+        return look_ahead_loss(
+            self.policy,
+            cfg.clip,
+            cfg.inner_lr,
             (prep.x[inner], b.actions[inner], b.logp[inner], inner_adv),
             (prep.x[outer], b.actions[outer], b.logp[outer], outer_adv),
         )
@@ -465,82 +319,38 @@ class SFDPO(Algorithm):
         logp = self.omega.log_prob(prep.persona[rows], prep.z[rows])
         return clipped_surrogate(logp, prep.omega_logp[rows], advantages[rows], self.config.clip)
 
-    def meta_minibatches(self, n: int) -> list[tuple[Tensor, Tensor]]:
-        """Pairs (outer rows, inner rows) of disjoint minibatches covering the batch once as outer.
-
-        Disjoint: on the same rows the inner step fits those rows' advantages, and the look-ahead
-        then rewards any w whose A^S correlates with its A^P on them, even where w changes no
-        behaviour; on other rows only what the inner step learned in general counts.
-        """
-        size = min(self.config.minibatch_size, max(1, -(-n // 2)))  # at least two minibatches
-        chunks = list(minibatch_indices(n, size, self.generator))
-        return [(chunks[k], chunks[(k + 1) % len(chunks)]) for k in range(len(chunks))]
-
     def meta_update(self, b: RolloutBatch, prep: Prepared) -> dict[str, float]:
+        """Omega's steps on the meta objective and the preference surrogate, and how their gradients
+        behaved (GradientLog)."""
         cfg = self.config
-        keys = (
-            "meta_loss",
-            "prefer_loss",
-            "meta_grad_norm",
-            "prefer_grad_norm",
-            "meta_prefer_cosine",
-            "meta_grad_agreement",
-            "prefer_grad_agreement",
-            "meta_grad_agreement_batches",
-            "prefer_grad_agreement_batches",
-        )
-        totals = dict.fromkeys(keys, 0.0)
-        if not (cfg.meta or cfg.social):
-            return totals  # both ablations: Omega has no objective and stays fixed
         params = list(self.omega.parameters())
+        log = GradientLog(params, self._last_batch_gradient)
+        if not (cfg.meta or cfg.social):
+            return log.stats()  # both ablations: Omega has no objective and stays fixed
         prefer_adv = normalize(prep.prefer)  # over the batch, as the object level's advantages
 
         def gradient(loss: Tensor) -> list[Tensor]:
             grads = torch.autograd.grad(loss, params, allow_unused=True)
             return [torch.zeros_like(p) if g is None else g for p, g in zip(params, grads)]
 
-        # Whether the two parts point the same way from one minibatch to the next and from one batch
-        # to the next (cosines): a gradient that holds its direction moves Omega, one whose direction
-        # is noise averages out under Adam however large its norm.
-        cosine = partial(nn.functional.cosine_similarity, dim=0, eps=1e-12)
-        previous: dict[str, Tensor] = {}
-        summed = {part: params[0].new_zeros(sum(p.numel() for p in params)) for part in ("meta", "prefer")}
-        n_steps = 0
         for _ in range(cfg.meta_epochs):
-            for outer, inner in self.meta_minibatches(len(b)):
+            for outer, inner in meta_minibatches(len(b), cfg.minibatch_size, self.generator):
                 g_meta = [torch.zeros_like(p) for p in params]
                 g_prefer = [torch.zeros_like(p) for p in params]
                 if cfg.meta:
                     loss = self.meta_loss(b, prep, outer, inner)
                     g_meta = gradient(loss)
-                    totals["meta_loss"] += loss.item()
+                    log.totals["meta_loss"] += loss.item()
                 if cfg.social:
                     loss = cfg.lambda_prefer * self.preference_loss(prep, prefer_adv, outer)
                     g_prefer = gradient(loss)
-                    totals["prefer_loss"] += loss.item()
-                # Norms of the two parts as they enter the step (lambda_prefer included).
-                flat_meta = torch.cat([g.flatten() for g in g_meta])
-                flat_prefer = torch.cat([g.flatten() for g in g_prefer])
-                totals["meta_grad_norm"] += flat_meta.norm().item()
-                totals["prefer_grad_norm"] += flat_prefer.norm().item()
-                totals["meta_prefer_cosine"] += cosine(flat_meta, flat_prefer).item()
-                for part, flat in (("meta", flat_meta), ("prefer", flat_prefer)):
-                    if part in previous:  # the first step has none: its share is left to the others
-                        totals[f"{part}_grad_agreement"] += cosine(flat, previous[part]).item()
-                    previous[part] = flat
-                    summed[part] += flat
+                    log.totals["prefer_loss"] += loss.item()
+                log.record(g_meta, g_prefer)
                 for p, gm, gp in zip(params, g_meta, g_prefer):
                     p.grad = gm + gp
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
                 self.optimizers["omega"].step()
-                n_steps += 1
-        stats = {k: v / n_steps for k, v in totals.items()}
-        for part in ("meta", "prefer"):
-            stats[f"{part}_grad_agreement"] = totals[f"{part}_grad_agreement"] / max(n_steps - 1, 1)
-            last = self._last_batch_gradient.get(part)
-            stats[f"{part}_grad_agreement_batches"] = cosine(summed[part], last).item() if last is not None else 0.0
-            self._last_batch_gradient[part] = summed[part]
-        return stats
+        return log.stats()
 
     # --- 3. object level ----------------------------------------------------------------------
     def ppo_passes(

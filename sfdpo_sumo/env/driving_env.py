@@ -352,7 +352,8 @@ class SumoDrivingEnv(EpisodeOutputs, ParallelEnv):
             float(self.settings.decision_interval),
         )
         if self.settings.shield.enabled:
-            self.shield.hold(acceleration, live, r, state, view, self.observer.decel)
+            self.shield.hold(acceleration, live, r, state, view, self.observer.decel, self.observer.accel_max)
+            self.kernel.set_speed_modes(self.shield.speed_mode_changes(live))
         self.kernel.apply(live, acceleration, target_lane, self.settings.decision_interval)
 
     def _finish_episode(self) -> None:

@@ -11,7 +11,8 @@ from numba import njit
 from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
-from sfdpo_sumo.sim.kernel import STANDING_SPEED, VehicleState
+from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.sumo_codes import STANDING_SPEED
 
 
 @njit(cache=True)

@@ -16,8 +16,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from sfdpo_sumo.env.kinematics import go_time, held_time, time_to_cover
 from sfdpo_sumo.env.traffic import TrafficView
-from sfdpo_sumo.sim.kernel import YELLOW, VehicleState
+from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.sumo_codes import GREEN, YELLOW
 
 VEHICLE_LENGTH = 5.0  # m, subtracted from centre distances for gaps (SUMO's default passenger car)
 CLOSING_MIN = 0.1  # m/s; slower closing is not a threat (TTC stays inf)
@@ -29,7 +31,7 @@ class Neighbourhood(NamedTuple):
 
     The compiled pass returns the fields in 7 arrays, one per shape and type, and the fields are
     views of their rows, in the order below: numba boxes every array it hands to Python, at about a
-    microsecond apiece, and there are 31 fields. So the order of the fields is that layout's.
+    microsecond apiece, and there are 34 fields. So the order of the fields is that layout's.
     """
 
     rows: np.ndarray  # [A, K] the neighbours' rows in the VehicleState, -1 padded
@@ -78,6 +80,14 @@ class Neighbourhood(NamedTuple):
     leader_gap: np.ndarray  # m bumper to bumper, inf: none within the leader range
     leader_closing: np.ndarray  # m/s, ego's speed minus the leader's
     leader_ttc: np.ndarray  # s, inf when not closing
+    # The shield's, not inputs: at a light, a movement with a waiting point inside the junction
+    # (RoadNetwork.wait_point) gives way there to the traffic it waits for (waits_inside), not at
+    # the line. The go-now PETs of yield_go_pet and inside_go_pet without that traffic (the same
+    # elsewhere), and m from ego to its waiting point: inf where none is ahead, or the AV is neither
+    # at a permissive green nor inside the junction.
+    line_yield_go_pet: np.ndarray
+    line_inside_go_pet: np.ndarray
+    wait_room: np.ndarray
     # [A] booleans: one of the conflicting vehicles is inside the junction now; one of those ego must
     # give way to is.
     conflict_inside: np.ndarray
@@ -103,13 +113,17 @@ def neighbourhood(
     accel_max: float,
     zones: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
     decel: float = 4.5,
+    waiting: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> Neighbourhood:
     """conflicts, must_yield: [M + 1, M + 1] movement foes, and who gives way to whom (RoadNetwork);
     at a traffic light the light decides instead (`_signal_rules`); decel: the braking (m/s^2) that
     tells whether a vehicle can still stop for its red; accel_max: the agents' (AV type's)
     acceleration, for the "go now" PETs; zones: RoadNetwork's
     (path_length, path_speed, zone_entry, zone_exit), so that PETs are taken where two paths meet. None: over the
-    whole junction (a vehicle counts as in the way from its entry until its front leaves)."""
+    whole junction (a vehicle counts as in the way from its entry until its front leaves). waiting:
+    RoadNetwork's (path_length, wait_point, waits_inside), for the shield's line_* PETs and wait_room;
+    None: no waiting points (the line_* PETs are the others)."""
+    waiting_length, wait_point, waits_inside = _NO_WAITING if waiting is None else waiting
     if zones is None:
         path_length, path_speed, zone_entry, zone_exit = _NO_ZONES
     else:
@@ -142,51 +156,16 @@ def neighbourhood(
         path_speed,
         zone_entry,
         zone_exit,
+        waiting is not None,
+        waiting_length,
+        wait_point,
+        waits_inside,
     )
     return Neighbourhood._make((index, *pair_float, *pair_bool, *agent_float, agent_conflict, *ego_float, *ego_bool))
 
 
 _NO_ZONES = (np.zeros(1), np.ones(1), np.zeros((1, 1)), np.zeros((1, 1)))
-
-
-@njit(cache=True)
-def time_to_cover(distance, speed, accel, top_speed):
-    """s to drive `distance` m from `speed`, accelerating at `accel` up to `top_speed` (then cruising)."""
-    if distance <= 0.0:
-        return 0.0
-    top = max(top_speed, speed, 0.1)
-    if accel <= 0.0:
-        return distance / max(speed, 0.1)
-    ramp_time = (top - speed) / accel
-    ramp_distance = speed * ramp_time + 0.5 * accel * ramp_time * ramp_time
-    if distance >= ramp_distance:
-        return ramp_time + (distance - ramp_distance) / top
-    return (math.sqrt(speed * speed + 2.0 * accel * distance) - speed) / accel
-
-
-@njit(cache=True)
-def held_time(distance, before, pace, pace_inside):
-    """s to drive `distance` m at a held pace: `pace` over the first `before` m (to the junction's
-    entry), `pace_inside` after it."""
-    if distance <= 0.0:
-        return 0.0
-    if distance <= before:
-        return distance / pace
-    return before / pace + (distance - before) / pace_inside
-
-
-@njit(cache=True)
-def go_time(distance, before, speed, accel, top, top_inside):
-    """s to drive `distance` m from `speed` at full acceleration, up to `top` over the first `before` m
-    and to `top_inside` after them (entering the junction no faster than that)."""
-    if distance <= 0.0:
-        return 0.0
-    if distance <= before:
-        return time_to_cover(distance, speed, accel, top)
-    reached = min(math.sqrt(speed * speed + 2.0 * accel * before), max(top, speed))
-    return time_to_cover(before, speed, accel, top) + time_to_cover(
-        distance - before, min(reached, top_inside), accel, top_inside
-    )
+_NO_WAITING = (np.zeros(1), np.full(1, np.inf), np.zeros((1, 1), np.bool_))
 
 
 @njit(cache=True)
@@ -245,6 +224,10 @@ def _neighbourhood(
     path_speed,
     zone_entry,
     zone_exit,
+    use_waiting,
+    waiting_length,
+    wait_point,
+    waits_inside,
 ):
     n, a = x.size, agent_rows.size
     # Positions, headings and velocities as complex numbers: rotating into the ego frame is one
@@ -287,7 +270,7 @@ def _neighbourhood(
     pair_bool = np.zeros((6, a, k), np.bool_)
     agent_float = np.full((2, a, a), np.inf)  # agent_distance is set in full below
     agent_conflict = np.zeros((a, a), np.bool_)
-    ego_float = np.full((10, a), np.inf)
+    ego_float = np.full((13, a), np.inf)
     ego_bool = np.zeros((2, a), np.bool_)
     dist, forward, left = pair_float[0], pair_float[1], pair_float[2]
     rel_forward, rel_left, heading_cos, heading_sin = pair_float[3], pair_float[4], pair_float[5], pair_float[6]
@@ -301,6 +284,7 @@ def _neighbourhood(
     conflict_go_pet, yield_go_pet, inside_go_pet = ego_float[4], ego_float[5], ego_float[6]
     ego_leader_gap, ego_leader_closing, ego_leader_ttc = ego_float[7], ego_float[8], ego_float[9]
     ego_leader_closing[:] = 0.0
+    line_yield_go_pet, line_inside_go_pet, wait_room = ego_float[10], ego_float[11], ego_float[12]
     conflict_inside, yield_inside = ego_bool[0], ego_bool[1]
     distance = np.empty(n)
     taken = np.zeros(n, np.bool_)
@@ -316,6 +300,15 @@ def _neighbourhood(
             0.0 if in_junction[ego] else time_to_cover(dist_to_entry[ego], speed[ego], accel_max, speed_limit[ego])
         )
         go_clearance = time_to_cover(dist_to_exit[ego], speed[ego], accel_max, speed_limit[ego])
+        # A waiting point ahead at a light: SUMO's drivers enter on a permissive green and wait there,
+        # and one inside waits there whatever the light shows meanwhile.
+        at_light = signal_state[ego] >= GREEN
+        permissive = signal_state[ego] == GREEN and not signal_priority[ego]
+        if use_waiting and ego_move >= 0 and at_light and (permissive or in_junction[ego]):
+            to_wait = wait_point[ego_move] - (waiting_length[ego_move] - dist_to_exit[ego])
+            if to_wait > 0.0:
+                wait_room[i] = to_wait
+        waits = wait_room[i] < np.inf
         for j in range(n):
             d = abs(position[j] - position[ego])
             distance[j] = d if (j != ego and d <= radius) else np.inf
@@ -359,13 +352,19 @@ def _neighbourhood(
                 # permissive green, standing) is SUMO's to mind (speedMode bit 5), not the shield's: held
                 # for it, the AV stood through the whole green, the left-turner waiting in turn for it.
                 waiting_for_ego = signal_priority[ego] and not signal_priority[j] and speed[j] < WAITING_SPEED
+                at_line = not (waits and waits_inside[ego_move, other_move])
+                gives_way = _gives_way(ego_move, other_move, signal_priority[ego], signal_priority[j], must_yield)
                 if in_junction[j] and not waiting_for_ego:
                     inside_go_pet[i] = min(inside_go_pet[i], go_encroachment)
-                if _gives_way(ego_move, other_move, signal_priority[ego], signal_priority[j], must_yield):
+                    if at_line:
+                        line_inside_go_pet[i] = min(line_inside_go_pet[i], go_encroachment)
+                if gives_way:
                     yield_time[i] = min(yield_time[i], other_arrival)
                     yield_inside[i] |= in_junction[j]
                     yield_pet[i] = min(yield_pet[i], encroachment)
                     yield_go_pet[i] = min(yield_go_pet[i], go_encroachment)
+                    if at_line:
+                        line_yield_go_pet[i] = min(line_yield_go_pet[i], go_encroachment)
                     start_with[j] = max(
                         min(other_arrival, other_go_arrival) - ego_go_clearance, ego_go_arrival - other_clearance
                     )

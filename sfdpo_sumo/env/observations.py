@@ -16,7 +16,8 @@ from numba import njit
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.scenario import MAX_WEIGHT
-from sfdpo_sumo.sim.kernel import YELLOW, VehicleState
+from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.sumo_codes import YELLOW
 
 SPEED_SCALE = 20.0  # m/s
 ACCEL_SCALE = 5.0  # m/s^2
@@ -151,56 +152,21 @@ def build_observations(
     rows = np.ascontiguousarray(rows, dtype=np.int64)
     # Flat arrays, not the view and neighbourhood whole: numba unboxes a tuple argument's arrays
     # slower, and the 49 arrays of both cost 2.5 us a call more than the 41 used (measured).
+    # fmt: off
     return _observations(
-        rows,
-        state.speed,
-        state.accel,
-        state.lane_index,
-        view.lane_mask,
-        view.direction,
-        view.dist_to_entry,
-        view.dist_to_exit,
-        view.in_junction,
-        view.dist_to_goal,
-        view.signal_state,
-        view.signal_distance,
-        view.signal_switch,
-        view.is_av,
-        near.rows,
-        near.present,
-        near.forward,
-        near.left,
-        near.rel_forward_speed,
-        near.rel_left_speed,
-        near.heading_cos,
-        near.heading_sin,
-        near.conflict,
-        near.has_right_of_way,
-        near.pet,
-        near.ttc,
-        near.conflict_time,
-        near.conflict_inside,
-        near.conflict_pet,
-        near.yield_time,
-        near.yield_inside,
-        near.yield_pet,
-        near.conflict_go_pet,
-        near.yield_go_pet,
-        near.leader_gap,
-        near.leader_closing,
-        near.leader_ttc,
-        np.ascontiguousarray(weights, dtype=np.float64),
-        float(max(max_lanes - 1, 1)),
-        float(radius),
-        float(max_time),
-        float(state.time),
-        view.slot,
-        np.asarray(time_limit, dtype=np.float64),
-        depart,
-        plan,
-        plan_length,
-        float(decel),
+        rows, state.speed, state.accel, state.lane_index,
+        view.lane_mask, view.direction, view.dist_to_entry, view.dist_to_exit, view.in_junction,
+        view.dist_to_goal, view.signal_state, view.signal_distance, view.signal_switch, view.is_av,
+        near.rows, near.present, near.forward, near.left, near.rel_forward_speed, near.rel_left_speed,
+        near.heading_cos, near.heading_sin, near.conflict, near.has_right_of_way, near.pet, near.ttc,
+        near.conflict_time, near.conflict_inside, near.conflict_pet, near.yield_time, near.yield_inside,
+        near.yield_pet, near.conflict_go_pet, near.yield_go_pet,
+        near.leader_gap, near.leader_closing, near.leader_ttc,
+        np.ascontiguousarray(weights, dtype=np.float64), float(max(max_lanes - 1, 1)), float(radius),
+        float(max_time), float(state.time), view.slot, np.asarray(time_limit, dtype=np.float64),
+        depart, plan, plan_length, float(decel),
     )
+    # fmt: on
 
 
 @njit(cache=True)

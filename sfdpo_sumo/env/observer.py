@@ -23,6 +23,10 @@ class Observer:
         self.zones = (
             (net.path_length, net.path_speed, net.zone_entry, net.zone_exit) if self.settings.conflict_zones else None
         )
+        # SUMO's waiting points inside junctions, for the shield's permissive_turns.
+        self.waiting = (
+            (net.path_length, net.wait_point, net.waits_inside) if self.settings.shield.permissive_turns else None
+        )
         self.accel_max, self.decel = 0.0, 0.0  # the AV vType's, set at each reset (read from SUMO)
 
     def neighbourhood(self, now: StepState, rows: np.ndarray) -> Neighbourhood | None:
@@ -41,6 +45,7 @@ class Observer:
             self.accel_max,
             self.zones,
             self.decel,
+            self.waiting,
         )
 
     def observe(self, now: StepState, rows: np.ndarray, near: Neighbourhood | None) -> np.ndarray:

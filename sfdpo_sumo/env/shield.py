@@ -17,24 +17,29 @@ import math
 import numpy as np
 from numba import njit
 
+from sfdpo_sumo.env.kinematics import time_to_cover
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.scenario import Settings
-from sfdpo_sumo.sim.kernel import (
+from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.sumo_codes import (
     AV_LANE_CHANGE_MODE,
     AV_SPEED_MODE,
     IGNORE_FOES_INSIDE_BIT,
+    RED,
     RED_LIGHT_BIT,
+    RIGHT_OF_WAY_BIT,
     SAFE_SPEED_BIT,
     STRATEGIC_LANE_CHANGE_BIT,
     YELLOW,
-    VehicleState,
 )
 
 STOP_LINE_MIN = 0.1  # m: closer to the line than this, braking for it means holding still
 # m short of the line where the shield's braking aims: SUMO's steps overshoot a stop by a centimetre or
 # so, and aimed at the line itself the AV stood inside the junction, where the shield no longer acts.
 SHIELD_STOP_MARGIN = 0.5
+# Share of the AV's acceleration at least, for one clearing the junction after its light changed.
+CLEARING = 0.5
 
 
 def av_speed_mode(settings: Settings) -> int:
@@ -67,6 +72,11 @@ class SafetyShield:
         self.interventions = 0  # decisions the shield changed in this episode
         # per agent at its latest observation: the go-now PET the shield holds it for
         self.go_pet: dict[str, float] = {}
+        # with permissive_turns, per agent: the go-now PET it is held for at the line, where SUMO's
+        # right of way drives its turn (a waiting point ahead: RoadNetwork.wait_point)
+        self.line_go_pet: dict[str, float] = {}
+        self.turning: set[str] = set()
+        self.given_right_of_way: set[str] = set()  # the agents SUMO holds to its right of way now
         # per agent: the other agents it gives way to, and its go-now PET with each should it go too
         self.start_pet: dict[str, dict[str, float]] = {}
 
@@ -75,6 +85,13 @@ class SafetyShield:
         s = self.settings
         held_for = np.minimum(near.yield_go_pet, near.inside_go_pet) if s.shield.inside_foes else near.yield_go_pet
         self.go_pet.update(zip(ids, held_for.tolist()))
+        if s.shield.permissive_turns:
+            line = near.line_yield_go_pet
+            line = np.minimum(line, near.line_inside_go_pet) if s.shield.inside_foes else line
+            self.line_go_pet.update(zip(ids, line.tolist()))
+            turning = np.isfinite(near.wait_room)
+            self.turning.difference_update(a for a, t in zip(ids, turning) if not t)
+            self.turning.update(a for a, t in zip(ids, turning) if t)
         if s.shield.coordination:
             for i, agent in enumerate(ids):
                 finite = np.flatnonzero(np.isfinite(near.agent_yield_start_pet[i]))
@@ -88,17 +105,42 @@ class SafetyShield:
         state: VehicleState,
         view: TrafficView,
         decel: float,
+        accel_max: float,
     ) -> None:
         """Brake, in place, the accelerations of the agents `live` (at `rows` of the read) that would
         commit them to a gap too tight or against a red or amber light."""
         s = self.settings
         go_pet = np.array([self.go_pet.get(a, np.inf) for a in live])
-        # A red or amber light holds an AV that can still stop before it, as a gap too tight does.
-        go_pet[(view.signal_state[rows] >= YELLOW) & ~view.in_junction[rows]] = -np.inf
         # To the line: inside the junction, braking for one vehicle left AVs standing in the paths
         # of others (gridlock).
         room = np.where(view.in_junction[rows], np.inf, view.dist_to_entry[rows])
         dt, margin = float(s.decision_interval), SHIELD_STOP_MARGIN
+        if s.shield.permissive_turns:
+            # SUMO drives the turn (its right of way holds the AV at the line or the waiting point, its
+            # safe speed behind the leader): the learner's throttle becomes full throttle, as the
+            # learner's TTC costs would keep it standing at the line while the oncoming stream flows.
+            for i, agent in enumerate(live):
+                if agent in self.turning:
+                    go_pet[i] = self.line_go_pet.get(agent, np.inf)
+                    self.interventions += bool(acceleration[i] < accel_max)
+                    acceleration[i] = accel_max
+            # Inside the junction once its light has turned amber or red, and past any waiting point:
+            # clear it, as SUMO's drivers do (the crossing traffic waits for it; SUMO's safe speed
+            # and care for the vehicles inside still slow it).
+            inside = view.in_junction[rows] & (view.signal_state[rows] >= YELLOW)
+            clearing = inside & np.array([a not in self.turning for a in live]) & (acceleration < CLEARING * accel_max)
+            acceleration[clearing] = CLEARING * accel_max
+            self.interventions += int(clearing.sum())
+        # A red or amber light holds an AV that can still stop before it, as a gap too tight does.
+        stop = (view.signal_state[rows] >= YELLOW) & ~view.in_junction[rows]
+        if s.shield.red_timing:
+            # A red only while the AV could reach the line before it turns green, even at full
+            # acceleration: SUMO's red-light braking (speedMode) stops it should the light stay red.
+            for k in np.flatnonzero(stop & (view.signal_state[rows] == RED)).tolist():
+                r = rows[k]
+                reach = time_to_cover(max(room[k] - margin, 0.0), state.speed[r], accel_max, view.speed_limit[r])
+                stop[k] = reach < view.signal_switch[r]
+        go_pet[stop] = -np.inf
         if s.shield.coordination:
             # Two AVs held at their lines for each other's traffic, released in the same decision,
             # met: each had taken the other, standing, for a car creeping. So an AV also gives way
@@ -112,6 +154,20 @@ class SafetyShield:
                 go_pet[i] = min([go_pet[i], *(pet for foe, pet in foes.items() if foe in going)])
         vetoed = shield(acceleration, rows, state.speed, room, go_pet, float(s.shield.pet), decel, dt, margin)
         self.interventions += int(vetoed.sum())
+
+    def speed_mode_changes(self, live: list[str]) -> dict[str, int]:
+        """The speedModes to set for these agents: SUMO's right of way on for those turning where they
+        give way inside the junction (permissive_turns), off again once they are through."""
+        if not self.settings.shield.permissive_turns:
+            return {}
+        base = av_speed_mode(self.settings)
+        changes = {}
+        for agent in live:
+            turning = agent in self.turning
+            if turning != (agent in self.given_right_of_way):
+                changes[agent] = base | RIGHT_OF_WAY_BIT if turning else base
+                (self.given_right_of_way.add if turning else self.given_right_of_way.discard)(agent)
+        return changes
 
 
 @njit(cache=True)

@@ -18,7 +18,7 @@ import numpy as np
 
 from sfdpo_sumo.scenario.network import Phase, RoadNetwork
 from sfdpo_sumo.scenario.signals import STOPPED
-from sfdpo_sumo.sim.kernel import RED, SIGNAL_STATES
+from sfdpo_sumo.sim.sumo_codes import RED, SIGNAL_STATES
 
 NEVER = 1e9  # s: a link that stays as it is for the whole cycle
 

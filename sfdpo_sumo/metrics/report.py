@@ -267,70 +267,86 @@ def build_report(folder: Path) -> Path:
     if not evaluations and not figures:
         raise UserError(f"{folder} holds neither progress.csv nor episodes.csv; run train or evaluate first")
     if evaluations:
-        episodes = pd.concat([pd.read_csv(f / "episodes.csv") for f in evaluations], ignore_index=True)
-        vehicle_files = _tables(evaluations, "vehicles.csv")
-        vehicles = pd.DataFrame()
-        if vehicle_files:
-            vehicles = pd.concat([pd.read_csv(p) for p in vehicle_files], ignore_index=True)
-        figures.append(("The paper's three metrics", paper_metrics(episodes, out)))
-        if len(vehicles):
-            figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
-        if "timeouts" not in episodes:  # evaluations from before timeouts were recorded
-            episodes = episodes.assign(timeouts=float("nan"))
-        summary = episodes.groupby("policy")[list(HEADLINE_METRICS)].mean()
-        lines += [
-            "| policy | success rate | disparity ratio | deadlocks | collisions / episode | timeouts / episode "
-            "| AV travel time (s) | HV travel time (s) |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        lines += [
-            f"| {p} | {r.success_rate:.3f} | {r.disparity_ratio:.2f} | {r.deadlocks:.2f} | {r.collisions:.2f} | "
-            f"{r.timeouts:.2f} | {r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |"
-            for p, r in summary.iterrows()
-        ]
-        lines += [
-            "",
-            f"Episodes: {len(episodes)} (traffic seeds {episodes['seed'].min()}-{episodes['seed'].max()}).",
-            "",
-        ]
-        fcd_files = sorted(p for f in evaluations for p in (f / "sumo").glob("*.fcd.xml"))
-        if fcd_files:
-            net = folder_of_net(evaluations[0])
-            approaches = None
-            if net is not None:
-                from sfdpo_sumo.scenario.network import RoadNetwork
-
-                approaches = list(dict.fromkeys(m.from_edge for m in RoadNetwork(net).movements))
-            figures.append(("Time-space diagrams per approach", time_space(read_fcd(fcd_files[0]), out, approaches)))
-        conflict_files = _tables(evaluations, "conflicts.csv")
-        if conflict_files:
-            conflicts = pd.concat([pd.read_csv(p) for p in conflict_files], ignore_index=True)
-            described = folder_of_net(evaluations[0])
-            if len(conflicts) and described is not None:
-                figures.append(("Conflict map", conflict_map(conflicts, described, out)))
-        collision_files = _tables(evaluations, "collisions.csv")
-        if collision_files:
-            collisions = pd.concat(
-                [pd.read_csv(p, keep_default_na=False, na_values={"pos": [""]}) for p in collision_files],
-                ignore_index=True,
-            )
-            lines += ["## Crashes", ""]
-            if not len(collisions):
-                lines += [f"No collisions in the {len(episodes)} episodes.", ""]
-            else:
-                lines += [f"{len(collisions)} collisions in {len(episodes)} episodes (SUMO's collision output).", ""]
-                lines += crash_table(collisions) + [""]
-                net = folder_of_net(evaluations[0])
-                if net is not None:
-                    from sfdpo_sumo.scenario.network import RoadNetwork
-
-                    junctions = RoadNetwork(net).junction_xy
-                    figures.append(("Crash map", crash_map(collisions, net, junctions, out)))
+        lines += _evaluation_section(evaluations, out, figures)
     for title, path in figures:
         lines += [f"## {title}", "", f"![{title}]({path.name})", ""]
     report = out / "report.md"
     report.write_text("\n".join(lines))
     return report
+
+
+def _evaluation_section(evaluations: list[Path], out: Path, figures: list[tuple[str, Path]]) -> list[str]:
+    """The report's lines on the evaluations (a summary table, crashes); their figures go to `figures`."""
+    lines: list[str] = []
+    episodes = pd.concat([pd.read_csv(f / "episodes.csv") for f in evaluations], ignore_index=True)
+    vehicle_files = _tables(evaluations, "vehicles.csv")
+    vehicles = pd.DataFrame()
+    if vehicle_files:
+        vehicles = pd.concat([pd.read_csv(p) for p in vehicle_files], ignore_index=True)
+    figures.append(("The paper's three metrics", paper_metrics(episodes, out)))
+    if len(vehicles):
+        figures.append(("Speeds and travel times, AVs against HVs", distributions(vehicles, out)))
+    if "timeouts" not in episodes:  # evaluations from before timeouts were recorded
+        episodes = episodes.assign(timeouts=float("nan"))
+    summary = episodes.groupby("policy")[list(HEADLINE_METRICS)].mean()
+    lines += [
+        "| policy | success rate | disparity ratio | deadlocks | collisions / episode | timeouts / episode "
+        "| AV travel time (s) | HV travel time (s) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {p} | {r.success_rate:.3f} | {r.disparity_ratio:.2f} | {r.deadlocks:.2f} | {r.collisions:.2f} | "
+        f"{r.timeouts:.2f} | {r.mean_travel_time_av:.1f} | {r.mean_travel_time_hv:.1f} |"
+        for p, r in summary.iterrows()
+    ]
+    lines += [
+        "",
+        f"Episodes: {len(episodes)} (traffic seeds {episodes['seed'].min()}-{episodes['seed'].max()}).",
+        "",
+    ]
+    fcd_files = sorted(p for f in evaluations for p in (f / "sumo").glob("*.fcd.xml"))
+    if fcd_files:
+        net = folder_of_net(evaluations[0])
+        approaches = None
+        if net is not None:
+            from sfdpo_sumo.scenario.network import RoadNetwork
+
+            approaches = list(dict.fromkeys(m.from_edge for m in RoadNetwork(net).movements))
+        figures.append(("Time-space diagrams per approach", time_space(read_fcd(fcd_files[0]), out, approaches)))
+    conflict_files = _tables(evaluations, "conflicts.csv")
+    if conflict_files:
+        conflicts = pd.concat([pd.read_csv(p) for p in conflict_files], ignore_index=True)
+        described = folder_of_net(evaluations[0])
+        if len(conflicts) and described is not None:
+            figures.append(("Conflict map", conflict_map(conflicts, described, out)))
+    lines += _crash_section(evaluations, episodes, out, figures)
+    return lines
+
+
+def _crash_section(
+    evaluations: list[Path], episodes: pd.DataFrame, out: Path, figures: list[tuple[str, Path]]
+) -> list[str]:
+    """The report's crashes: a table from SUMO's collision output, and their map."""
+    lines: list[str] = []
+    collision_files = _tables(evaluations, "collisions.csv")
+    if collision_files:
+        collisions = pd.concat(
+            [pd.read_csv(p, keep_default_na=False, na_values={"pos": [""]}) for p in collision_files],
+            ignore_index=True,
+        )
+        lines += ["## Crashes", ""]
+        if not len(collisions):
+            lines += [f"No collisions in the {len(episodes)} episodes.", ""]
+        else:
+            lines += [f"{len(collisions)} collisions in {len(episodes)} episodes (SUMO's collision output).", ""]
+            lines += crash_table(collisions) + [""]
+            net = folder_of_net(evaluations[0])
+            if net is not None:
+                from sfdpo_sumo.scenario.network import RoadNetwork
+
+                junctions = RoadNetwork(net).junction_xy
+                figures.append(("Crash map", crash_map(collisions, net, junctions, out)))
+    return lines
 
 
 def _tables(evaluations: list[Path], name: str) -> list[Path]:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sfdpo_sumo.errors import ScenarioError
+from sfdpo_sumo.errors import ScenarioError, one_line
 
 # Junction types vehicles do not negotiate (fringe ends and SUMO's internal helpers).
 NON_CROSSING_TYPES = {"dead_end", "internal"}
@@ -63,6 +63,18 @@ class Program:
     phases: tuple[Phase, ...]
 
 
+@dataclass
+class _Geometry:
+    """Per movement, while a network is read: its junction node (SUMO's foes), its first connection's
+    internal lanes (a left turn's two pieces, its waiting point between), each connection's path
+    through the junction and that path's points with their metres along it."""
+
+    nodes: list = field(default_factory=list)
+    chains: list[list[str]] = field(default_factory=list)
+    paths: list[list[list[tuple[float, float]]]] = field(default_factory=list)
+    samples: list[list[tuple[np.ndarray, np.ndarray]]] = field(default_factory=list)
+
+
 class RoadNetwork:
     def __init__(self, net_file: Path) -> None:
         import sumolib
@@ -72,87 +84,11 @@ class RoadNetwork:
             net = sumolib.net.readNet(str(net_file), withInternal=True, withPrograms=True)
         except Exception as error:  # sumolib raises SAX and value errors alike
             raise ScenarioError(
-                f"cannot read network {net_file}: {' '.join(str(error).split())}; "
+                f"cannot read network {net_file}: {one_line(error)}; "
                 "check the file is a SUMO .net.xml (netconvert output)"
             ) from None
-        self.edge_length: dict[str, float] = {}
-        self.edge_lanes: dict[str, int] = {}
-        self.edge_speed: dict[str, float] = {}
-        for edge in net.getEdges(withInternal=False):
-            if edge.getFunction() == "internal" or not edge.allows("passenger"):
-                continue  # only what cars may drive on
-            self.edge_length[edge.getID()] = float(edge.getLength())
-            self.edge_lanes[edge.getID()] = len(edge.getLanes())
-            self.edge_speed[edge.getID()] = float(edge.getSpeed())
-        if not self.edge_length:
-            raise ScenarioError(
-                f"network {net_file} has no drivable edges (none allows passenger cars); "
-                "give it roads with netedit or netconvert"
-            )
-
-        self.signal_ids: list[str] = []
-        self.junction_ids: list[str] = []
-        self.junction_xy: list[tuple[float, float]] = []
-        self.movements: list[Movement] = []
-        self._movement_index: dict[tuple[str, str], int] = {}
-        # Internal lane id -> junction index. Walked along each connection's via chain: the first
-        # piece of a left turn (before SUMO's internal waiting junction) is not in the junction's intLanes.
-        self.internal_junction: dict[str, int] = {}
-        foes_of: list = []
-        paths: list[list[list[tuple[float, float]]]] = []  # per movement: each connection's path
-        samples: list[list[tuple[np.ndarray, np.ndarray]]] = []  # per movement: each path's points, metres along
-        self.unregulated: list[str] = []  # junction ids without a right-of-way matrix (type unregulated)
-        for node in net.getNodes():
-            if node.getType() in NON_CROSSING_TYPES or not node.getConnections():
-                continue
-            junction = len(self.junction_ids)
-            self.junction_ids.append(node.getID())
-            self.junction_xy.append(tuple(node.getCoord()[:2]))
-            if not node._foes:
-                self.unregulated.append(node.getID())
-            for connection in node.getConnections():
-                for lane_id in _via_chain(net, connection):
-                    self.internal_junction[lane_id] = junction
-                key = (connection.getFrom().getID(), connection.getTo().getID())
-                if key[0] not in self.edge_length or key[1] not in self.edge_length:
-                    continue
-                index = self._movement_index.get(key)
-                if index is None:
-                    index = len(self.movements)
-                    self._movement_index[key] = index
-                    self.movements.append(
-                        Movement(
-                            index=index,
-                            from_edge=key[0],
-                            to_edge=key[1],
-                            junction=junction,
-                            direction=DIRECTIONS.get(connection.getDirection(), 1),
-                            internal_length=_internal_length(net, connection),
-                            internal_time=_internal_time(net, connection),
-                            from_lanes=0,
-                        )
-                    )
-                    foes_of.append(node)
-                    paths.append([])
-                    samples.append([])
-                movement = self.movements[index]
-                movement.from_lanes |= 1 << connection.getFromLane().getIndex()
-                if connection.getTLSID() and movement.signal < 0:
-                    if connection.getTLSID() not in self.signal_ids:
-                        self.signal_ids.append(connection.getTLSID())
-                    movement.signal = self.signal_ids.index(connection.getTLSID())
-                    movement.signal_link = connection.getTLLinkIndex()
-                if connection.getTLSID() and self.signal_ids[movement.signal] == connection.getTLSID():
-                    movement.signal_links.append(connection.getTLLinkIndex())
-                if connection.getJunctionIndex() >= 0:
-                    movement.link_indices.append(connection.getJunctionIndex())
-                paths[index].append(_via_shape(net, connection))
-                samples[index].append(_path_samples(net, connection))
-        if not self.movements:
-            raise ScenarioError(
-                f"network {net_file} has no junction to cross (only dead ends); "
-                "add an intersection with netedit or netconvert"
-            )
+        self._read_edges(net)
+        geometry = self._read_movements(net)
         # Every traffic light's programs in file order (SUMO runs the last one loaded), as plain data.
         self.programs: dict[str, list[Program]] = {
             tls.getID(): [
@@ -166,9 +102,10 @@ class RoadNetwork:
             ]
             for tls in net.getTrafficLights()
         }
-        self.conflicts = self._conflict_matrix(foes_of, paths)
-        self.must_yield = self._yield_matrix(foes_of)
-        self.path_length, self.zone_entry, self.zone_exit = self._conflict_zones(samples, paths)
+        self.conflicts = self._conflict_matrix(geometry.nodes, geometry.paths)
+        self.must_yield = self._yield_matrix(geometry.nodes)
+        self.path_length, self.zone_entry, self.zone_exit = self._conflict_zones(geometry.samples, geometry.paths)
+        self.wait_point, self.waits_inside = self._waiting_points(net, geometry.chains)
         # m/s: the speed a path through its junction is driven at when free (its lanes' limits).
         self.path_speed = np.full(len(self.movements) + 1, np.inf)
         # A movement without internal lanes (netconvert --no-internal-links) has no limit of its own.
@@ -176,6 +113,94 @@ class RoadNetwork:
             m.internal_length / m.internal_time if m.internal_time > 0 else np.inf for m in self.movements
         ]
         self.max_lanes = max(self.edge_lanes.values())
+
+    def _read_edges(self, net) -> None:
+        """The edges cars may drive on: length, lanes, speed limit."""
+        self.edge_length: dict[str, float] = {}
+        self.edge_lanes: dict[str, int] = {}
+        self.edge_speed: dict[str, float] = {}
+        for edge in net.getEdges(withInternal=False):
+            if edge.getFunction() == "internal" or not edge.allows("passenger"):
+                continue  # only what cars may drive on
+            self.edge_length[edge.getID()] = float(edge.getLength())
+            self.edge_lanes[edge.getID()] = len(edge.getLanes())
+            self.edge_speed[edge.getID()] = float(edge.getSpeed())
+        if not self.edge_length:
+            raise ScenarioError(
+                f"network {self.net_file} has no drivable edges (none allows passenger cars); "
+                "give it roads with netedit or netconvert"
+            )
+
+    def _read_movements(self, net) -> _Geometry:
+        """The junctions and the movements through them (edge to edge), with their lights."""
+        self.signal_ids: list[str] = []
+        self.junction_ids: list[str] = []
+        self.junction_xy: list[tuple[float, float]] = []
+        self.movements: list[Movement] = []
+        self._movement_index: dict[tuple[str, str], int] = {}
+        # Internal lane id -> junction index. Walked along each connection's via chain: the first
+        # piece of a left turn (before SUMO's internal waiting junction) is not in the junction's intLanes.
+        self.internal_junction: dict[str, int] = {}
+        self.unregulated: list[str] = []  # junction ids without a right-of-way matrix (type unregulated)
+        geometry = _Geometry()
+        for node in net.getNodes():
+            if node.getType() in NON_CROSSING_TYPES or not node.getConnections():
+                continue
+            junction = len(self.junction_ids)
+            self.junction_ids.append(node.getID())
+            self.junction_xy.append(tuple(node.getCoord()[:2]))
+            if not node._foes:
+                self.unregulated.append(node.getID())
+            for connection in node.getConnections():
+                for lane_id in _via_chain(net, connection):
+                    self.internal_junction[lane_id] = junction
+                key = (connection.getFrom().getID(), connection.getTo().getID())
+                if key[0] in self.edge_length and key[1] in self.edge_length:
+                    self._add_connection(net, node, junction, connection, geometry)
+        if not self.movements:
+            raise ScenarioError(
+                f"network {self.net_file} has no junction to cross (only dead ends); "
+                "add an intersection with netedit or netconvert"
+            )
+        return geometry
+
+    def _add_connection(self, net, node, junction: int, connection, geometry: _Geometry) -> None:
+        """One lane connection, into its movement (the first of a movement's makes it)."""
+        key = (connection.getFrom().getID(), connection.getTo().getID())
+        index = self._movement_index.get(key)
+        if index is None:
+            index = len(self.movements)
+            self._movement_index[key] = index
+            self.movements.append(
+                Movement(
+                    index=index,
+                    from_edge=key[0],
+                    to_edge=key[1],
+                    junction=junction,
+                    direction=DIRECTIONS.get(connection.getDirection(), 1),
+                    internal_length=_internal_length(net, connection),
+                    internal_time=_internal_time(net, connection),
+                    from_lanes=0,
+                )
+            )
+            geometry.nodes.append(node)
+            geometry.chains.append(_via_chain(net, connection))
+            geometry.paths.append([])
+            geometry.samples.append([])
+        movement = self.movements[index]
+        movement.from_lanes |= 1 << connection.getFromLane().getIndex()
+        light = connection.getTLSID()
+        if light and movement.signal < 0:
+            if light not in self.signal_ids:
+                self.signal_ids.append(light)
+            movement.signal = self.signal_ids.index(light)
+            movement.signal_link = connection.getTLLinkIndex()
+        if light and self.signal_ids[movement.signal] == light:
+            movement.signal_links.append(connection.getTLLinkIndex())
+        if connection.getJunctionIndex() >= 0:
+            movement.link_indices.append(connection.getJunctionIndex())
+        geometry.paths[index].append(_via_shape(net, connection))
+        geometry.samples[index].append(_path_samples(net, connection))
 
     def _conflict_matrix(self, node_of_movement: list, paths: list) -> np.ndarray:
         """conflicts[a, b]: movements a and b cross or merge at the same junction (SUMO foes; at an
@@ -227,6 +252,24 @@ class RoadNetwork:
                 zone_entry[a, b] = min(min(zone[0] for zone in stretches), path_length[a])
                 zone_exit[a, b] = min(max(zone[1] for zone in stretches), path_length[a])
         return path_length, zone_entry, zone_exit
+
+    def _waiting_points(self, net, chains: list[list[str]]) -> tuple[np.ndarray, np.ndarray]:
+        """wait_point[a]: metres along movement a's path to SUMO's waiting point inside the junction
+        (an internal junction: where a left-turner that has entered on its green waits for oncoming
+        traffic), inf where it has none; waits_inside[a, b]: a vehicle on a gives way to one on b
+        there, not at the stop line (b comes from an approach that internal junction yields to).
+        Padded like `conflicts`."""
+        n = len(self.movements)
+        wait_point = np.full(n + 1, np.inf)
+        waits_inside = np.zeros((n + 1, n + 1), dtype=bool)
+        approaches = _internal_junction_approaches(self.net_file)
+        for a, chain in enumerate(chains):
+            if len(chain) < 2 or chain[1] not in approaches:
+                continue
+            wait_point[a] = float(net.getLane(chain[0]).getLength())
+            for b in np.flatnonzero(self.conflicts[a, :n]):
+                waits_inside[a, b] = self.movements[b].from_edge in approaches[chain[1]]
+        return wait_point, waits_inside
 
     def _yield_matrix(self, node_of_movement: list) -> np.ndarray:
         """must_yield[a, b]: a vehicle on movement a has to give way to one on movement b, by SUMO's
@@ -280,6 +323,19 @@ def _response(node, link: int, foe_link: int) -> bool:
     string (SUMO's net.xml `<request response=...>`; sumolib keeps the strings but only answers the
     question for connection objects)."""
     return _bit(node._prohibits, link, foe_link)
+
+
+def _internal_junction_approaches(net_file: Path) -> dict[str, set[str]]:
+    """Internal junction id (SUMO names it after the internal lane that starts there) -> the edges
+    whose vehicles one waiting there gives way to (its incoming lanes that are not internal)."""
+    import sumolib
+
+    approaches: dict[str, set[str]] = {}
+    for junction in sumolib.xml.parse(str(net_file), "junction"):
+        if junction.type == "internal":
+            lanes = (junction.incLanes or "").split()
+            approaches[junction.id] = {lane.rsplit("_", 1)[0] for lane in lanes if not lane.startswith(":")}
+    return approaches
 
 
 def _via_shape(net, connection) -> list[tuple[float, float]]:

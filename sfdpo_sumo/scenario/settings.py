@@ -36,6 +36,15 @@ class ShieldSettings:
     # SUMO also moves an AV to a lane from which its route goes on (strategic lane changes), as it
     # does for its own drivers; the learner's own requests come first.
     lane_choice: bool = True
+    # At a light, a turn that gives way inside the junction (a left-turner's waiting point,
+    # RoadNetwork.wait_point) is held by SUMO's right of way (speedMode bit 3) for the traffic it
+    # waits for there, as SUMO's drivers enter on a permissive green and wait; the shield holds it at
+    # the line only for the rest.
+    permissive_turns: bool = False
+    # Hold for a red only while the AV could reach the line before the light turns green, even at full
+    # acceleration (SUMO's red-light braking stops it should the light stay red), not until a
+    # decision reads the green.
+    red_timing: bool = False
 
 
 @dataclass
@@ -56,6 +65,8 @@ NESTED_OPTIONS: dict[str, tuple[str, str]] = {
     "shield_inside_foes": ("shield", "inside_foes"),
     "shield_coordination": ("shield", "coordination"),
     "shield_lane_choice": ("shield", "lane_choice"),
+    "shield_permissive_turns": ("shield", "permissive_turns"),
+    "shield_red_timing": ("shield", "red_timing"),
     "max_time_in_network": ("time_limit", "fixed"),
     "time_limit_factor": ("time_limit", "factor"),
     "time_limit_margin": ("time_limit", "margin"),
@@ -152,7 +163,7 @@ class Settings:
             raise UserError(f"option time_limit_factor={factor!r} must be a number >= 1")
         if self.red_light_cost > 1:
             raise UserError(f"option red_light_cost={self.red_light_cost!r} must be a number from 0 to 1")
-        for part in ("shield_inside_foes", "shield_coordination"):
+        for part in ("shield_inside_foes", "shield_coordination", "shield_permissive_turns", "shield_red_timing"):
             if self.option(part) and not self.shield.enabled:
                 raise UserError(f"option {part}=true is part of the safety shield; set safety_shield=true too")
         if not _is_number(self.collision_penalty) or not self.collision_penalty > 2.5:
@@ -188,7 +199,15 @@ POSITIVE = (
     "max_phase_duration",
 )
 NON_NEGATIVE = ("demand_scale", "time_cost", "time_limit_margin", "shield_pet", "red_light_cost")
-SWITCHES = ("safety_shield", "shield_inside_foes", "shield_coordination", "shield_lane_choice", "conflict_zones")
+SWITCHES = (
+    "safety_shield",
+    "shield_inside_foes",
+    "shield_coordination",
+    "shield_lane_choice",
+    "shield_permissive_turns",
+    "shield_red_timing",
+    "conflict_zones",
+)
 
 
 def _is_number(value: Any) -> bool:
@@ -208,7 +227,7 @@ def option_names() -> list[str]:
 
 # Settings every training run records in its config, whatever their value, so that a later change of
 # the default cannot change what its checkpoints see; the value is the one runs had before the
-# setting existed, which checkpoints without it are read with (train/trainer.py, train/checkpoint_policy.py).
+# setting existed, which checkpoints without it are read with (train/config.py, train/checkpoint_policy.py).
 PINNED_SETTINGS: dict[str, object] = {
     "safety_shield": False,
     "conflict_zones": False,
@@ -216,6 +235,8 @@ PINNED_SETTINGS: dict[str, object] = {
     "shield_coordination": False,
     "shield_lane_choice": False,
     "shield_pet": 1.0,
+    "shield_permissive_turns": False,
+    "shield_red_timing": False,
 }
 
 

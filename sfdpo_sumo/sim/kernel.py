@@ -23,47 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from sfdpo_sumo.errors import ScenarioError, UserError
+from sfdpo_sumo.errors import ScenarioError, UserError, one_line
 from sfdpo_sumo.sim.backend import load_backend, sumo_binary
+from sfdpo_sumo.sim.sumo_codes import AV_LANE_CHANGE_MODE, AV_SPEED_MODE
 
-# speedMode bits (SUMO "Change Vehicle State"): 0 safe speed, 1 max accel, 2 max decel, 3 right of
-# way outside the junction, 4 brake for red lights, 5 *disregard* right of way inside the junction.
-# AVs keep only the physical accel/decel bounds; the learner, not SUMO, negotiates the crossing.
-AV_SPEED_MODE = 0b100110  # = 38
-# Bit 0 on top, with the env's safety shield: SUMO keeps the AV to a safe speed behind its leader
-# (the same lane or the junction lane it follows), the junction's foes still the learner's.
-SAFE_SPEED_BIT = 0b1
-# Bit 5 off with shield_inside_foes: SUMO keeps the AV from driving into a vehicle that has already
-# entered the junction (its foe leaders there, such as a left-turner waiting at its internal stop
-# point), as it does for its own drivers; foes still approaching remain the learner's (bit 3 off).
-IGNORE_FOES_INSIDE_BIT = 0b100000
-# Bit 4 on, with the env's safety shield: SUMO brakes for a red (or an amber it can stop for), as it
-# does for its own drivers, where the shield's own hold at the line came too late.
-RED_LIGHT_BIT = 0b10000
-# laneChangeMode 256: no lane changes of SUMO's own; requests from the learner are carried out,
-# avoiding only immediate collisions (bits 8-9 = 1).
-AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
-# Bits 0-1 = 1 on top, with the env's safety shield: SUMO's strategic lane changes (to a lane from
-# which the route goes on), unless they conflict with the learner's request. Without them an AV that
-# entered an edge in a lane that does not lead its way stood at the lane's end, side by side with
-# another in the mirror case, each waiting for the other's lane.
-STRATEGIC_LANE_CHANGE_BIT = 0b01
-STANDING_SPEED = 0.1  # m/s, SUMO's own threshold for "waiting"
-GREEN, YELLOW, RED = 0, 1, 2
-# SUMO's link states: "G" priority green, "g" green that gives way, "s" go after a stop, "o"/"O" a
-# light blinking or off (the junction's own right of way), amber, red, "u" red-amber.
-SIGNAL_STATES = {
-    "G": GREEN,
-    "g": GREEN,
-    "s": GREEN,
-    "o": GREEN,
-    "O": GREEN,
-    "y": YELLOW,
-    "Y": YELLOW,
-    "r": RED,
-    "R": RED,
-    "u": RED,
-}
 OUTPUT_KINDS = ("tripinfo", "ssm", "fcd", "statistic")  # the files an output_dir gets, besides collisions
 Collision = tuple[str, str, str, float]  # (collider, victim, SUMO's collision type, time)
 
@@ -280,10 +243,10 @@ class SumoKernel:
             raise
         except self._backend.TraCIException as error:  # libsumo reports bad input files this way
             self._started = False
-            raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
+            raise ScenarioError(f"SUMO cannot load the scenario: {one_line(error)}") from None
         except Exception as error:  # traci raises FatalTraCIError and others
             self._started = False
-            raise ScenarioError(f"SUMO cannot load the scenario: {_one_line(error)}") from None
+            raise ScenarioError(f"SUMO cannot load the scenario: {one_line(error)}") from None
         self.time = float(self._sumo.simulation.getTime())
 
     def _start(self, command: list[str]) -> None:
@@ -335,7 +298,7 @@ class SumoKernel:
                 departSpeed="max",
             )
         except self._backend.TraCIException as error:
-            raise ScenarioError(f"cannot add vehicle {vehicle_id} on route {route_id}: {_one_line(error)}") from None
+            raise ScenarioError(f"cannot add vehicle {vehicle_id} on route {route_id}: {one_line(error)}") from None
 
     def route_of(self, vehicle_id: str) -> tuple[str, ...]:
         return tuple(self._sumo.vehicle.getRoute(vehicle_id))
@@ -468,6 +431,11 @@ class SumoKernel:
             if lane >= 0:
                 vehicle.changeLane(vehicle_id, lane, duration)
 
+    def set_speed_modes(self, modes: dict[str, int]) -> None:
+        """A new speedMode for each of these vehicles (the shield's changes; few per decision)."""
+        for vehicle_id, mode in modes.items():
+            self._sumo.vehicle.setSpeedMode(vehicle_id, mode)
+
     def remove(self, vehicle_ids: Sequence[str]) -> None:
         for vehicle_id in vehicle_ids:
             self._min_gap.pop(vehicle_id, None)
@@ -478,7 +446,3 @@ class SumoKernel:
                 self._sumo.vehicle.remove(vehicle_id)
             except self._backend.TraCIException:
                 pass  # already gone (arrived in the same step)
-
-
-def _one_line(error: BaseException) -> str:
-    return " ".join(str(error).split())

@@ -17,7 +17,7 @@ from typing import Any
 
 import torch
 
-from sfdpo_sumo.errors import UserError
+from sfdpo_sumo.errors import UserError, one_line
 
 
 def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
@@ -36,7 +36,7 @@ def load_checkpoint(path: Path) -> dict[str, Any]:
     except pickle.UnpicklingError as error:
         # weights_only refuses anything but data: a function to call or a class to build ("GLOBAL
         # module.name"), or pickle operations it does not allow. Nothing of the file has run.
-        text = " ".join(str(error).split())
+        text = one_line(error)
         found = re.search(r"GLOBAL (\S+)", text)
         if found:
             raise UserError(
@@ -50,7 +50,7 @@ def load_checkpoint(path: Path) -> dict[str, Any]:
             f"cannot read checkpoint {path}: not a checkpoint of tensors and plain values ({reason})"
         ) from None
     except Exception as error:  # torch raises many kinds for a bad file
-        raise UserError(f"cannot read checkpoint {path}: {' '.join(str(error).split())[:200]}") from None
+        raise UserError(f"cannot read checkpoint {path}: {one_line(error)[:200]}") from None
     if not isinstance(state, dict):
         raise UserError(f"cannot read checkpoint {path}: it holds a {type(state).__name__}, not a checkpoint's dict")
     return state
