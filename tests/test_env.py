@@ -108,6 +108,26 @@ def test_avs_stopped_inside_the_junction_make_a_counted_deadlock():
     assert any(v.startswith("av_") for event in events for v in event.vehicles)
 
 
+def test_two_avs_standing_on_crossing_paths_make_a_standoff_while_traffic_crosses():
+    """A probe policy holds two AVs short of the line, one on the major road and one on the minor
+    road that gives way to it: a standoff (the one with the right of way stands too), counted once,
+    while the other traffic crosses (no deadlock)."""
+    env = make_env("crossing", av_count=2, av_routes=("N_S", "W_E"), av_depart_window=(0.0, 1.0), horizon=60.0)
+
+    def hold_before_the_line(observations):
+        return {a: np.array([-1.0 if o[EGO["dist_to_entry"]] < 0.4 else 0.0, 0.0]) for a, o in observations.items()}
+
+    try:
+        metrics = episode_metrics_of(env, hold_before_the_line, seed=6)
+        events = env.junctions.standoffs.events
+        routes = {r["vehicle_id"]: (r["from_edge"], r["turn"]) for r in env.vehicle_records() if r["kind"] == "av"}
+    finally:
+        env.close()
+    assert routes == {"av_0": ("W_in", "straight"), "av_1": ("N_in", "straight")}
+    assert metrics["standoffs"] == 1 and metrics["deadlocks"] == 0
+    assert sorted(events[0].vehicles) == ["av_0", "av_1"] and events[0].end is None  # it never resolved
+
+
 def test_sumo_policy_crosses_safely():
     env = make_env("crossing", av_control="sumo")
     try:

@@ -251,6 +251,21 @@ def test_permissive_turns_hand_the_left_turns_to_sumos_right_of_way_safely():
         env.close()
 
 
+def test_a_queue_behind_a_red_light_is_no_standoff():
+    """SUMO's drivers on the corridor queue at every red, some for longer than a standoff's 10 s, on
+    paths that conflict with the cross traffic's queue: none of it is a standoff (a wait at red
+    starts no standstill clock)."""
+    env = make_env("corridor", av_control="sumo")
+    try:
+        metrics = episode_metrics_of(env, constant((0.0, 0.0)), seed=0)
+        records = env.vehicle_records()
+        queues = [j["max_queue"] for j in env.junction_records()]
+    finally:
+        env.close()
+    assert max(r["waiting_time"] for r in records) >= 10.0 and max(queues) >= 3
+    assert metrics["standoffs"] == 0
+
+
 def test_a_red_run_counts_once_per_light():
     """A bare AV at full throttle counts each light it enters against red once: never more runs
     than lights on its route, and as many as the reads show (red before the line, red inside)."""

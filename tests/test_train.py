@@ -21,6 +21,7 @@ from conftest import REPO, cli
 from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import make_algorithm
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS, SETTINGS_PRESETS, load_scenario
+from sfdpo_sumo.scenario.settings import AT_LIGHTS_ONLY
 from sfdpo_sumo.train.rollout import play_episode, to_batch
 
 
@@ -351,7 +352,8 @@ def test_existing_run_needs_resume(tmp_path):
 
 def test_make_train_and_the_cli_start_from_one_preset_which_table1s_shield_rows_are():
     """`python -m sfdpo_sumo train` and `make train` train with the "shield" preset; Table 1's shield
-    rows list exactly its settings (crossing-allav's adding shield_coordination), its bare rows none."""
+    rows list exactly its settings but the rules that act at lights only, which its crossings have
+    none of (crossing-allav's adding shield_coordination), its bare rows none."""
     import re
     import tomllib
 
@@ -359,7 +361,8 @@ def test_make_train_and_the_cli_start_from_one_preset_which_table1s_shield_rows_
 
     assert TrainConfig().preset == "shield"
     assert re.search(r"^PRESET \?= shield$", (REPO / "Makefile").read_text(), flags=re.M)
-    shield = SETTINGS_PRESETS["shield"]
+    shield = {k: v for k, v in SETTINGS_PRESETS["shield"].items() if k not in AT_LIGHTS_ONLY}
+    assert not load_scenario("crossing").signals.longest_red  # no light: those rules would not act
     defaults = load_scenario("crossing").settings
     for study, extra in (("config.toml", {}), ("config-allav.toml", {"shield_coordination": True})):
         methods = tomllib.loads((REPO / "experiments" / "table1" / study).read_text())["methods"]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sfdpo_sumo.env.av_roster import AvRoster
 from sfdpo_sumo.env.junction_statistics import JunctionTally
 from sfdpo_sumo.env.shield import SafetyShield
 from sfdpo_sumo.env.traffic import Traffic
@@ -26,6 +27,7 @@ class EpisodeOutputs:
     deadlocks: DeadlockDetector
     junctions: JunctionTally
     shield: SafetyShield
+    roster: AvRoster
     _collisions: list[Collision]
     _tripinfo: dict[str, dict] | None
 
@@ -37,6 +39,7 @@ class EpisodeOutputs:
             len(self._collisions_pairs()),
             self.kernel.time,
             self.shield.interventions,
+            self.junctions.standoffs.count,
         )
 
     def _require_episode(self, what: str) -> None:
@@ -61,6 +64,11 @@ class EpisodeOutputs:
                         record["arrival"] = record["depart"] + trip["duration"]  # removal or episode end
                     distance = record["distance"]
                     record["mean_speed"] = distance / trip["duration"] if trip["duration"] > 0 else 0.0
+        for record in records:
+            # The AV's persona (empty for HVs); travel time over the route's free-flow time, arrived only.
+            record["persona"] = self.roster.persona.get(record["vehicle_id"], "")
+            arrived = record["outcome"] == "arrived" and record["free_flow_time"] > 0
+            record["travel_time_index"] = record["travel_time"] / record["free_flow_time"] if arrived else float("nan")
         return records
 
     def junction_records(self) -> list[dict]:

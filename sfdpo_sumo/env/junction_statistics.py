@@ -12,6 +12,7 @@ from sfdpo_sumo.env.traffic import TrafficView
 from sfdpo_sumo.scenario.network import RoadNetwork
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
 from sfdpo_sumo.sim.kernel import VehicleState
+from sfdpo_sumo.sim.standoff import StandoffDetector
 from sfdpo_sumo.sim.sumo_codes import STANDING_SPEED
 
 
@@ -61,6 +62,9 @@ class JunctionTally:
     def __init__(self, network: RoadNetwork, deadlocks: DeadlockDetector, interval: float) -> None:
         self.network, self.deadlocks, self.interval = network, deadlocks, float(interval)
         n = len(network.junction_ids)
+        self.standoffs = StandoffDetector(
+            network.conflicts, network.must_yield, n, deadlocks.standing_time, deadlocks.radius
+        )
         self.crossings = np.zeros(n, dtype=np.int64)
         self.standing_s = np.zeros(n)
         self.max_queue = np.zeros(n, dtype=np.int64)
@@ -70,6 +74,7 @@ class JunctionTally:
         self.standing_s[:] = 0.0
         self.max_queue[:] = 0
         self.deadlocks.reset(time)
+        self.standoffs.reset()
 
     def count(self, state: VehicleState, view: TrafficView) -> None:
         """This read's crossings and queues, and the deadlock detector's update, in one pass."""
@@ -99,11 +104,23 @@ class JunctionTally:
             view.crossed_junctions,
             stuck_per_junction=stuck,
         )
+        self.standoffs.update(
+            state.time,
+            state.ids,
+            view.next_junction,
+            view.next_movement,
+            view.dist_to_entry,
+            view.in_junction,
+            standing_for,
+            stuck,
+        )
 
     def records(self, time: float) -> list[dict]:
         """Per junction of this episode: throughput, mean delay standing near it, longest queue, deadlocks."""
         hours = max(time, 1e-9) / 3600.0
-        deadlocks = np.bincount([e.junction for e in self.deadlocks.events], minlength=len(self.network.junction_ids))
+        n = len(self.network.junction_ids)
+        deadlocks = np.bincount([e.junction for e in self.deadlocks.events], minlength=n)
+        standoffs = np.bincount([e.junction for e in self.standoffs.events], minlength=n)
         return [
             {
                 "junction": junction_id,
@@ -113,6 +130,7 @@ class JunctionTally:
                 "mean_delay_s": self.standing_s[j] / max(self.crossings[j], 1),
                 "max_queue": int(self.max_queue[j]),
                 "deadlocks": int(deadlocks[j]),
+                "standoffs": int(standoffs[j]),
             }
             for j, junction_id in enumerate(self.network.junction_ids)
         ]

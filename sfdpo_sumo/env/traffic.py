@@ -63,6 +63,7 @@ class TrafficView(NamedTuple):
     ran_red: np.ndarray  # rows that entered a junction against red since the previous read
 
 
+TURNS = ("left", "straight", "right")  # RoadNetwork's movement directions 0, 1, 2
 ENDED = ("arrived", "collision")  # outcomes that terminate an agent; "timeout" truncates it
 
 
@@ -145,12 +146,14 @@ class Traffic:
         self._road_internal = np.zeros(0, dtype=bool)
         self._road_lanes = np.zeros(0, dtype=np.int64)
         self._road_speed = np.zeros(0)
+        self._free_flow: dict[tuple[str, ...], float] = {}  # route -> its free-flow travel time (s)
         self.reset()
 
     def reset(self) -> None:
         self.slot_of: dict[str, int] = {}
         self.ids: list[str] = []
         self.type_of: list[str] = []
+        self.route_of: list[tuple[str, ...]] = []
         self.outcome: list[str] = []
         capacity = 64
         self.is_av = np.zeros(capacity, dtype=bool)
@@ -190,6 +193,7 @@ class Traffic:
         self.outcome.append("driving")
         self.is_av[slot] = is_av
         self.plan[slot] = self.plans.plan_of(route)
+        self.route_of.append(route)
         self.depart[slot] = time
         return slot
 
@@ -284,6 +288,16 @@ class Traffic:
         )
         return TrafficView._make((slot, road_code, *floats, *integers, *booleans, crossed, ran_red))
 
+    def _movement(self, slot: int) -> dict:
+        """Where a vehicle came from and went (its route's first and last edges), how it turned at its
+        first junction, and its route's free-flow travel time (s; RoadNetwork.free_flow_time)."""
+        route = self.route_of[slot]
+        first = self.plans.crossing_what[self.plan[slot], 0]
+        turn = TURNS[int(first[DIRECTION])] if first[MOVEMENT] >= 0 else ""
+        if route not in self._free_flow:
+            self._free_flow[route] = self.network.free_flow_time(route)
+        return {"from_edge": route[0], "to_edge": route[-1], "turn": turn, "free_flow_time": self._free_flow[route]}
+
     def records(self, now: float) -> list[dict]:
         """One record per vehicle seen this episode (AVs and HVs)."""
         records = []
@@ -306,6 +320,7 @@ class Traffic:
                     "waiting_time": float(memory.waiting_time[slot]),
                     "red_light_violations": int(memory.red_light_violations[slot]),
                     "outcome": self.outcome[slot],
+                    **self._movement(slot),
                 }
             )
         return records

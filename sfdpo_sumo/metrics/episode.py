@@ -5,7 +5,11 @@ metrics; every column in docs/outputs.md).
 - disparity_ratio: highest over lowest AV mean speed (distance driven / time in network). An AV that
   never moved would make it infinite; mean speeds are floored at 0.1 m/s (SUMO's standing
   threshold), so such an episode reads as a large, finite ratio.
-- deadlocks: events counted by sim.deadlock.DeadlockDetector.
+- deadlocks: events counted by sim.deadlock.DeadlockDetector; standoffs by sim.standoff.StandoffDetector.
+- persona_disparity: the highest over the lowest persona's mean travel-time index (travel time / the
+  route's free-flow time) of its arrived AVs: 1.0 when every persona is as fast, whatever the routes.
+- av_hv_disparity: the AVs' mean travel-time index over the HVs' on the same movements (from and to
+  edge), weighted by the AVs on each: above 1.0 the AVs are slower than the HVs beside them.
 """
 
 from __future__ import annotations
@@ -30,7 +34,12 @@ def _mean(values: list[float]) -> float:
 
 
 def episode_metrics(
-    records: list[dict], deadlocks: int, collisions: int, sim_time: float, shield_interventions: int = 0
+    records: list[dict],
+    deadlocks: int,
+    collisions: int,
+    sim_time: float,
+    shield_interventions: int = 0,
+    standoffs: int = 0,
 ) -> dict[str, float]:
     avs = [r for r in records if r["kind"] == "av"]
     hvs = [r for r in records if r["kind"] == "hv"]
@@ -57,4 +66,38 @@ def episode_metrics(
         "throughput_veh_h": len(arrived) / sim_time * 3600.0 if sim_time > 0 else 0.0,
         "sim_time": float(sim_time),
         "shield_interventions": int(shield_interventions),
+        "standoffs": int(standoffs),
+        "persona_disparity": persona_disparity(arrived_avs),
+        "av_hv_disparity": av_hv_disparity(arrived_avs, [r for r in hvs if r["outcome"] == "arrived"]),
     }
+
+
+def _index(records: list[dict]) -> list[float]:
+    return [r["travel_time_index"] for r in records if np.isfinite(r.get("travel_time_index", np.nan))]
+
+
+def persona_disparity(arrived_avs: list[dict]) -> float:
+    """Highest over lowest persona mean travel-time index (nan: fewer than two personas arrived)."""
+    by_persona: dict[str, list[dict]] = {}
+    for record in arrived_avs:
+        by_persona.setdefault(record.get("persona", ""), []).append(record)
+    means = [np.mean(values) for values in map(_index, by_persona.values()) if values]
+    return float(max(means) / min(means)) if len(means) >= 2 else float("nan")
+
+
+def av_hv_disparity(arrived_avs: list[dict], arrived_hvs: list[dict]) -> float:
+    """AVs' mean travel-time index over HVs' on the same movements, weighted by AVs (nan: no shared one)."""
+
+    def movement(r: dict) -> tuple:
+        return r.get("from_edge"), r.get("to_edge")
+
+    hv_index: dict[tuple, list[float]] = {}
+    for record in arrived_hvs:
+        hv_index.setdefault(movement(record), []).extend(_index([record]))
+    ratios, weights = [], []
+    for key in {movement(r) for r in arrived_avs}:
+        av = _index([r for r in arrived_avs if movement(r) == key])
+        if av and hv_index.get(key):
+            ratios.append(np.mean(av) / np.mean(hv_index[key]))
+            weights.append(len(av))
+    return float(np.average(ratios, weights=weights)) if ratios else float("nan")

@@ -244,9 +244,17 @@ PINNED_SETTINGS: dict[str, object] = {
 # "shield": the safety shield as `make train`, the networks table and Table 1's shield rows train
 # with it; "bare": the scenario's own settings, the learner alone.
 SETTINGS_PRESETS: dict[str, dict[str, object]] = {
-    "shield": {"safety_shield": True, "conflict_zones": True, "shield_inside_foes": True},
+    "shield": {
+        "safety_shield": True,
+        "conflict_zones": True,
+        "shield_inside_foes": True,
+        "shield_permissive_turns": True,
+        "shield_red_timing": True,
+    },
     "bare": {},
 }
+# The shield's rules that act at traffic lights only: Table 1's crossing (no light) trains without them.
+AT_LIGHTS_ONLY = ("shield_permissive_turns", "shield_red_timing")
 
 AV_AMOUNT = ("av_count", "av_penetration")  # the two ways to say how many AVs an episode has
 
