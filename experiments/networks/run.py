@@ -27,6 +27,9 @@ import pandas as pd
 
 from sfdpo_sumo.metrics.manifest import write_manifest
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # experiments/: the seed sets
+from seed_sets import refuse_test_seeds  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
@@ -222,6 +225,7 @@ def main() -> None:
     parser.add_argument("--tabulate", action="store_true", help="only write the tables")
     args = parser.parse_args()
     config = tomllib.loads(args.config.read_text())
+    refuse_test_seeds(config["eval_seed"], config["eval_episodes"], "the networks table")
     if not args.tabulate:
         if args.mixed:
             mixed(config)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,9 @@ from sfdpo_sumo import make_env
 from sfdpo_sumo.env import observations as layout
 from sfdpo_sumo.policies import run_episode
 from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # experiments/: the seed sets
+from seed_sets import refuse_test_seeds  # noqa: E402
 
 FIELDS = ("speed", "dist_to_entry", "stop_margin", "yield_go_pet", "in_junction")
 
@@ -45,6 +49,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7000)
     parser.add_argument("--set", nargs="*", default=[], help="env options K=V, as for evaluate")
     args = parser.parse_args()
+    refuse_test_seeds(args.seed, args.episodes, "forcing.py")
     policy = CheckpointPolicy(args.checkpoint)
     options = {**policy.env_options, **dict(item.split("=", 1) for item in args.set)}
     env = make_env("crossing", seed=args.seed, **options)

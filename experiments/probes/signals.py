@@ -16,7 +16,9 @@ go-now PET the shield holds it for. It prints
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +26,9 @@ from sfdpo_sumo import make_env
 from sfdpo_sumo.policies import SumoPolicy
 from sfdpo_sumo.sim.sumo_codes import GREEN, RED, YELLOW
 from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # experiments/: the seed sets
+from seed_sets import refuse_test_seeds  # noqa: E402
 
 LIGHT = {GREEN: "green", YELLOW: "yellow", RED: "red", -1: "none"}
 
@@ -48,6 +53,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7000)
     parser.add_argument("--set", nargs="*", default=[], metavar="K=V")
     args = parser.parse_args()
+    refuse_test_seeds(args.seed, args.episodes, "signals.py")
     if args.policy == "sumo":
         policy: SumoPolicy | CheckpointPolicy = SumoPolicy()
         options = parse_sets(args.set)

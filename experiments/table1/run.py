@@ -12,6 +12,7 @@ policy as reference, and write experiments/results/table1.{csv,md,png}.
     python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
     python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
     python experiments/table1/run.py --regimes   # both regimes' tables side by side (after both studies)
+    python experiments/table1/run.py --final     # the final tabulation, on the frozen test set (seed_sets.py)
 
 Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
 the study can be spread over several sittings; each finished run is written there at once (the policy
@@ -40,10 +41,12 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the runner's own modules beside it
+sys.path.insert(1, str(Path(__file__).resolve().parents[1]))  # experiments/: the seed sets
 
 import study  # noqa: E402
 from evaluations import evaluate_all, evaluate_args  # noqa: E402
 from locks import claim, release  # noqa: E402
+from seed_sets import TEST_FIRST, refuse_test_seeds  # noqa: E402
 from study import (  # noqa: E402
     HERE,
     POLICIES,
@@ -170,6 +173,21 @@ def _train_and_evaluate(
         commit_folder(folder, f"Table 1 ({config['scenario']}): {name} seed {seed} trained and evaluated")
 
 
+def final_eval_seed(args: argparse.Namespace, config: dict) -> int:
+    """The first traffic seed to evaluate or tabulate on: the frozen test set's with --final (the main
+    studies only), else --eval-seed or the config's, which must stay clear of the test set."""
+    if args.final:
+        if args.eval_seed is not None or "table" in config:
+            raise SystemExit(
+                "--final evaluates a main study (config.toml, config-allav.toml) on the test set; "
+                "give it no --eval-seed, and no side study's config"
+            )
+        return TEST_FIRST
+    eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
+    refuse_test_seeds(eval_seed, config["eval_episodes"], "Table 1's runner without --final")
+    return eval_seed
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
@@ -204,6 +222,12 @@ def main() -> None:
     parser.add_argument(
         "--jobs", type=int, default=1, help="evaluations at a time, each its own process and SUMO (default 1)"
     )
+    parser.add_argument(
+        "--final",
+        action="store_true",
+        help="the final tabulation: evaluate the committed policies on the frozen test set "
+        "(experiments/seed_sets.py), which nothing else reads, and write its tables",
+    )
     args = parser.parse_args()
     if args.regimes:
         print(
@@ -220,13 +244,13 @@ def main() -> None:
         )
     if set(args.seeds or ()) - set(config["seeds"]):
         raise SystemExit(f"--seeds: {args.config.name} has seeds {config['seeds']}; the table reads only those")
-    eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
+    eval_seed = final_eval_seed(args, config)
     policy = args.policy or protocol_policy(config)
     if args.policy and not (args.eval or args.tabulate):
         raise SystemExit("--policy re-evaluates or tabulates the committed policies: use it with --eval or --tabulate")
     if args.jobs < 1:
         raise SystemExit(f"--jobs {args.jobs}: give 1 or more evaluations at a time")
-    if not (args.eval or args.tabulate):
+    if not (args.eval or args.tabulate or args.final):
         for name in args.methods or config["methods"]:  # in the order asked for
             method = config["methods"][name]
             for seed in args.seeds or config["seeds"]:
@@ -236,7 +260,7 @@ def main() -> None:
             config,
             eval_seed,
             policy,
-            skip_evaluated=not args.eval,
+            skip_evaluated=not (args.eval or args.final),
             jobs=args.jobs,
             methods=args.methods if args.eval else None,
             seeds=args.seeds if args.eval else None,

@@ -379,3 +379,27 @@ def test_table1_evaluate_args_put_a_methods_settings_before_the_output_folder(tm
     assert command[-2:] == ["--out", str(tmp_path / "out")]
     assert command[command.index("--set") + 1] == "safety_shield=false"
     assert "--set" not in table1.evaluate_args(config, None, 5000, tmp_path / "out")
+
+
+def test_the_frozen_test_seeds_are_refused_outside_table1s_final_tabulation() -> None:
+    """Table 1's runner reads the test set only with --final; with --eval-seed or a side study's config
+    it stops in one line before anything runs, and so do the probes."""
+    import subprocess
+
+    runner = [sys.executable, str(REPO / "experiments" / "table1" / "run.py")]
+    for extra in (["--tabulate", "--eval-seed", "60040"], ["--eval", "--eval-seed", "59950"]):
+        done = subprocess.run([*runner, *extra], capture_output=True, text=True, cwd=REPO, timeout=120)
+        assert done.returncode != 0 and "frozen test set 60000-60099" in done.stderr, extra
+        assert len(done.stderr.strip().splitlines()) == 1
+    side = ["--final", "--config", str(REPO / "experiments" / "table1" / "config-wide.toml")]
+    done = subprocess.run([*runner, *side], capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert done.returncode != 0 and "no side study" in done.stderr
+    probe = [sys.executable, str(REPO / "experiments" / "probes" / "signals.py"), "sumo", "--seed", "60000"]
+    done = subprocess.run(probe, capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert done.returncode != 0 and "frozen test set" in done.stderr
+    sys.path.insert(0, str(REPO / "experiments"))
+    from seed_sets import refuse_test_seeds
+
+    refuse_test_seeds(7000, 100, "a probe")  # development seeds pass
+    with pytest.raises(SystemExit):
+        refuse_test_seeds(60099, 1, "a probe")
