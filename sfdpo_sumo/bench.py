@@ -306,7 +306,7 @@ def _bare_replays(scenario: str, seed: int, options: dict, recordings: list[Reco
 
 def _growth_network() -> Path:
     from sfdpo_sumo.cache import cache_folder
-    from sfdpo_sumo.networks import generated_grid
+    from sfdpo_sumo.network_build import generated_grid
 
     return generated_grid(cache_folder() / "bench")
 

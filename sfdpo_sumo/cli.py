@@ -241,7 +241,7 @@ def _sweep(args: SweepOptions) -> None:
 
 def _networks(args: NetworksOptions) -> int:
     if args.check:
-        from sfdpo_sumo.netcheck import check_networks, sumo_networks
+        from sfdpo_sumo.network_check import check_networks, sumo_networks
 
         networks = args.folders or sumo_networks()
         if not networks:
@@ -253,7 +253,7 @@ def _networks(args: NetworksOptions) -> int:
             raise UserError("--osm FILE.osm and --out FOLDER go together (and without folders to rebuild)")
         _osm(args.osm, args.out)
         return 0
-    from sfdpo_sumo.networks import build_all, build_network
+    from sfdpo_sumo.network_build import build_all, build_network
 
     built: list[Path | None] = [build_network(folder) for folder in args.folders] if args.folders else build_all()
     for folder, net_file in zip(args.folders or built, built):

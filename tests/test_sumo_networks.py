@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from sfdpo_sumo.netcheck import MAX_TIMEOUT_SHARE, check_network, sumo_home, sumo_networks
+from sfdpo_sumo.network_check import MAX_TIMEOUT_SHARE, check_network, sumo_home, sumo_networks
 
 REPRESENTATIVE = {
     "signalised city grid (and unregulated junctions)": "tools/game/grid6/grid6.net.xml",

@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 from sfdpo_sumo.env.traffic import TrafficView
-from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.road_model import RoadNetwork
 from sfdpo_sumo.sim.deadlock import DeadlockDetector
 from sfdpo_sumo.sim.kernel import VehicleState
 from sfdpo_sumo.sim.standoff import StandoffDetector

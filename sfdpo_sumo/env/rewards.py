@@ -14,7 +14,7 @@ from sfdpo_sumo.env.features import PROGRESS_SCALE, driving_features, terminal_f
 from sfdpo_sumo.env.neighbourhood import Neighbourhood
 from sfdpo_sumo.env.traffic import ENDED, StepState, Traffic
 from sfdpo_sumo.scenario import FEATURES, Settings
-from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.road_model import RoadNetwork
 
 GOAL = FEATURES.index("goal")
 PROGRESS = FEATURES.index("progress")

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.road_model import RoadNetwork
 
 ENTRY, EXIT = range(2)  # columns of crossing_where
 MOVEMENT, JUNCTION, DIRECTION, LANES = range(4)  # columns of crossing_what

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sfdpo_sumo.scenario.network import Phase, RoadNetwork
+from sfdpo_sumo.scenario.road_model import Phase, RoadNetwork
 from sfdpo_sumo.scenario.signals import STOPPED
 from sfdpo_sumo.sim.sumo_codes import RED, SIGNAL_STATES
 

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from sfdpo_sumo.env.routes import DIRECTION, ENTRY, EXIT, JUNCTION, LANES, MOVEMENT, RoutePlans
-from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.road_model import RoadNetwork
 from sfdpo_sumo.sim.kernel import StepEvents, SumoKernel, VehicleState
 from sfdpo_sumo.sim.sumo_codes import GREEN, RED, STANDING_SPEED
 

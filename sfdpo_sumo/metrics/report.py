@@ -309,7 +309,7 @@ def _evaluation_section(evaluations: list[Path], out: Path, figures: list[tuple[
         net = folder_of_net(evaluations[0])
         approaches = None
         if net is not None:
-            from sfdpo_sumo.scenario.network import RoadNetwork
+            from sfdpo_sumo.scenario.road_model import RoadNetwork
 
             approaches = list(dict.fromkeys(m.from_edge for m in RoadNetwork(net).movements))
         figures.append(("Time-space diagrams per approach", time_space(read_fcd(fcd_files[0]), out, approaches)))
@@ -342,7 +342,7 @@ def _crash_section(
             lines += crash_table(collisions) + [""]
             net = folder_of_net(evaluations[0])
             if net is not None:
-                from sfdpo_sumo.scenario.network import RoadNetwork
+                from sfdpo_sumo.scenario.road_model import RoadNetwork
 
                 junctions = RoadNetwork(net).junction_xy
                 figures.append(("Crash map", crash_map(collisions, net, junctions, out)))

@@ -21,7 +21,7 @@ from sfdpo_sumo.cache import cache_folder
 from sfdpo_sumo.errors import ScenarioError
 
 if TYPE_CHECKING:
-    from sfdpo_sumo.scenario.network import RoadNetwork
+    from sfdpo_sumo.scenario.road_model import RoadNetwork
 
 # Human drivers that differ in desired speed, imperfection, headway, gap acceptance and impatience;
 # the same population as the shipped crossing's.

@@ -16,7 +16,7 @@ from typing import Any
 
 from sfdpo_sumo.errors import ScenarioError, UserError
 from sfdpo_sumo.feature_names import FEATURES
-from sfdpo_sumo.scenario.network import RoadNetwork
+from sfdpo_sumo.scenario.road_model import RoadNetwork
 from sfdpo_sumo.scenario.settings import Settings, build_settings
 from sfdpo_sumo.scenario.signals import SignalPlan, signal_plan
 

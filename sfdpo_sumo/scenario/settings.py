@@ -108,7 +108,7 @@ class Settings:
     red_light_cost: float = 1.0
     shield: ShieldSettings = field(default_factory=ShieldSettings)
     # Take the PETs of the observation (and the shield's) where two paths meet in the junction, their
-    # conflict zone (scenario/network.py), at each path's own speed limit, not over the whole
+    # conflict zone (scenario/road_model.py), at each path's own speed limit, not over the whole
     # junction at the present speed.
     conflict_zones: bool = False
     neighbours: int = 6  # K nearest vehicles in the observation

@@ -23,7 +23,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from sfdpo_sumo.cache import cache_folder
-from sfdpo_sumo.scenario.network import Phase, Program, RoadNetwork
+from sfdpo_sumo.scenario.road_model import Phase, Program, RoadNetwork
 
 TIMED_PROGRAM = "sfdpo-timed"
 STOPPED = set("rRyYu")  # signal characters at which a vehicle may not enter (SUMO's link states)
