@@ -197,24 +197,28 @@ def test_meta_gradient_is_comparable_to_the_preference_term():
     assert 0.2 < ratio < 5.0
 
 
-def test_meta_gradient_reaches_omega_through_the_socialised_reward():
+def test_outer_advantage_fixed_leaves_omega_only_the_inner_step():
     """With the inner step blind to the subjective weights (their A^B zeroed), Omega's subjective
-    outputs still get a meta-gradient: through r^S(w) and the differentiable A^S of the outer loss."""
-    algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, lambda_prefer=0.0, **SMALL)
+    outputs get a meta-gradient only through a differentiable A^S in the outer loss
+    (outer_advantage="differentiable": reshaping the yardstick, no behaviour); with the default
+    "fixed" A^S, and without a socialised reward (social=False), that path is gone."""
     persona = np.random.default_rng(1).uniform(0.2, 1.0, size=(256, F)).astype(np.float32)
-    batch = algo.check_batch(group_batch(algo, persona, 2.0 * persona, 2, None, np.random.default_rng(2)))
-    prep = algo.prepare(batch)
-    prep.adv_b[:, M:] = 0.0
-    rows = torch.arange(len(batch))
-    grad = torch.autograd.grad(algo.meta_loss(batch, prep, rows[::2], rows[1::2]), algo.omega.net[-1].bias)[0]
-    assert grad.abs().min() > 0
-
-    # And without a socialised reward (social=False) that path is gone: no gradient at all.
-    algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, social=False, **SMALL)
-    prep = algo.prepare(batch)
-    prep.adv_b[:, M:] = 0.0
-    grad = torch.autograd.grad(algo.meta_loss(batch, prep, rows[::2], rows[1::2]), algo.omega.net[-1].bias)[0]
-    assert grad.abs().max() == 0
+    gradients = {}
+    for name, options in (
+        ("differentiable", {"outer_advantage": "differentiable"}),
+        ("fixed", {}),
+        ("no social", {"social": False}),
+    ):
+        algo = make_algorithm("sfdpo", OBS_DIM, F, M, seed=0, lambda_prefer=0.0, **options, **SMALL)
+        batch = algo.check_batch(group_batch(algo, persona, 2.0 * persona, 2, None, np.random.default_rng(2)))
+        prep = algo.prepare(batch)
+        prep.adv_b[:, M:] = 0.0
+        rows = torch.arange(len(batch))
+        loss = algo.meta_loss(batch, prep, rows[::2], rows[1::2])
+        gradients[name] = torch.autograd.grad(loss, algo.omega.net[-1].bias)[0]
+    assert gradients["differentiable"].abs().min() > 0
+    assert gradients["fixed"].abs().max() == 0
+    assert gradients["no social"].abs().max() == 0
 
 
 # --- budget, acting, evaluation --------------------------------------------------------------------

@@ -10,11 +10,12 @@ Per iteration:
      A^P = w . A^B; socialised reward by loss sharing in the interaction group, a crash's cost kept
      by its collider; socialised critic -> A^S; Omega's advantage A^prefer: how much better than
      expected the worst-off member of the agent's group came out.
-  2. meta level (Omega's update): Omega descends  L^S(theta'(Omega), Omega) + lambda_prefer L^prefer,
-     theta' = theta - alpha grad L^P(theta, Omega) one differentiable inner step, the outer L^S on an
-     A^S that is differentiable in w (GAE is linear in the rewards, the critic's values held fixed),
-     L^prefer Omega's clipped surrogate on A^prefer with the sampled w as Omega's action. The
-     inner step and the outer loss use disjoint minibatches (`meta_minibatches`).
+  2. meta level (Omega's update): Omega descends  L^S(theta'(Omega)) + lambda_prefer L^prefer,
+     theta' = theta - alpha grad L^P(theta, Omega) one differentiable inner step, the outer L^S on
+     the batch's A^S (at the weights the agents drove with: `outer_advantage`, so Omega is judged
+     by what its weights teach the policy, not by reshaping the yardstick), L^prefer Omega's
+     clipped surrogate on A^prefer with the sampled w as Omega's action. The inner step and the
+     outer loss use disjoint minibatches (`meta_minibatches`).
   3. object level, sequential: ceil(epochs/2) PPO passes on L^P (eq. 2), then the other
      floor(epochs/2) on L^S (eq. 3's first term): `epochs` passes in all, as IPPO and CoPO take.
 
@@ -91,6 +92,12 @@ class SFDPOConfig(PPOConfig):
     # ~1/25 of Omega's step. 0.005 puts the two at a comparable size (progress.csv logs both norms).
     lambda_prefer: float = 0.005
     meta_epochs: int = 1  # passes over the batch in minibatches, one Omega step each
+    # The outer L^S's advantage. "fixed": A^S at the weights the agents drove with, so Omega moves
+    # L^S only through the inner step theta'(Omega), that is through what its weights teach the
+    # policy. "differentiable" (until 2026-12-25): A^S recomputed from Omega's w with gradient, the
+    # literal L^S(theta'(Omega), Omega); Omega could then lower L^S by reshaping A^S to fit the inner
+    # step on the outer rows, with no change of behaviour at all.
+    outer_advantage: str = "fixed"
     # Ablations.
     # meta=False: no look-ahead; Omega follows only the preference surrogate (with social), or
     #   stays at its initialisation (without social).
@@ -117,6 +124,7 @@ class SFDPOConfig(PPOConfig):
             "inner_lr": self.inner_lr > 0,
             "lambda_prefer": self.lambda_prefer >= 0,
             "meta_epochs": self.meta_epochs >= 1,
+            "outer_advantage": self.outer_advantage in ("fixed", "differentiable"),
             # The passes are split between L^P and L^S; one pass would leave L^S none.
             "epochs": self.epochs >= 2 or not self.social,
         }
@@ -291,7 +299,10 @@ class SFDPO(Algorithm):
         # The inner step is the object level's L^P: A^P normalised, here over the inner rows and
         # with gradient through their mean and std.
         inner_adv = normalize(personalised_advantage(w[inner], prep.adv_b[inner]))
-        if cfg.social:
+        if cfg.social and cfg.outer_advantage == "fixed":
+            assert prep.adv_s is not None  # prepared whenever cfg.social
+            outer_adv = normalize(prep.adv_s[outer])
+        elif cfg.social:
             # r^S of all rows (a row's A^S needs its trajectory's later rewards, and r^S needs the
             # group's w), then GAE with the socialised critic's values held fixed: linear in r^S.
             r_s = socialised_reward(w, b.features, b.free_flow, b.group, self.kept_cost(w, b))
