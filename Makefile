@@ -19,7 +19,7 @@ RUN ?= $(OUT)/$(ALGO)-$(SCENARIO)-s$(SEED)
 CHECKPOINT ?= $(RUN)/checkpoints/latest.pt
 LINT_PATHS := sfdpo_sumo tests experiments
 
-.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks networks-check networks-table table1 table1-eval tune clean
+.PHONY: install install-ray lint format test test-fast train eval eval-checkpoint bench networks networks-check networks-table table1 table1-eval table1-final tune clean
 
 install: $(STAMP)
 
@@ -84,20 +84,27 @@ eval: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m sfdpo_sumo bench --scenario $(SCENARIO) --out $(OUT)/bench-$(SCENARIO).json
 
-# The paper's Table 1 in both regimes (experiments/table1/): the crossing, then crossing-allav (every
-# vehicle an AV); trains what is not committed yet, then writes table1-regimes.{md,png} from both.
+# The paper's Table 1 in three regimes (experiments/table1/): the crossing, crossing-allav (every
+# vehicle an AV) and crossing-dense (every vehicle an AV, twice the demand); trains what is not
+# committed yet, then writes table1-regimes.{md,png} from all three.
 # TABLE1_CONFIGS=experiments/table1/config.toml: one study only.
-TABLE1_CONFIGS ?= experiments/table1/config.toml experiments/table1/config-allav.toml
+TABLE1_CONFIGS ?= experiments/table1/config.toml experiments/table1/config-allav.toml experiments/table1/config-dense.toml
 # Evaluations at a time, each one process with its own SUMO (the same results as one at a time).
 TABLE1_JOBS ?= 2
 table1: $(STAMP)
 	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --config $$config --jobs $(TABLE1_JOBS) || exit 1; done
 	$(PY) experiments/table1/run.py --regimes
 
-# Re-evaluates the committed policies of both regimes and regenerates their tables.
+# Re-evaluates the committed policies of every regime and regenerates their tables.
 table1-eval: $(STAMP)
 	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --eval --config $$config --jobs $(TABLE1_JOBS) || exit 1; done
 	$(PY) experiments/table1/run.py --regimes
+
+# The final tabulation: every regime's committed policies on the frozen test set (experiments/seed_sets.py),
+# which nothing else reads, into table1*-seed60000.* and table1-regimes-seed60000.*.
+table1-final: $(STAMP)
+	for config in $(TABLE1_CONFIGS); do $(PY) experiments/table1/run.py --final --config $$config --jobs $(TABLE1_JOBS) || exit 1; done
+	$(PY) experiments/table1/run.py --regimes --final
 
 # The networks table (experiments/networks/): SFDPO trained as `make train` trains it on every shipped
 # scenario and on two of SUMO's signalised networks, against SUMO's driver on the same held-out

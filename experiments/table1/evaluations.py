@@ -57,8 +57,9 @@ def evaluate_all(
     for name in methods or config["methods"]:
         for seed in seeds or config["seeds"]:
             folder = scenario / name / str(seed)
-            checkpoint = folder / f"{policy}_policy.pt"
-            if held_elsewhere(study.run_folder(config, name, seed)):
+            source = study.policy_source(config, name)
+            checkpoint = scenario / source / str(seed) / f"{policy}_policy.pt"
+            if held_elsewhere(study.run_folder(config, source, seed)):
                 # Its trainer evaluates it once trained: a second evaluation into the same folder would
                 # delete the first one's rows as it goes (evaluate starts each folder afresh).
                 print(f"{name} seed {seed}: another process is training it; that one evaluates it")
@@ -67,8 +68,9 @@ def evaluate_all(
                 commands.append(
                     evaluate_args(config, checkpoint, eval_seed, out, config["methods"][name].get("eval_options"))
                 )
-            elif folder.exists():
-                print(f"warning: {shown(folder)} has no {checkpoint.name}: its row leaves it out", file=sys.stderr)
+            elif checkpoint.parent.exists():
+                where = shown(checkpoint.parent)
+                print(f"warning: {where} has no {checkpoint.name}: {name}'s row leaves it out", file=sys.stderr)
     commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
     if skip_evaluated:
         commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]

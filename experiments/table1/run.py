@@ -78,6 +78,8 @@ def refuse_other_settings(saved: dict, where: Path, algo_settings: dict, env_opt
 
 
 def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = False) -> None:
+    if "policy_of" in method:
+        return  # a control row: it evaluates another row's policies (evaluate_all)
     folder = study.RESULTS / config["scenario"] / name / str(seed)
     run = study.run_folder(config, name, seed)
     # Done when the policy the table shows is committed: a run committed with best.pt alone is
@@ -179,7 +181,7 @@ def final_eval_seed(args: argparse.Namespace, config: dict) -> int:
     if args.final:
         if args.eval_seed is not None or "table" in config:
             raise SystemExit(
-                "--final evaluates a main study (config.toml, config-allav.toml) on the test set; "
+                "--final evaluates a main study (config.toml, config-allav.toml, config-dense.toml) on the test set; "
                 "give it no --eval-seed, and no side study's config"
             )
         return TEST_FIRST
@@ -206,7 +208,9 @@ def main() -> None:
         "--config", type=Path, default=HERE / "config.toml", help="the study (default: the crossing's config.toml)"
     )
     parser.add_argument(
-        "--regimes", action="store_true", help="only write table1-regimes.{md,png} from both studies' tables"
+        "--regimes",
+        action="store_true",
+        help="only write table1-regimes.{md,png} from the regimes' tables (with --final: the test set's)",
     )
     parser.add_argument(
         "--policy",
@@ -229,12 +233,9 @@ def main() -> None:
         "(experiments/seed_sets.py), which nothing else reads, and write its tables",
     )
     args = parser.parse_args()
-    if args.regimes:
-        print(
-            regimes_table()[["scenario", "method", "runs", "success_rate_mean", "deadlocks_mean"]].to_string(
-                index=False
-            )
-        )
+    if args.regimes:  # with --final: the test set's tables
+        table = regimes_table(eval_seed=TEST_FIRST if args.final else None)
+        print(table[["scenario", "method", "runs", "success_rate_iqm", "collisions_iqm"]].to_string(index=False))
         return
     config = tomllib.loads(args.config.read_text())
     unknown = set(args.methods or ()) - set(config["methods"])

@@ -26,7 +26,8 @@ POLICIES = {
     "final": "each run's final policy (the end of training)",
     "best": "each run's best.pt (the trainer's validation)",
 }
-REGIMES = (HERE / "config.toml", HERE / "config-allav.toml")  # the crossing, then every vehicle an AV
+# The crossing, then every vehicle an AV, then every vehicle an AV at twice the demand.
+REGIMES = (HERE / "config.toml", HERE / "config-allav.toml", HERE / "config-dense.toml")
 
 
 def cli(*args: str) -> list[str]:
@@ -64,6 +65,12 @@ def table_suffix(config: dict, policy: str, eval_seed: int) -> str:
     if eval_seed != config["eval_seed"]:
         parts.append(f"seed{eval_seed}")
     return "".join(f"-{part}" for part in parts)
+
+
+def policy_source(config: dict, name: str) -> str:
+    """The method whose runs hold `name`'s policies: its `policy_of` (a control row, which trains
+    nothing and evaluates another row's policies with its own eval_options), else itself."""
+    return config["methods"].get(name, {}).get("policy_of", name)
 
 
 def table_name(config: dict) -> str:

@@ -137,25 +137,31 @@ def test_export_is_what_table1_reads(settings, tmp_path: Path) -> None:
     assert study.best_trial.number == 1  # the 0.9 trial
 
 
-def test_table1_runs_a_second_scenario_with_the_crossings_protocol() -> None:
-    """config-allav.toml is config.toml's study on crossing-allav, tabulated under its own name; its
-    shield rows add one option, the AVs' decisions read together (shield_coordination)."""
+@pytest.mark.parametrize("regime", ["config-allav.toml", "config-dense.toml"])
+def test_table1_runs_the_other_regimes_with_the_crossings_protocol(regime: str) -> None:
+    """config-allav.toml and config-dense.toml are config.toml's study on crossing-allav and
+    crossing-dense, tabulated under their own names; their shield rows (and the control rows' test-time
+    shield) add one option, the AVs' decisions read together (shield_coordination)."""
     from sfdpo_sumo.scenario import load_scenario
 
     folder = REPO / "experiments" / "table1"
     crossing = table1.tomllib.loads((folder / "config.toml").read_text())
-    allav = table1.tomllib.loads((folder / "config-allav.toml").read_text())
-    assert table1_study.table_name(crossing) == "table1" and table1_study.table_name(allav) == "table1-crossing-allav"
-    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "policy", "seeds")
-    assert {k: allav[k] for k in protocol} == {k: crossing[k] for k in protocol}
-    assert list(allav["methods"]) == list(crossing["methods"])
+    other_study = table1.tomllib.loads((folder / regime).read_text())
+    assert table1_study.table_name(crossing) == "table1"
+    assert table1_study.table_name(other_study) == f"table1-{other_study['scenario']}"
+    protocol = ("steps", "workers", "steps_per_iteration", "eval_episodes", "eval_seed", "policy", "comparisons")
+    assert {k: other_study[k] for k in protocol} == {k: crossing[k] for k in protocol}
+    assert list(other_study["methods"]) == list(crossing["methods"])
     for name, method in crossing["methods"].items():
-        other = dict(allav["methods"][name])
-        options = dict(other.pop("env_options", {}))
-        if method.get("env_options", {}).get("safety_shield"):
-            assert options.pop("shield_coordination") is True, name
-        assert {**other, **({"env_options": options} if options else {})} == method, name
-    assert load_scenario(allav["scenario"]).settings.av_penetration == 1.0
+        other = dict(other_study["methods"][name])
+        for key in ("env_options", "eval_options"):
+            options = dict(other.pop(key, {}))
+            if method.get(key, {}).get("safety_shield"):
+                assert options.pop("shield_coordination") is True, name
+            if options:
+                other[key] = options
+        assert other == method, name
+    assert load_scenario(other_study["scenario"]).settings.av_penetration == 1.0
 
 
 def test_a_split_table1_study_never_trains_one_run_twice(tmp_path: Path) -> None:
@@ -403,3 +409,29 @@ def test_the_frozen_test_seeds_are_refused_outside_table1s_final_tabulation() ->
     refuse_test_seeds(7000, 100, "a probe")  # development seeds pass
     with pytest.raises(SystemExit):
         refuse_test_seeds(60099, 1, "a probe")
+
+
+def test_table1_control_row_evaluates_another_rows_policy_and_tables_intervals(tmp_path: Path, monkeypatch) -> None:
+    """A control row (`policy_of`) trains nothing: it evaluates the other row's policy with its own
+    eval_options, into its own folder; the table shows IQMs with intervals and the comparisons."""
+    import json
+
+    off = {"safety_shield": False, "shield_inside_foes": False}
+    methods = {"ippo-shield": {"algo": "ippo"}}
+    config, results = _committed_policy_as(methods, tmp_path, monkeypatch)
+    config["methods"]["control"] = {"algo": "ippo", "policy_of": "ippo-shield", "eval_options": off}
+    config["comparisons"] = [["ippo-shield", "control"]]
+    table1.train_run(config, "control", config["methods"]["control"], 0)  # nothing to train
+    assert not (results / "crossing" / "control").exists()
+    table1.evaluate_all(config, 5000, "final")
+    control = results / "crossing" / "control" / "0"
+    assert not (control / "final_policy.pt").exists()
+    assert json.loads((control / "eval-final" / "evaluation.json").read_text())["options"]["safety_shield"] is False
+    table = table1_tables.tabulate(config).set_index("method")
+    assert table.loc["control", "runs"] == 1
+    for name in ("ippo-shield", "control"):
+        row = table.loc[name]
+        assert row["success_rate_low"] <= row["success_rate_iqm"] <= row["success_rate_high"]
+    comparisons = pd.read_csv(results / "table1-comparisons.csv")
+    assert comparisons[["first", "second"]].values.tolist() == [["ippo-shield", "control"]]
+    assert "## Comparisons" in (results / "table1.md").read_text()
