@@ -251,6 +251,44 @@ def test_permissive_turns_hand_the_left_turns_to_sumos_right_of_way_safely():
         env.close()
 
 
+@pytest.mark.slow
+def test_speed_gain_hands_the_avs_sumos_lane_changes_for_speed_safely():
+    """shield_speed_gain: SUMO may change an AV's lane for speed as well as to follow its route
+    (laneChangeMode 256 + 1 + 16); AVs at full throttle that never ask for a lane cross the corridor
+    without a crash or a red run, and change lanes within an edge where without it they do not.
+    Without the shield it is refused."""
+    import libsumo
+
+    from sfdpo_sumo.errors import UserError
+
+    changes = {}
+    for speed_gain in (True, False):
+        env = make_env("corridor", safety_shield=True, shield_inside_foes=True, shield_speed_gain=speed_gain)
+        try:
+            modes, changed = set(), 0
+            for seed in (0, 2):
+                observations, _ = env.reset(seed=seed)
+                lanes: dict[str, str] = {}
+                while env.agents:
+                    for agent in env.agents:
+                        modes.add(libsumo.vehicle.getLaneChangeMode(agent))
+                        lane = libsumo.vehicle.getLaneID(agent)
+                        before = lanes.get(agent, lane)
+                        same_edge = before.rsplit("_", 1)[0] == lane.rsplit("_", 1)[0]
+                        changed += not lane.startswith(":") and before != lane and same_edge
+                        lanes[agent] = lane
+                    observations, *_ = env.step(constant((1.0, 0.0))({a: observations[a] for a in env.agents}))
+                metrics = env.episode_metrics()
+                assert metrics["collisions"] == 0 and metrics["red_light_violations"] == 0, (speed_gain, seed)
+        finally:
+            env.close()
+        assert modes == {256 | 1 | (16 if speed_gain else 0)}
+        changes[speed_gain] = changed
+    assert changes[True] > changes[False] == 0
+    with pytest.raises(UserError, match="shield_speed_gain=true is part of the safety shield"):
+        load_scenario("corridor", shield_speed_gain=True)
+
+
 def test_a_queue_behind_a_red_light_is_no_standoff():
     """SUMO's drivers on the corridor queue at every red, some for longer than a standoff's 10 s, on
     paths that conflict with the cross traffic's queue: none of it is a standoff (a wait at red

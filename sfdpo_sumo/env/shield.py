@@ -30,6 +30,7 @@ from sfdpo_sumo.sim.sumo_codes import (
     RED_LIGHT_BIT,
     RIGHT_OF_WAY_BIT,
     SAFE_SPEED_BIT,
+    SPEED_GAIN_LANE_CHANGE_BIT,
     STRATEGIC_LANE_CHANGE_BIT,
     YELLOW,
 )
@@ -55,10 +56,15 @@ def av_speed_mode(settings: Settings) -> int:
 
 
 def av_lane_change_mode(settings: Settings) -> int:
-    """The AVs' SUMO laneChangeMode: the learner's requests only, and with the shield's lane choice
-    SUMO's strategic changes to a lane the route goes on from."""
-    strategic = settings.shield.enabled and settings.shield.lane_choice
-    return AV_LANE_CHANGE_MODE | (STRATEGIC_LANE_CHANGE_BIT if strategic else 0)
+    """The AVs' SUMO laneChangeMode: the learner's requests only; with the shield's lane choice SUMO's
+    strategic changes to a lane the route goes on from, with its speed_gain SUMO's changes for speed."""
+    shield = settings.shield
+    mode = AV_LANE_CHANGE_MODE
+    if shield.enabled and shield.lane_choice:
+        mode |= STRATEGIC_LANE_CHANGE_BIT
+    if shield.enabled and shield.speed_gain:
+        mode |= SPEED_GAIN_LANE_CHANGE_BIT
+    return mode
 
 
 class SafetyShield:

@@ -45,6 +45,9 @@ class ShieldSettings:
     # acceleration (SUMO's red-light braking stops it should the light stay red), not until a
     # decision reads the green.
     red_timing: bool = False
+    # SUMO also changes an AV's lane for speed (laneChangeMode's speed-gain bits), as its own drivers
+    # pass a vehicle that stands in a shared lane to turn; the learner's own requests come first.
+    speed_gain: bool = False
 
 
 @dataclass
@@ -67,6 +70,7 @@ NESTED_OPTIONS: dict[str, tuple[str, str]] = {
     "shield_lane_choice": ("shield", "lane_choice"),
     "shield_permissive_turns": ("shield", "permissive_turns"),
     "shield_red_timing": ("shield", "red_timing"),
+    "shield_speed_gain": ("shield", "speed_gain"),
     "max_time_in_network": ("time_limit", "fixed"),
     "time_limit_factor": ("time_limit", "factor"),
     "time_limit_margin": ("time_limit", "margin"),
@@ -163,7 +167,8 @@ class Settings:
             raise UserError(f"option time_limit_factor={factor!r} must be a number >= 1")
         if self.red_light_cost > 1:
             raise UserError(f"option red_light_cost={self.red_light_cost!r} must be a number from 0 to 1")
-        for part in ("shield_inside_foes", "shield_coordination", "shield_permissive_turns", "shield_red_timing"):
+        parts = ("shield_inside_foes", "shield_coordination", "shield_permissive_turns", "shield_red_timing")
+        for part in (*parts, "shield_speed_gain"):
             if self.option(part) and not self.shield.enabled:
                 raise UserError(f"option {part}=true is part of the safety shield; set safety_shield=true too")
         if not _is_number(self.collision_penalty) or not self.collision_penalty > 2.5:
@@ -206,6 +211,7 @@ SWITCHES = (
     "shield_lane_choice",
     "shield_permissive_turns",
     "shield_red_timing",
+    "shield_speed_gain",
     "conflict_zones",
 )
 
@@ -237,6 +243,7 @@ PINNED_SETTINGS: dict[str, object] = {
     "shield_pet": 1.0,
     "shield_permissive_turns": False,
     "shield_red_timing": False,
+    "shield_speed_gain": False,
 }
 
 

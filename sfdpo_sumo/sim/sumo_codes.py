@@ -25,6 +25,9 @@ AV_LANE_CHANGE_MODE = 0b0100000000  # = 256
 # entered an edge in a lane that does not lead its way stood at the lane's end, side by side with
 # another in the mirror case, each waiting for the other's lane.
 STRATEGIC_LANE_CHANGE_BIT = 0b01
+# Bits 4-5 = 1, with the shield's speed_gain: SUMO's lane changes for speed (past a vehicle that
+# stands in the lane), unless they conflict with the learner's request.
+SPEED_GAIN_LANE_CHANGE_BIT = 0b010000
 STANDING_SPEED = 0.1  # m/s, SUMO's own threshold for "waiting"
 GREEN, YELLOW, RED = 0, 1, 2
 # SUMO's link states: "G" priority green, "g" green that gives way, "s" go after a stop, "o"/"O" a
