@@ -136,10 +136,13 @@ class _EvaluationTables:
         from sfdpo_sumo.metrics import collisions as crashes
 
         self.env, self.crashes = env, crashes
-        self.csv = {name: CsvAppender(out / name) for name in CSV_FILES}
-        for name in self.csv:  # an evaluation folder holds one evaluation, its tables plain or gzipped
+        # An evaluation folder holds one evaluation, its tables plain or gzipped. The old tables go
+        # before the appenders open: one opened on an old file would keep its header's columns and
+        # drop the measures added since.
+        for name in CSV_FILES:
             (out / name).unlink(missing_ok=True)
             (out / f"{name}.gz").unlink(missing_ok=True)
+        self.csv = {name: CsvAppender(out / name) for name in CSV_FILES}
         self.csv["collisions.csv"] = CsvAppender(out / "collisions.csv", list(crashes.COLUMNS))
         self.csv["collisions.csv"].write_header()  # written even when nothing crashed
         self.lanes = crashes.lane_geometry(env.scenario.net_file)

@@ -88,3 +88,27 @@ def test_fcd_replays_in_sumo_as_the_readme_says(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert replayed.read_text().count("<vehicle ") > 100
+
+
+def test_an_evaluation_into_an_old_folder_writes_every_column_of_today(tmp_path):
+    """Re-evaluating into a folder that holds an evaluation from before a measure existed: the new
+    tables carry every column of today, not the old header's."""
+    old = tmp_path / "episodes.csv"
+    old.write_text("episode,seed,success_rate\n0,5,1.0\n")
+    done = cli(
+        "evaluate",
+        "--policy",
+        "sumo",
+        "--scenario",
+        "crossing",
+        "--episodes",
+        "1",
+        "--seed",
+        "5",
+        "--out",
+        str(tmp_path),
+    )
+    assert done.returncode == 0, done.stderr[-1500:]
+    episodes = pd.read_csv(old)
+    assert {"persona_disparity", "av_hv_disparity", "standoffs", "red_light_violations"} <= set(episodes.columns)
+    assert len(episodes) == 1
