@@ -4,6 +4,7 @@ junction gets its row in junctions.csv."""
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 from conftest import REPO, cli
 
 from sfdpo_sumo.metrics.sumo_outputs import read_tripinfo
@@ -90,6 +91,7 @@ def test_fcd_replays_in_sumo_as_the_readme_says(tmp_path):
     assert replayed.read_text().count("<vehicle ") > 100
 
 
+@pytest.mark.slow
 def test_an_evaluation_into_an_old_folder_writes_every_column_of_today(tmp_path):
     """Re-evaluating into a folder that holds an evaluation from before a measure existed: the new
     tables carry every column of today, not the old header's."""
