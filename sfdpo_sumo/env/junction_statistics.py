@@ -113,6 +113,10 @@ class JunctionTally:
             view.in_junction,
             standing_for,
             stuck,
+            state.speed,
+            state.road,
+            state.lane_index,
+            state.lane_pos,
         )
 
     def records(self, time: float) -> list[dict]:
