@@ -22,6 +22,7 @@ from study import (
 )
 
 from sfdpo_sumo.metrics import intervals
+from sfdpo_sumo.metrics.episode import av_hv_disparity, persona_disparity
 
 # Each run's mean over its episodes of these, tabled as the IQM over runs with its interval
 # (metrics/intervals.py). Evaluations from before a measure existed leave its cells empty.
@@ -67,6 +68,7 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
                 continue
             frame_episodes = pd.read_csv(episodes)
             means = frame_episodes.reindex(columns=list(ROW_METRICS)).mean()
+            means.update(pd.Series(pooled_fairness(folder / evaluation), dtype=float))
             pooled.append(frame_episodes)
             trained = scenario / study.policy_source(config, name) / str(seed) / "progress.csv"
             if name != "sumo" and trained.exists():
@@ -111,6 +113,25 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
     _markdown(table, comparisons, config, study.RESULTS / f"{stem}{suffix}.md", policy, eval_seed)
     table_figure(table, study.RESULTS / f"{stem}{suffix}.png")
     return table
+
+
+def pooled_fairness(evaluation: Path) -> dict[str, float]:
+    """A run's persona and AV/HV disparities over all its episodes' vehicles at once (vehicles.csv):
+    an episode holds one to three AVs of each persona on the crossing, and the mean of per-episode
+    ratios of such small groups' means sits well above 1 for any driver (SUMO's driver: 1.38 per
+    episode against 1.08 pooled). Empty for an evaluation from before vehicles.csv had personas."""
+    for name in ("vehicles.csv", "vehicles.csv.gz"):
+        if (evaluation / name).exists():
+            vehicles = pd.read_csv(evaluation / name)
+            break
+    else:
+        return {}
+    if "persona" not in vehicles:
+        return {}
+    arrived = vehicles[vehicles["outcome"] == "arrived"]
+    avs = arrived[arrived["kind"] == "av"].to_dict("records")
+    hvs = arrived[arrived["kind"] == "hv"].to_dict("records")
+    return {"persona_disparity": persona_disparity(avs), "av_hv_disparity": av_hv_disparity(avs, hvs)}
 
 
 def compare_rows(config: dict, scores: dict[str, pd.DataFrame]) -> pd.DataFrame:
@@ -192,8 +213,9 @@ def _markdown(
         "",
         CONVENTION + " `vs SUMO`: the success rate's difference from SUMO's driver (points). Persona disparity: the "
         "highest over the lowest persona's mean travel-time index (1 = equal treatment); AV/HV: the AVs' "
-        "travel-time index over the HVs' on the same movements; speed disparity: the highest over the lowest "
-        "AV mean speed of an episode (the measure the paper's Table 1 names disparity); docs/outputs.md.",
+        "travel-time index over the HVs' on the same movements; both over each run's episodes pooled; speed "
+        "disparity: the highest over the lowest AV mean speed of an episode (the measure the paper's Table 1 "
+        "names disparity); docs/outputs.md.",
         "",
         "| method | success rate (%) | vs SUMO | paper | persona disparity | AV/HV | speed disparity | paper "
         "| standoffs / episode | deadlocks / episode | paper | collisions / episode | timeouts / episode "
