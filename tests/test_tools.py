@@ -120,6 +120,7 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         "shield_pet": 1.0,
         "shield_permissive_turns": False,
         "shield_red_timing": False,
+        "shield_speed_gain": False,
     }
     assert policy.env_options == legacy
     save_checkpoint(
