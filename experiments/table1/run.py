@@ -57,7 +57,7 @@ from study import (  # noqa: E402
     protocol_policy,
     sh,
 )
-from tabulation import regimes_table, write_tables  # noqa: E402
+from tabulation import regimes_table, tabulate  # noqa: E402
 
 from sfdpo_sumo.errors import UserError  # noqa: E402
 from sfdpo_sumo.metrics.manifest import write_manifest  # noqa: E402
@@ -266,7 +266,7 @@ def main() -> None:
             methods=args.methods if args.eval else None,
             seeds=args.seeds if args.eval else None,
         )
-    table = write_tables(config, policy, eval_seed)
+    table = tabulate(config, policy, eval_seed)
     write_manifest(study.RESULTS, study.RESULTS / "manifest.csv")  # every committed run's settings and files, hashed
     print(
         table[["method", "runs", "success_rate_mean", "disparity_ratio_mean", "deadlocks_mean"]].to_string(index=False)

@@ -159,11 +159,6 @@ def compare_rows(config: dict, scores: dict[str, pd.DataFrame]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def write_tables(config: dict, policy: str, eval_seed: int) -> pd.DataFrame:
-    """The table of `policy` on the seeds from `eval_seed` (tabulate)."""
-    return tabulate(config, policy, eval_seed)
-
-
 def _cell(row: pd.Series, metric: str, digits: int, scale: float = 1.0) -> str:
     """'IQM [low, high]' of a row's runs; empty where the row's evaluations lack the measure."""
     if pd.isna(row.get(f"{metric}_iqm", float("nan"))):
