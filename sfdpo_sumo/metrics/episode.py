@@ -95,7 +95,9 @@ def av_hv_disparity(arrived_avs: list[dict], arrived_hvs: list[dict]) -> float:
     for record in arrived_hvs:
         hv_index.setdefault(movement(record), []).extend(_index([record]))
     ratios, weights = [], []
-    for key in {movement(r) for r in arrived_avs}:
+    # Sorted: a set of strings iterates in an order that changes from one process to the next
+    # (hash randomisation), and the weighted average's last digits with it.
+    for key in sorted({movement(r) for r in arrived_avs}, key=str):
         av = _index([r for r in arrived_avs if movement(r) == key])
         if av and hv_index.get(key):
             ratios.append(np.mean(av) / np.mean(hv_index[key]))
