@@ -136,59 +136,68 @@ def success_gap(policy: pd.DataFrame, sumo: pd.DataFrame, rng: np.random.Generat
     return interval(100.0 * paired.to_numpy(), rng)
 
 
+TRAINING_MINUTES = 15.0  # the target's limit for one network's training on this 2-core machine
+
+
+def table_row(
+    label: str,
+    driver: str,
+    frame: pd.DataFrame,
+    rng: np.random.Generator,
+    sumo: pd.DataFrame | None = None,
+    run: Path | None = None,
+    success_against: tuple[pd.DataFrame, float] | None = None,
+) -> tuple[dict, str]:
+    """One driver's row on one network: the csv row and the markdown line. sumo: SUMO's driver's
+    episodes on the same seeds (None: this is SUMO's row); run: the training run's folder;
+    success_against: the episodes the success target is paired with and the points it may fall short
+    by (default: SUMO's driver, 0.5)."""
+    cells, row = [], {"network": label, "driver": driver, "episodes": len(frame)}
+    minutes = pd.read_csv(run / "progress.csv")["wall_s"].iloc[-1] / 60.0 if run else float("nan")
+    row["training_min"] = minutes
+    cells.append(f"{minutes:.1f}" if run else "")
+    for key in MEASURES:
+        values = frame[key].to_numpy(dtype=float) * (100.0 if key == "success_rate" else 1.0)
+        mean, low, high = interval(values, rng)
+        row[key], row[f"{key}_low"], row[f"{key}_high"] = mean, low, high
+        cells.append(f"{mean:.1f}" if key in ("success_rate", "throughput_veh_h") else f"{mean:.2f}")
+    gap_text = target = ""
+    if sumo is not None:
+        gap, low, high = success_gap(frame, sumo, rng)
+        row.update(success_gap=gap, success_gap_low=low, success_gap_high=high)
+        gap_text = f"{gap:+.1f} [{low:+.1f}, {high:+.1f}]"
+        per_episode = {k: (frame[k].mean(), sumo[k].mean()) for k in MEASURES}
+        reference, margin = success_against if success_against is not None else (sumo, 0.5)
+        target_gap = gap if reference is sumo else success_gap(frame, reference, rng)[0]
+        met = {
+            "success": target_gap >= -margin,
+            "collisions": per_episode["av_collisions"][0] <= per_episode["av_collisions"][1] + 0.02,
+            "deadlocks": per_episode["deadlocks"][0] <= per_episode["deadlocks"][1],
+            "red runs": per_episode["red_light_violations"][0] <= per_episode["red_light_violations"][1],
+            # the mixed policy's run trains on several networks, on twice the budget
+            "time": success_against is not None or minutes <= TRAINING_MINUTES,
+        }
+        short = [k for k, ok in met.items() if not ok]
+        target = row["target"] = "met" if not short else "short: " + ", ".join(short)
+    return row, f"| {label} | {driver} | " + " | ".join(cells) + f" | {gap_text} | {target} |"
+
+
 def tabulate(config: dict) -> None:
     rng = np.random.default_rng(0)
-    rows, lines = [], []
     header = ["network", "driver", "training min", *MEASURES.values()]
-    lines.append("| " + " | ".join(header) + " | success vs SUMO (points, 95 % CI) | target |")
-    lines.append("|" + "---|" * (len(header) + 2))
-
-    def add(
-        label: str,
-        driver: str,
-        frame: pd.DataFrame,
-        sumo: pd.DataFrame | None,
-        run: Path | None,
-        success_against: tuple[pd.DataFrame, float] | None = None,
-    ) -> None:
-        """success_against: the episodes the success target is paired with and the points it may
-        fall short by (default: SUMO's driver, 0.5)."""
-        cells, row = [], {"network": label, "driver": driver, "episodes": len(frame)}
-        minutes = pd.read_csv(run / "progress.csv")["wall_s"].iloc[-1] / 60.0 if run else float("nan")
-        row["training_min"] = minutes
-        cells.append(f"{minutes:.1f}" if run else "")
-        for key in MEASURES:
-            values = frame[key].to_numpy(dtype=float) * (100.0 if key == "success_rate" else 1.0)
-            mean, low, high = interval(values, rng)
-            row[key], row[f"{key}_low"], row[f"{key}_high"] = mean, low, high
-            cells.append(f"{mean:.1f}" if key in ("success_rate", "throughput_veh_h") else f"{mean:.2f}")
-        gap_text = target = ""
-        if sumo is not None:
-            gap, low, high = success_gap(frame, sumo, rng)
-            row.update(success_gap=gap, success_gap_low=low, success_gap_high=high)
-            gap_text = f"{gap:+.1f} [{low:+.1f}, {high:+.1f}]"
-            per_episode = {k: (frame[k].mean(), sumo[k].mean()) for k in MEASURES}
-            reference, margin = success_against if success_against is not None else (sumo, 0.5)
-            target_gap = gap if reference is sumo else success_gap(frame, reference, rng)[0]
-            met = {
-                "success": target_gap >= -margin,
-                "collisions": per_episode["av_collisions"][0] <= per_episode["av_collisions"][1] + 0.02,
-                "deadlocks": per_episode["deadlocks"][0] <= per_episode["deadlocks"][1],
-                "red runs": per_episode["red_light_violations"][0] <= per_episode["red_light_violations"][1],
-            }
-            short = [k for k, ok in met.items() if not ok]
-            target = "met" if not short else "short: " + ", ".join(short)
-            row["target"] = target
-        lines.append(f"| {label} | {driver} | " + " | ".join(cells) + f" | {gap_text} | {target} |")
-        rows.append(row)
-
+    lines = [
+        "| " + " | ".join(header) + " | success vs SUMO (points, 95 % CI) | target |",
+        "|" + "---|" * (len(header) + 2),
+    ]
+    rows = []
     for network in config["networks"]:
         folder = RESULTS / "networks" / network["name"]
         if not (folder / "policy" / "episodes.csv").is_file() or not (folder / "sumo" / "episodes.csv").is_file():
             continue
         sumo = pd.read_csv(folder / "sumo" / "episodes.csv")
-        add(network["name"], "SUMO", sumo, None, None)
-        add(network["name"], "SFDPO + shield", pd.read_csv(folder / "policy" / "episodes.csv"), sumo, folder)
+        rows.append(table_row(network["name"], "SUMO", sumo, rng))
+        policy = pd.read_csv(folder / "policy" / "episodes.csv")
+        rows.append(table_row(network["name"], "SFDPO + shield", policy, rng, sumo, folder))
     mix = config["mixed"]
     folder = RESULTS / "mixed" / str(config["seed"])
     for name in mix["train"] + mix["held_out"]:
@@ -197,11 +206,19 @@ def tabulate(config: dict) -> None:
             sumo = pd.read_csv(sumo_file)
             if name in mix["train"]:  # within 1 point of the network's own policy
                 own_policy = pd.read_csv(RESULTS / "networks" / name / "policy" / "episodes.csv")
-                add(name, "mixed (trained on)", pd.read_csv(own), sumo, folder, (own_policy, 1.0))
+                against, driver = (own_policy, 1.0), "mixed (trained on)"
             else:  # within 2 points of SUMO's driver
-                add(name, "mixed (zero-shot)", pd.read_csv(own), sumo, folder, (sumo, 2.0))
-    episodes, seeds = config["eval_episodes"], config["eval_seed"]
-    notes = [
+                against, driver = (sumo, 2.0), "mixed (zero-shot)"
+            rows.append(table_row(name, driver, pd.read_csv(own), rng, sumo, folder, against))
+    lines += [line for _, line in rows]
+    (RESULTS / "networks.md").write_text("\n".join(lines + [""] + table_notes(config)) + "\n")
+    pd.DataFrame([row for row, _ in rows]).to_csv(RESULTS / "networks.csv", index=False, float_format="%.6g")
+    print("\n".join(lines))
+
+
+def table_notes(config: dict) -> list[str]:
+    mix, episodes, seeds = config["mixed"], config["eval_episodes"], config["eval_seed"]
+    return [
         f"Per episode, {episodes} held-out traffic seeds ({seeds}..{seeds + episodes - 1}), the same for every driver",
         f"of a network; one training seed ({config['seed']}) per policy, {config['steps']:,} env steps "
         f"(the mixed policy {mix['steps']:,}, on {' + '.join(mix['train'])}). Success is the share of",
@@ -210,11 +227,9 @@ def tabulate(config: dict) -> None:
         "arrived vehicles; training min is the run's wall time on this 2-core machine (other work may have",
         "shared it). Target: success at most 0.5 points under SUMO's (the mixed policy: at most 1 point under",
         "the network's own policy where it trained, 2 under SUMO's where it did not), collisions at most",
-        "SUMO's + 0.02, deadlocks and red runs at most SUMO's. Written by experiments/networks/run.py --tabulate.",
+        f"SUMO's + 0.02, deadlocks and red runs at most SUMO's, training at most {TRAINING_MINUTES:.0f} minutes",
+        "(the mixed policy's, on twice the budget, excepted). Written by experiments/networks/run.py --tabulate.",
     ]
-    (RESULTS / "networks.md").write_text("\n".join(lines + [""] + notes) + "\n")
-    pd.DataFrame(rows).to_csv(RESULTS / "networks.csv", index=False, float_format="%.6g")
-    print("\n".join(lines))
 
 
 def main() -> None:

@@ -52,26 +52,7 @@ def evaluate_all(
     held-out seeds (skip_evaluated: only what has no evaluation yet), `jobs` evaluations at a time: each
     is one process with its own SUMO, and its results depend on its seeds alone, not on what runs
     beside it."""
-    scenario = study.RESULTS / config["scenario"]
-    commands = []
-    for name in methods or config["methods"]:
-        for seed in seeds or config["seeds"]:
-            folder = scenario / name / str(seed)
-            source = study.policy_source(config, name)
-            checkpoint = scenario / source / str(seed) / f"{policy}_policy.pt"
-            if held_elsewhere(study.run_folder(config, source, seed)):
-                # Its trainer evaluates it once trained: a second evaluation into the same folder would
-                # delete the first one's rows as it goes (evaluate starts each folder afresh).
-                print(f"{name} seed {seed}: another process is training it; that one evaluates it")
-            elif checkpoint.exists():
-                out = folder / eval_folder(config, policy, eval_seed)
-                commands.append(
-                    evaluate_args(config, checkpoint, eval_seed, out, config["methods"][name].get("eval_options"))
-                )
-            elif checkpoint.parent.exists():
-                where = shown(checkpoint.parent)
-                print(f"warning: {where} has no {checkpoint.name}: {name}'s row leaves it out", file=sys.stderr)
-    commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
+    commands = evaluation_commands(config, eval_seed, policy, methods, seeds)
     if skip_evaluated:
         commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]
 
@@ -93,11 +74,45 @@ def evaluate_all(
         for command in commands:
             claimed(command, lambda c: sh(*c))
         return
-
     # In parallel the evaluations' progress bars would interleave: one line per finished one instead.
-    def run(command: list[str]) -> subprocess.CompletedProcess | None:
-        return claimed(command, lambda c: subprocess.run(cli(*c), cwd=REPO, capture_output=True, text=True))
+    run_parallel(
+        commands,
+        jobs,
+        lambda c: claimed(c, lambda c: subprocess.run(cli(*c), cwd=REPO, capture_output=True, text=True)),
+    )
 
+
+def evaluation_commands(
+    config: dict, eval_seed: int, policy: str, methods: list[str] | None, seeds: list[int] | None
+) -> list[list[str]]:
+    """The evaluate commands of every committed `policy` file of the methods and seeds, SUMO's driver last."""
+    scenario = study.RESULTS / config["scenario"]
+    commands = []
+    for name in methods or config["methods"]:
+        for seed in seeds or config["seeds"]:
+            folder = scenario / name / str(seed)
+            source = study.policy_source(config, name)
+            checkpoint = scenario / source / str(seed) / f"{policy}_policy.pt"
+            if held_elsewhere(study.run_folder(config, source, seed)):
+                # Its trainer evaluates it once trained: a second evaluation into the same folder would
+                # delete the first one's rows as it goes (evaluate starts each folder afresh).
+                print(f"{name} seed {seed}: another process is training it; that one evaluates it")
+            elif checkpoint.exists():
+                out = folder / eval_folder(config, policy, eval_seed)
+                commands.append(
+                    evaluate_args(config, checkpoint, eval_seed, out, config["methods"][name].get("eval_options"))
+                )
+            elif checkpoint.parent.exists():
+                where = shown(checkpoint.parent)
+                print(f"warning: {where} has no {checkpoint.name}: {name}'s row leaves it out", file=sys.stderr)
+    commands.append(evaluate_args(config, None, eval_seed, scenario / "sumo" / sumo_folder(config, eval_seed)))
+    return commands
+
+
+def run_parallel(
+    commands: list[list[str]], jobs: int, run: Callable[[list[str]], subprocess.CompletedProcess | None]
+) -> None:
+    """`run` each command, `jobs` at a time, one line per finished one; the first failure stops the rest."""
     pool = ThreadPoolExecutor(max_workers=jobs)
     futures = {pool.submit(run, command): command for command in commands}
     try:

@@ -190,7 +190,7 @@ def final_eval_seed(args: argparse.Namespace, config: dict) -> int:
     return eval_seed
 
 
-def main() -> None:
+def parse_arguments() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--eval", action="store_true", help="only re-evaluate the committed policies")
     parser.add_argument("--eval-seed", type=int, default=None, help="first held-out traffic seed (default: config)")
@@ -232,12 +232,11 @@ def main() -> None:
         help="the final tabulation: evaluate the committed policies on the frozen test set "
         "(experiments/seed_sets.py), which nothing else reads, and write its tables",
     )
-    args = parser.parse_args()
-    if args.regimes:  # with --final: the test set's tables
-        table = regimes_table(eval_seed=TEST_FIRST if args.final else None)
-        print(table[["scenario", "method", "runs", "success_rate_iqm", "collisions_iqm"]].to_string(index=False))
-        return
-    config = tomllib.loads(args.config.read_text())
+    return parser.parse_args()
+
+
+def check_arguments(args: argparse.Namespace, config: dict) -> None:
+    """One line and exit for a choice the study does not have."""
     unknown = set(args.methods or ()) - set(config["methods"])
     if unknown:
         raise SystemExit(
@@ -245,12 +244,22 @@ def main() -> None:
         )
     if set(args.seeds or ()) - set(config["seeds"]):
         raise SystemExit(f"--seeds: {args.config.name} has seeds {config['seeds']}; the table reads only those")
-    eval_seed = final_eval_seed(args, config)
-    policy = args.policy or protocol_policy(config)
     if args.policy and not (args.eval or args.tabulate):
         raise SystemExit("--policy re-evaluates or tabulates the committed policies: use it with --eval or --tabulate")
     if args.jobs < 1:
         raise SystemExit(f"--jobs {args.jobs}: give 1 or more evaluations at a time")
+
+
+def main() -> None:
+    args = parse_arguments()
+    if args.regimes:  # with --final: the test set's tables
+        table = regimes_table(eval_seed=TEST_FIRST if args.final else None)
+        print(table[["scenario", "method", "runs", "success_rate_iqm", "collisions_iqm"]].to_string(index=False))
+        return
+    config = tomllib.loads(args.config.read_text())
+    check_arguments(args, config)
+    eval_seed = final_eval_seed(args, config)
+    policy = args.policy or protocol_policy(config)
     if not (args.eval or args.tabulate or args.final):
         for name in args.methods or config["methods"]:  # in the order asked for
             method = config["methods"][name]

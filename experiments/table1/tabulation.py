@@ -52,60 +52,13 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
     suffix = table_suffix(config, policy, eval_seed)
     rows = []
     scores: dict[str, pd.DataFrame] = {}  # each row's per-run means
-    scenario = study.RESULTS / config["scenario"]
     for name in [*config["methods"], "sumo"]:
-        per_seed, pooled = [], []
-        seeds = config["seeds"] if name != "sumo" else ["-"]
-        evaluation = sumo_out if name == "sumo" else out_name
-        for seed in seeds:
-            folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
-            episodes = folder / evaluation / "episodes.csv"
-            if not episodes.exists():
-                continue
-            if not evaluated(folder / evaluation, config["eval_episodes"]):
-                # Being written by another process of the study, or killed: that process tabulates it.
-                print(f"warning: {shown(folder / evaluation)} is short of its episodes: its row leaves it out")
-                continue
-            frame_episodes = pd.read_csv(episodes)
-            means = frame_episodes.reindex(columns=list(ROW_METRICS)).mean()
-            means.update(pd.Series(pooled_fairness(folder / evaluation), dtype=float))
-            pooled.append(frame_episodes)
-            trained = scenario / study.policy_source(config, name) / str(seed) / "progress.csv"
-            if name != "sumo" and trained.exists():
-                last = pd.read_csv(trained).iloc[-1]
-                means["train_wall_s"], means["train_agent_steps"] = last["wall_s"], last["agent_steps"]
-            per_seed.append(means)
-        if not per_seed:
-            continue
-        frame = scores[name] = pd.DataFrame(per_seed)
-        row = {"method": name, "runs": len(per_seed), "episodes": len(pd.concat(pooled))}
-        for column in frame:
-            row[f"{column}_mean"] = frame[column].mean()
-            row[f"{column}_std"] = frame[column].std(ddof=0)
-            if column in ROW_METRICS and frame[column].notna().all():
-                estimate = intervals.iqm(frame[column].tolist())
-                row[f"{column}_iqm"], row[f"{column}_low"], row[f"{column}_high"] = (
-                    estimate.point,
-                    estimate.low,
-                    estimate.high,
-                )
-        row["disparity_ratio_median"] = pd.concat(pooled)["disparity_ratio"].median()
-        paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
-        for metric in ("success_rate", "disparity_ratio", "deadlocks"):
-            row[f"paper_{metric}"] = paper.get(metric, float("nan"))
-        rows.append(row)
+        per_seed, pooled = _run_scores(config, name, sumo_out if name == "sumo" else out_name)
+        if per_seed:
+            scores[name] = pd.DataFrame(per_seed)
+            rows.append(_row(config, name, scores[name], pd.concat(pooled)))
     table = pd.DataFrame(rows)
-    # Against SUMO's driver on the same traffic seeds: the difference of the IQMs, over the runs.
-    if "sumo" in scores:
-        for index, name in table["method"].items():
-            if name != "sumo":
-                success = scores[name]["success_rate"].tolist()
-                gap = intervals.difference(success, scores["sumo"]["success_rate"].tolist())
-                table.loc[index, ["success_vs_sumo", "success_vs_sumo_low", "success_vs_sumo_high"]] = (
-                    gap.point,
-                    gap.low,
-                    gap.high,
-                )
+    _versus_sumo(table, scores)
     comparisons = compare_rows(config, scores)
     stem = table_name(config)
     table.to_csv(study.RESULTS / f"{stem}{suffix}.csv", index=False)
@@ -113,6 +66,67 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
     _markdown(table, comparisons, config, study.RESULTS / f"{stem}{suffix}.md", policy, eval_seed)
     table_figure(table, study.RESULTS / f"{stem}{suffix}.png")
     return table
+
+
+def _run_scores(config: dict, name: str, evaluation: str) -> tuple[list[pd.Series], list[pd.DataFrame]]:
+    """A row's complete evaluations: each run's means (with its training's wall time and agent steps)
+    and its episodes."""
+    scenario = study.RESULTS / config["scenario"]
+    per_seed, pooled = [], []
+    for seed in config["seeds"] if name != "sumo" else ["-"]:
+        folder = scenario / name / str(seed) if name != "sumo" else scenario / "sumo"
+        episodes = folder / evaluation / "episodes.csv"
+        if not episodes.exists():
+            continue
+        if not evaluated(folder / evaluation, config["eval_episodes"]):
+            # Being written by another process of the study, or killed: that process tabulates it.
+            print(f"warning: {shown(folder / evaluation)} is short of its episodes: its row leaves it out")
+            continue
+        frame_episodes = pd.read_csv(episodes)
+        means = frame_episodes.reindex(columns=list(ROW_METRICS)).mean()
+        means.update(pd.Series(pooled_fairness(folder / evaluation), dtype=float))
+        pooled.append(frame_episodes)
+        trained = scenario / study.policy_source(config, name) / str(seed) / "progress.csv"
+        if name != "sumo" and trained.exists():
+            last = pd.read_csv(trained).iloc[-1]
+            means["train_wall_s"], means["train_agent_steps"] = last["wall_s"], last["agent_steps"]
+        per_seed.append(means)
+    return per_seed, pooled
+
+
+def _row(config: dict, name: str, frame: pd.DataFrame, episodes: pd.DataFrame) -> dict:
+    """One row of the table: each measure's mean and spread over runs, and the IQM with its interval."""
+    row = {"method": name, "runs": len(frame), "episodes": len(episodes)}
+    for column in frame:
+        row[f"{column}_mean"] = frame[column].mean()
+        row[f"{column}_std"] = frame[column].std(ddof=0)
+        if column in ROW_METRICS and frame[column].notna().all():
+            estimate = intervals.iqm(frame[column].tolist())
+            row[f"{column}_iqm"], row[f"{column}_low"], row[f"{column}_high"] = (
+                estimate.point,
+                estimate.low,
+                estimate.high,
+            )
+    row["disparity_ratio_median"] = episodes["disparity_ratio"].median()
+    paper = config.get("paper", {}).get(name, {})  # the paper's Table 1 is the crossing's alone
+    for metric in ("success_rate", "disparity_ratio", "deadlocks"):
+        row[f"paper_{metric}"] = paper.get(metric, float("nan"))
+    return row
+
+
+def _versus_sumo(table: pd.DataFrame, scores: dict[str, pd.DataFrame]) -> None:
+    """Each row's success against SUMO's driver on the same traffic seeds: the difference of the IQMs,
+    over the runs (columns success_vs_sumo*)."""
+    if "sumo" not in scores:
+        return
+    for index, name in table["method"].items():
+        if name != "sumo":
+            gap = intervals.difference(scores[name]["success_rate"].tolist(), scores["sumo"]["success_rate"].tolist())
+            table.loc[index, ["success_vs_sumo", "success_vs_sumo_low", "success_vs_sumo_high"]] = (
+                gap.point,
+                gap.low,
+                gap.high,
+            )
 
 
 def pooled_fairness(evaluation: Path) -> dict[str, float]:
@@ -283,10 +297,19 @@ def _comparison_lines(comparisons: pd.DataFrame) -> list[str]:
     return lines
 
 
-def regimes_table(configs: tuple[Path, ...] = REGIMES, eval_seed: int | None = None) -> pd.DataFrame:
-    """The regimes' Table 1 side by side, with the paper's crossing figures: experiments/results/
-    table1-regimes{suffix}.{md,png}, from each study's table1*{suffix}.csv (run its study or --eval
-    first); eval_seed: the tables of the evaluations on the seeds from it (None: the studies' own)."""
+# The regimes table's measures: title, column, digits, scale.
+REGIME_METRICS = (
+    ("success (%)", "success_rate", 1, 100),
+    ("persona disparity", "persona_disparity", 2, 1),
+    ("speed disparity", "disparity_ratio", 2, 1),
+    ("standoffs", "standoffs", 2, 1),
+    ("deadlocks", "deadlocks", 2, 1),
+    ("collisions", "collisions", 2, 1),
+)
+
+
+def _regime_tables(configs: tuple[Path, ...], eval_seed: int | None) -> tuple[pd.DataFrame, str]:
+    """Every study's table, one frame (its regime in `scenario`), and the tables' file suffix."""
     frames = []
     suffix = ""
     for path in configs:
@@ -298,23 +321,37 @@ def regimes_table(configs: tuple[Path, ...] = REGIMES, eval_seed: int | None = N
         frame = pd.read_csv(table_file)
         frame["scenario"] = config["scenario"]
         frames.append(frame)
-    table = pd.concat(frames, ignore_index=True)
+    return pd.concat(frames, ignore_index=True), suffix
+
+
+def _regime_cells(row: pd.DataFrame) -> list[str]:
+    """A method's cells in one regime (empty where the regime has no such row)."""
+    if row.empty:
+        return [""] * (len(REGIME_METRICS) + 1)
+    r = row.iloc[0]
+    versus = r.get("success_vs_sumo", float("nan"))
+    versus_cell = (
+        ""
+        if pd.isna(versus)
+        else intervals.Interval(versus, r["success_vs_sumo_low"], r["success_vs_sumo_high"]).cell(100, 2, signed=True)
+    )
+    values = [_cell(r, metric, digits, scale) for _, metric, digits, scale in REGIME_METRICS]
+    return [values[0], versus_cell, *values[1:]]
+
+
+def regimes_table(configs: tuple[Path, ...] = REGIMES, eval_seed: int | None = None) -> pd.DataFrame:
+    """The regimes' Table 1 side by side, with the paper's crossing figures: experiments/results/
+    table1-regimes{suffix}.{md,png}, from each study's table1*{suffix}.csv (run its study or --eval
+    first); eval_seed: the tables of the evaluations on the seeds from it (None: the studies' own)."""
+    table, suffix = _regime_tables(configs, eval_seed)
     policies = " / ".join(dict.fromkeys(POLICIES[protocol_policy(tomllib.loads(path.read_text()))] for path in configs))
     scenarios = list(dict.fromkeys(table["scenario"]))
     methods = list(dict.fromkeys(table["method"]))
     paper = tomllib.loads(configs[0].read_text()).get("paper", {})
-    shown_metrics = (
-        ("success (%)", "success_rate", 1, 100),
-        ("persona disparity", "persona_disparity", 2, 1),
-        ("speed disparity", "disparity_ratio", 2, 1),
-        ("standoffs", "standoffs", 2, 1),
-        ("deadlocks", "deadlocks", 2, 1),
-        ("collisions", "collisions", 2, 1),
-    )
     header = ["method"]
     for scenario in scenarios:
-        header += [f"{scenario}: {title}" for title, *_ in shown_metrics[:1]] + [f"{scenario}: vs SUMO"]
-        header += [f"{scenario}: {title}" for title, *_ in shown_metrics[1:]]
+        header += [f"{scenario}: {title}" for title, *_ in REGIME_METRICS[:1]] + [f"{scenario}: vs SUMO"]
+        header += [f"{scenario}: {title}" for title, *_ in REGIME_METRICS[1:]]
     header += ["paper: success (%)", "paper: disparity", "paper: deadlocks"]
     lines = [
         "# Table 1 in every regime",
@@ -329,21 +366,7 @@ def regimes_table(configs: tuple[Path, ...] = REGIMES, eval_seed: int | None = N
     for method in methods:
         cells = [method]
         for scenario in scenarios:
-            row = table[(table["method"] == method) & (table["scenario"] == scenario)]
-            if row.empty:
-                cells += [""] * (len(shown_metrics) + 1)
-                continue
-            r = row.iloc[0]
-            versus = r.get("success_vs_sumo", float("nan"))
-            versus_cell = (
-                ""
-                if pd.isna(versus)
-                else intervals.Interval(versus, r["success_vs_sumo_low"], r["success_vs_sumo_high"]).cell(
-                    100, 2, signed=True
-                )
-            )
-            values = [_cell(r, metric, digits, scale) for _, metric, digits, scale in shown_metrics]
-            cells += [values[0], versus_cell, *values[1:]]
+            cells += _regime_cells(table[(table["method"] == method) & (table["scenario"] == scenario)])
         figures = paper.get(method, {})
         cells += [
             f"{100 * figures['success_rate']:.2f}" if "success_rate" in figures else "",
