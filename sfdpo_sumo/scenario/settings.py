@@ -257,6 +257,7 @@ SETTINGS_PRESETS: dict[str, dict[str, object]] = {
         "shield_inside_foes": True,
         "shield_permissive_turns": True,
         "shield_red_timing": True,
+        "shield_speed_gain": True,
     },
     "bare": {},
 }
