@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import study
-from figures import regimes_figure, table_figure
+from figures import profiles_figure, regimes_figure, table_figure
 from study import (
     POLICIES,
     REGIMES,
@@ -65,6 +65,7 @@ def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = No
     comparisons.to_csv(study.RESULTS / f"{stem}{suffix}-comparisons.csv", index=False)
     _markdown(table, comparisons, config, study.RESULTS / f"{stem}{suffix}.md", policy, eval_seed)
     table_figure(table, study.RESULTS / f"{stem}{suffix}.png")
+    profiles_figure(scores, study.RESULTS / f"{stem}{suffix}-profiles.png")
     return table
 
 
