@@ -534,3 +534,53 @@ def test_each_movement_reads_its_light_and_when_it_next_switches():
                 assert switch_in[m] == pytest.approx(45.0 - time, abs=1e-6)
     finally:
         env.close()
+
+
+def test_lane_yield_lets_the_av_behind_fall_back_for_two_avs_each_in_the_others_lane():
+    """shield_lane_yield, on a real read of the corridor staged by its arrays: two AVs on J1_J2, one in
+    the left lane turning right (its route goes on from the right lane only), one in the right lane
+    turning left, 14 m apart at 13.9 m/s (too close for SUMO's lane changer, whose lane changes the
+    AVs' commanded speed would not let it make room for). The one behind brakes, the one ahead keeps its
+    action; level, the one further right brakes; out of range, or in a lane it may go on from, neither.
+    Off unless asked for, and refused without the shield."""
+    from dataclasses import replace
+
+    from sfdpo_sumo.env.shield import LANE_YIELD_BRAKING, lane_yield
+    from sfdpo_sumo.errors import UserError
+
+    env = make_env("corridor", safety_shield=True, shield_lane_yield=True)
+    try:
+        observations, _ = env.reset(seed=0)
+        while len(env.agents) < 2:
+            observations, *_ = env.step(constant((1.0, 0.0))({a: observations[a] for a in env.agents}))
+        now = env.step_state
+        decel = env.observer.decel
+    finally:
+        env.close()
+    rows = np.array([now.rows[a] for a in env.agents[:2]])
+    state, view = now.vehicles, now.view
+
+    def staged(pos_right_turner: float, pos_left_turner: float, dist: float = 50.0, right_mask: int = 0b01):
+        road, lane, lane_pos = list(state.road), state.lane_index.copy(), state.lane_pos.copy()
+        mask, speed, entry = view.lane_mask.copy(), state.speed.copy(), view.dist_to_entry.copy()
+        for row, (lane_now, needed, pos) in zip(rows, ((1, right_mask, pos_right_turner), (0, 0b10, pos_left_turner))):
+            road[row], lane[row], lane_pos[row], mask[row], speed[row] = "J1_J2", lane_now, pos, needed, 13.9
+            entry[row] = dist + (pos_left_turner - pos)
+        in_junction, is_av = view.in_junction.copy(), view.is_av.copy()
+        in_junction[rows], is_av[rows] = False, True
+        staged_state = replace(state, road=road, lane_index=lane, lane_pos=lane_pos, speed=speed)
+        staged_view = view._replace(lane_mask=mask, dist_to_entry=entry, in_junction=in_junction, is_av=is_av)
+        acceleration = np.array([1.0, 1.0])
+        braked = lane_yield(acceleration, rows, staged_state, staged_view, LANE_YIELD_BRAKING * decel)
+        return acceleration.tolist(), braked
+
+    brake = -LANE_YIELD_BRAKING * decel
+    assert staged(100.0, 114.0) == ([brake, 1.0], 1)  # the right-turner is behind: it falls back
+    assert staged(114.0, 100.0) == ([1.0, brake], 1)
+    assert staged(100.0, 100.0) == ([1.0, brake], 1)  # level: the one in the right lane
+    assert staged(100.0, 140.0) == ([1.0, 1.0], 0)  # 40 m apart: room for both lane changes
+    assert staged(100.0, 114.0, dist=150.0) == ([1.0, 1.0], 0)  # far from the junction
+    assert staged(100.0, 114.0, right_mask=0b11)[0][0] == 1.0  # its lane goes on: it keeps its action
+    assert load_scenario("corridor", safety_shield=True).settings.shield.lane_yield is False
+    with pytest.raises(UserError, match="shield_lane_yield=true is part of the safety shield"):
+        load_scenario("corridor", shield_lane_yield=True)

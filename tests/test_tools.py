@@ -121,6 +121,7 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
         "shield_permissive_turns": False,
         "shield_red_timing": False,
         "shield_speed_gain": False,
+        "shield_lane_yield": False,
     }
     assert policy.env_options == legacy
     save_checkpoint(

@@ -41,6 +41,14 @@ STOP_LINE_MIN = 0.1  # m: closer to the line than this, braking for it means hol
 SHIELD_STOP_MARGIN = 0.5
 # Share of the AV's acceleration at least, for one clearing the junction after its light changed.
 CLEARING = 0.5
+# lane_yield: within this many m of the junction an AV in a lane its route does not go on from makes
+# room for its lane change; a vehicle in the lane it needs is in the way within ALONGSIDE m plus
+# LANE_YIELD_HEADWAY s at the faster one's speed (SUMO's lane changer wants a safe gap on both
+# sides); the AV falls back at LANE_YIELD_BRAKING of its comfortable deceleration.
+LANE_YIELD_RANGE = 100.0
+ALONGSIDE = 7.5
+LANE_YIELD_HEADWAY = 1.0
+LANE_YIELD_BRAKING = 0.5
 
 
 def av_speed_mode(settings: Settings) -> int:
@@ -137,6 +145,8 @@ class SafetyShield:
             clearing = inside & np.array([a not in self.turning for a in live]) & (acceleration < CLEARING * accel_max)
             acceleration[clearing] = CLEARING * accel_max
             self.interventions += int(clearing.sum())
+        if s.shield.lane_yield:
+            self.interventions += lane_yield(acceleration, rows, state, view, LANE_YIELD_BRAKING * decel)
         # A red or amber light holds an AV that can still stop before it, as a gap too tight does.
         stop = (view.signal_state[rows] >= YELLOW) & ~view.in_junction[rows]
         if s.shield.red_timing:
@@ -174,6 +184,47 @@ class SafetyShield:
                 changes[agent] = base | RIGHT_OF_WAY_BIT if turning else base
                 (self.given_right_of_way.add if turning else self.given_right_of_way.discard)(agent)
         return changes
+
+
+def lane_yield(
+    acceleration: np.ndarray, rows: np.ndarray, state: VehicleState, view: TrafficView, braking: float
+) -> int:
+    """Brake, in place, the AVs (at `rows`) in a lane their route does not go on from, near the
+    junction, with a vehicle beside them in the lane they must change to, too close for a lane change:
+    SUMO's strategic lane change then finds the gap behind it. Of two AVs each in the other's lane, the one behind (on a
+    tie, the one further right) falls back; the other keeps its action. Returns how many it braked."""
+    mask, lane = view.lane_mask[rows], state.lane_index[rows]
+    off_route = (mask > 0) & (((mask >> np.maximum(lane, 0)) & 1) == 0) & ~view.in_junction[rows]
+    off_route &= view.dist_to_entry[rows] < LANE_YIELD_RANGE
+    braked = 0
+    for i in np.flatnonzero(off_route).tolist():
+        r = rows[i]
+        target = _next_lane(int(mask[i]), int(lane[i]))
+        here = np.array([road == state.road[r] for road in state.road])
+        window = ALONGSIDE + LANE_YIELD_HEADWAY * np.maximum(state.speed, state.speed[r])
+        beside = here & (state.lane_index == target) & (np.abs(state.lane_pos - state.lane_pos[r]) < window)
+        for j in np.flatnonzero(beside).tolist():
+            mirror = (
+                view.is_av[j]
+                and not (view.lane_mask[j] >> target) & 1
+                and _next_lane(int(view.lane_mask[j]), target) == lane[i]
+            )
+            ahead = state.lane_pos[r] - state.lane_pos[j]
+            if not mirror or ahead < -1e-6 or (abs(ahead) <= 1e-6 and lane[i] < target):
+                if acceleration[i] > -braking:
+                    acceleration[i] = -braking
+                    braked += 1
+                break
+    return braked
+
+
+def _next_lane(mask: int, lane: int) -> int:
+    """The lane next to `lane` towards the nearest one in `mask` (the lanes the route goes on from)."""
+    below = [k for k in range(lane) if (mask >> k) & 1]
+    above = [k for k in range(lane + 1, mask.bit_length()) if (mask >> k) & 1]
+    if below and (not above or lane - below[-1] <= above[0] - lane):
+        return lane - 1
+    return lane + 1
 
 
 @njit(cache=True)

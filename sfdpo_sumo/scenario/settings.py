@@ -48,6 +48,11 @@ class ShieldSettings:
     # SUMO also changes an AV's lane for speed (laneChangeMode's speed-gain bits), as its own drivers
     # pass a vehicle that stands in a shared lane to turn; the learner's own requests come first.
     speed_gain: bool = False
+    # An AV in a lane from which its route does not go on, near the lane's end, with a vehicle beside
+    # it in the lane it needs, falls back behind that vehicle (as SUMO's drivers slow for a strategic
+    # lane change, which the learner's commanded speed would otherwise override); of two AVs each in
+    # the other's lane, the one behind.
+    lane_yield: bool = False
 
 
 @dataclass
@@ -71,6 +76,7 @@ NESTED_OPTIONS: dict[str, tuple[str, str]] = {
     "shield_permissive_turns": ("shield", "permissive_turns"),
     "shield_red_timing": ("shield", "red_timing"),
     "shield_speed_gain": ("shield", "speed_gain"),
+    "shield_lane_yield": ("shield", "lane_yield"),
     "max_time_in_network": ("time_limit", "fixed"),
     "time_limit_factor": ("time_limit", "factor"),
     "time_limit_margin": ("time_limit", "margin"),
@@ -168,7 +174,7 @@ class Settings:
         if self.red_light_cost > 1:
             raise UserError(f"option red_light_cost={self.red_light_cost!r} must be a number from 0 to 1")
         parts = ("shield_inside_foes", "shield_coordination", "shield_permissive_turns", "shield_red_timing")
-        for part in (*parts, "shield_speed_gain"):
+        for part in (*parts, "shield_speed_gain", "shield_lane_yield"):
             if self.option(part) and not self.shield.enabled:
                 raise UserError(f"option {part}=true is part of the safety shield; set safety_shield=true too")
         if not _is_number(self.collision_penalty) or not self.collision_penalty > 2.5:
@@ -212,6 +218,7 @@ SWITCHES = (
     "shield_permissive_turns",
     "shield_red_timing",
     "shield_speed_gain",
+    "shield_lane_yield",
     "conflict_zones",
 )
 
@@ -244,6 +251,7 @@ PINNED_SETTINGS: dict[str, object] = {
     "shield_permissive_turns": False,
     "shield_red_timing": False,
     "shield_speed_gain": False,
+    "shield_lane_yield": False,
 }
 
 
