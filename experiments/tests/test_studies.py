@@ -13,10 +13,17 @@ import pandas as pd
 import pytest
 
 from sfdpo_sumo.algos import make_algorithm
+from sfdpo_sumo.scenario import SETTINGS_PRESETS
 
 REPO = Path(__file__).resolve().parents[2]
 OBS_DIM, F, M = 10, 6, 4
 METHODS = ("ippo", "copo", "sfdpo")
+# Committed policies the runner's tests evaluate: a crossing policy trained with the shield (the
+# networks table's) and Table 1 v8's bare SFDPO runs on the crossing (seeds 0 and 1).
+SHIELDED_POLICY = REPO / "experiments" / "results" / "networks" / "crossing"
+BARE_RUNS = REPO / "experiments" / "results" / "crossing" / "sfdpo"
+# The evaluation settings that switch the "shield" preset's shield off (its conflict zones stay).
+SHIELD_OFF = {key: False for key in SETTINGS_PRESETS["shield"] if key != "conflict_zones"}
 
 
 def load_script(path: Path, name: str):
@@ -196,18 +203,17 @@ def test_table1_will_not_table_a_committed_run_of_another_protocol(tmp_path: Pat
     trained with what this study would train it with (the study's shared [algo_config] included)."""
     import shutil
 
-    committed = REPO / "experiments" / "results" / "crossing" / "ippo" / "0"
-    folder = tmp_path / "crossing" / "ippo" / "0"
+    folder = tmp_path / "crossing" / "sfdpo" / "0"
     folder.mkdir(parents=True)
-    shutil.copy(committed / "final_policy.pt", folder)
+    shutil.copy(BARE_RUNS / "0" / "final_policy.pt", folder)
     monkeypatch.setattr(table1_study, "RESULTS", tmp_path)
     config = table1.tomllib.loads((REPO / "experiments" / "table1" / "config.toml").read_text())
     config["seeds"] = [0]
-    method = config["methods"]["ippo"]
-    table1.train_run(config, "ippo", method, 0)  # Table 1's own: committed, skipped
+    method = config["methods"]["sfdpo"]
+    table1.train_run(config, "sfdpo", method, 0)  # Table 1's own: committed, skipped
     config["algo_config"] = {"epochs": 4}  # a study that gives every method 4 passes
     with pytest.raises(SystemExit, match="other settings than this study's"):
-        table1.train_run(config, "ippo", method, 0)
+        table1.train_run(config, "sfdpo", method, 0)
 
 
 def test_table1_names_follow_its_policy() -> None:
@@ -235,7 +241,7 @@ def test_table1_names_follow_its_policy() -> None:
 
 
 def _shield_study(eval_episodes: int) -> dict:
-    """A Table 1 study of the crossing's ippo-shield runs 0 and 1 (committed), final policies."""
+    """A Table 1 study of two runs of a committed shielded policy (SHIELDED_POLICY), final policies."""
     return {
         "scenario": "crossing",
         "eval_episodes": eval_episodes,
@@ -259,7 +265,7 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
     as one at a time, SUMO's driver's included, and the table names the policy it shows."""
     import shutil
 
-    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    committed = SHIELDED_POLICY
     config = _shield_study(eval_episodes=2)
     frames = {}
     for jobs in (1, 2):
@@ -285,10 +291,10 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
 
 def _committed_policy_as(methods: dict, tmp_path: Path, monkeypatch) -> tuple[dict, Path]:
     """A one-seed, one-episode shield study whose `methods` each hold a copy of the committed
-    ippo-shield seed-0 final policy, its results and run folders under tmp_path."""
+    shielded policy (SHIELDED_POLICY), its results and run folders under tmp_path."""
     import shutil
 
-    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    committed = SHIELDED_POLICY
     config = _shield_study(eval_episodes=1)
     config["methods"], config["seeds"] = methods, [0]
     results = tmp_path / "results"
@@ -318,7 +324,7 @@ def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, mo
     import subprocess
     import sys
 
-    committed = REPO / "experiments" / "results" / "crossing" / "ippo-shield" / "0"
+    committed = SHIELDED_POLICY
     config = _shield_study(eval_episodes=1)
     results = tmp_path / "results"
     for seed in config["seeds"]:
@@ -348,12 +354,11 @@ def test_table1_leaves_out_an_evaluation_short_of_its_episodes(tmp_path: Path, m
     """An evaluation another process is still writing (or one killed) is not tabled as if whole."""
     import shutil
 
-    committed = REPO / "experiments" / "results" / "crossing"
     config = _shield_study(eval_episodes=100)
     results = tmp_path / "results"
-    for seed in config["seeds"]:
-        shutil.copytree(committed / "ippo-shield" / str(seed), results / "crossing" / "ippo-shield" / str(seed))
-    shutil.copytree(committed / "sumo", results / "crossing" / "sumo")
+    for seed in config["seeds"]:  # v8's bare runs with their evaluations, under the study's row name
+        shutil.copytree(BARE_RUNS / str(seed), results / "crossing" / "ippo-shield" / str(seed))
+    shutil.copytree(BARE_RUNS.parent / "sumo", results / "crossing" / "sumo")
     short = results / "crossing" / "ippo-shield" / "1" / "eval-final" / "episodes.csv"
     pd.read_csv(short).head(40).to_csv(short, index=False)
     monkeypatch.setattr(table1_study, "RESULTS", results)
@@ -366,7 +371,7 @@ def test_table1_evaluates_with_a_methods_eval_options(tmp_path: Path, monkeypatc
     without it, its own settings otherwise."""
     import json
 
-    off = {"safety_shield": False, "shield_inside_foes": False}
+    off = SHIELD_OFF
     methods = {"taught": {"algo": "ippo", "eval_options": off}, "shielded": {"algo": "ippo"}}
     config, results = _committed_policy_as(methods, tmp_path, monkeypatch)
     table1.evaluate_all(config, 5000, "final")
@@ -416,7 +421,7 @@ def test_table1_control_row_evaluates_another_rows_policy_and_tables_intervals(t
     eval_options, into its own folder; the table shows IQMs with intervals and the comparisons."""
     import json
 
-    off = {"safety_shield": False, "shield_inside_foes": False}
+    off = SHIELD_OFF
     methods = {"ippo-shield": {"algo": "ippo"}}
     config, results = _committed_policy_as(methods, tmp_path, monkeypatch)
     config["methods"]["control"] = {"algo": "ippo", "policy_of": "ippo-shield", "eval_options": off}
