@@ -190,32 +190,36 @@ def lane_yield(
     acceleration: np.ndarray, rows: np.ndarray, state: VehicleState, view: TrafficView, braking: float
 ) -> int:
     """Brake, in place, the AVs (at `rows`) in a lane their route does not go on from, near the
-    junction, with a vehicle beside them in the lane they must change to, too close for a lane change:
-    SUMO's strategic lane change then finds the gap behind it. Of two AVs each in the other's lane, the one behind (on a
-    tie, the one further right) falls back; the other keeps its action. Returns how many it braked."""
+    junction, with a vehicle in the lane they must change to too close for a lane change: SUMO's
+    strategic lane change then finds the gap behind it. Of two AVs each in the other's lane, the one
+    behind (on a tie, the one further right) falls back, the other keeps its action. Returns how many
+    it braked."""
     mask, lane = view.lane_mask[rows], state.lane_index[rows]
     off_route = (mask > 0) & (((mask >> np.maximum(lane, 0)) & 1) == 0) & ~view.in_junction[rows]
     off_route &= view.dist_to_entry[rows] < LANE_YIELD_RANGE
     braked = 0
     for i in np.flatnonzero(off_route).tolist():
-        r = rows[i]
-        target = _next_lane(int(mask[i]), int(lane[i]))
+        r, own_lane = rows[i], int(lane[i])
+        target = _next_lane(int(mask[i]), own_lane)
         here = np.array([road == state.road[r] for road in state.road])
         window = ALONGSIDE + LANE_YIELD_HEADWAY * np.maximum(state.speed, state.speed[r])
-        beside = here & (state.lane_index == target) & (np.abs(state.lane_pos - state.lane_pos[r]) < window)
-        for j in np.flatnonzero(beside).tolist():
-            mirror = (
-                view.is_av[j]
-                and not (view.lane_mask[j] >> target) & 1
-                and _next_lane(int(view.lane_mask[j]), target) == lane[i]
-            )
-            ahead = state.lane_pos[r] - state.lane_pos[j]
-            if not mirror or ahead < -1e-6 or (abs(ahead) <= 1e-6 and lane[i] < target):
-                if acceleration[i] > -braking:
-                    acceleration[i] = -braking
-                    braked += 1
-                break
+        in_the_way = here & (state.lane_index == target) & (np.abs(state.lane_pos - state.lane_pos[r]) < window)
+        others = np.flatnonzero(in_the_way).tolist()
+        if any(_falls_back_for(r, j, own_lane, target, state, view) for j in others) and acceleration[i] > -braking:
+            acceleration[i] = -braking
+            braked += 1
     return braked
+
+
+def _falls_back_for(r: int, j: int, own_lane: int, target: int, state: VehicleState, view: TrafficView) -> bool:
+    """Whether the AV at row r, in `own_lane` and needing `target`, makes room for the vehicle at row j
+    in `target`: always, but for an AV that needs r's lane as r needs j's, only where r is behind it
+    (level: where r is the one further right)."""
+    mask = int(view.lane_mask[j])
+    if not (view.is_av[j] and not (mask >> target) & 1 and _next_lane(mask, target) == own_lane):
+        return True  # an HV, or an AV that may go on where it is: only r can make room
+    ahead = state.lane_pos[r] - state.lane_pos[j]
+    return bool(ahead < -1e-6 or (abs(ahead) <= 1e-6 and own_lane < target))
 
 
 def _next_lane(mask: int, lane: int) -> int:
