@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sfdpo_sumo.metrics import intervals
 from sfdpo_sumo.metrics.manifest import write_manifest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # experiments/: the seed sets
@@ -35,7 +36,6 @@ REPO = HERE.parents[1]
 RESULTS = REPO / "experiments" / "results"
 RUNS = REPO / "runs" / "networks"
 KEPT = ("vehicles.csv.gz", "junctions.csv.gz", "collisions.csv.gz", "evaluation.json", "episodes.csv")
-BOOTSTRAP = 2000  # resamples for the 95 % intervals
 # Per-episode measures of the table, with how each reads.
 MEASURES = {
     "success_rate": "success %",
@@ -121,19 +121,10 @@ def mixed(config: dict) -> None:
         evaluate(config, by_name[name], into / name, into / "final_policy.pt")
 
 
-def interval(values: np.ndarray, rng: np.random.Generator) -> tuple[float, float, float]:
-    """Mean and 95 % percentile-bootstrap interval over episodes."""
-    values = values[np.isfinite(values)]
-    if not values.size:
-        return (float("nan"),) * 3
-    means = rng.choice(values, (BOOTSTRAP, values.size)).mean(axis=1)
-    return float(values.mean()), float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
-
-
 def success_gap(policy: pd.DataFrame, sumo: pd.DataFrame, rng: np.random.Generator) -> tuple[float, float, float]:
     """Policy minus SUMO's success (points), paired by traffic seed, with its 95 % bootstrap interval."""
     paired = policy.set_index("seed")["success_rate"].sub(sumo.set_index("seed")["success_rate"]).dropna()
-    return interval(100.0 * paired.to_numpy(), rng)
+    return intervals.over_episodes(100.0 * paired.to_numpy(), rng)
 
 
 TRAINING_MINUTES = 15.0  # the target's limit for one network's training on this 2-core machine
@@ -158,7 +149,7 @@ def table_row(
     cells.append(f"{minutes:.1f}" if run else "")
     for key in MEASURES:
         values = frame[key].to_numpy(dtype=float) * (100.0 if key == "success_rate" else 1.0)
-        mean, low, high = interval(values, rng)
+        mean, low, high = intervals.over_episodes(values, rng)
         row[key], row[f"{key}_low"], row[f"{key}_high"] = mean, low, high
         cells.append(f"{mean:.1f}" if key in ("success_rate", "throughput_veh_h") else f"{mean:.2f}")
     gap_text = target = ""

@@ -13,18 +13,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sfdpo_sumo.metrics import intervals
+
 MEASURES = ("success_rate", "collisions", "timeouts", "deadlocks", "red_light_violations", "mean_time_loss_av")
-BOOTSTRAP = 2000
 
 
 def paired_difference(first: pd.DataFrame, second: pd.DataFrame, measure: str) -> tuple[float, float, float]:
     """first - second on their common seeds: the mean and its 95 % bootstrap interval."""
     difference = (first.set_index("seed")[measure] - second.set_index("seed")[measure]).dropna().to_numpy()
-    if not difference.size:
-        return (float("nan"),) * 3
-    rng = np.random.default_rng(0)
-    means = rng.choice(difference, (BOOTSTRAP, difference.size)).mean(axis=1)
-    return float(difference.mean()), float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+    return intervals.over_episodes(difference, np.random.default_rng(0))
 
 
 def main() -> None:

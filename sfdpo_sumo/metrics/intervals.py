@@ -114,3 +114,15 @@ def performance_profile(scores: dict[str, Sequence[float]], thresholds: np.ndarr
         low, high = np.percentile(above, [tail, 100 - tail], axis=0)
         profiles[name] = np.vstack([library.score_distributions(runs, thresholds), low, high])
     return profiles
+
+
+def over_episodes(values: np.ndarray, rng: np.random.Generator) -> tuple[float, float, float]:
+    """The mean of per-episode values (a paired difference, or one run's measure) and its 95 %
+    percentile-bootstrap interval over the episodes: the convention where an arm has one run.
+    Non-finite values are left out; `rng` is the caller's, so a table's draws follow one seed."""
+    values = values[np.isfinite(values)]
+    if not values.size:
+        return (float("nan"),) * 3
+    means = rng.choice(values, (REPS, values.size)).mean(axis=1)
+    tail = 100 * (1 - CONFIDENCE) / 2
+    return float(values.mean()), float(np.percentile(means, tail)), float(np.percentile(means, 100 - tail))
