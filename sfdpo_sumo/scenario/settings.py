@@ -266,6 +266,7 @@ SETTINGS_PRESETS: dict[str, dict[str, object]] = {
         "shield_permissive_turns": True,
         "shield_red_timing": True,
         "shield_speed_gain": True,
+        "shield_lane_yield": True,
     },
     "bare": {},
 }
