@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import subprocess
 import sys
 from pathlib import Path
@@ -24,6 +26,18 @@ def cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "sfdpo_sumo", *args], capture_output=True, text=True, cwd=cwd, timeout=600
     )
+
+
+def cli_in_process(*args: str) -> subprocess.CompletedProcess:
+    """`cli` without a fresh interpreter (whose imports cost about 4 s a call): the same `main`, its
+    exit code, stdout and stderr. For commands that start no worker processes (evaluate, report,
+    compare, replay) in tests not about the process boundary; a test of an error's one line uses `cli`."""
+    from sfdpo_sumo.cli import main
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr), contextlib.chdir(REPO):
+        code = main(list(args))
+    return subprocess.CompletedProcess(list(args), code, stdout.getvalue(), stderr.getvalue())
 
 
 @pytest.fixture

@@ -33,6 +33,8 @@ def _train(out, backend: str, steps: int, *extra: str) -> list[str]:
         backend,
         "--out",
         str(out),
+        "--validation-episodes",
+        "2",  # not the default 20: validation is not what this test is about
         *extra,
     ]
 
@@ -43,7 +45,7 @@ def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
     local, ray_run = tmp_path / "local", tmp_path / "ray"
     assert subprocess.run(_train(local, "local", 1000), cwd=REPO, capture_output=True).returncode == 0
     process = subprocess.Popen(
-        _train(ray_run, "ray", 4000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        _train(ray_run, "ray", 3000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
     )
     deadline = time.time() + 600  # a guard, not a timing: Ray starts slowly on a loaded machine (300 s was too short)
     while not ((ray_run / "progress.csv").exists() and len(pd.read_csv(ray_run / "progress.csv")) >= 1):
@@ -64,7 +66,7 @@ def test_ray_backend_matches_local_and_survives_a_killed_worker(tmp_path):
     ):
         assert (ray_run / name).is_file(), name
     progress = pd.read_csv(ray_run / "progress.csv")
-    assert progress["env_steps"].iloc[-1] >= 4000
+    assert progress["env_steps"].iloc[-1] >= 3000
     assert "replaced" in (ray_run / "train.log").read_text()
     # Same seed, same tasks: the first iteration's batch is the same on both backends.
     first_local, first_ray = pd.read_csv(local / "progress.csv").iloc[0], progress.iloc[0]

@@ -7,7 +7,7 @@ import os
 import matplotlib.image
 import pandas as pd
 import pytest
-from conftest import cli
+from conftest import cli, cli_in_process
 
 
 def _not_empty(path) -> None:
@@ -20,7 +20,7 @@ def _not_empty(path) -> None:
 def test_report_compare_and_replay(tmp_path):
     sumo, random = tmp_path / "sumo", tmp_path / "random"
     for policy, folder in (("sumo", sumo), ("random", random)):
-        done = cli(
+        done = cli_in_process(
             "evaluate", "--policy", policy, "--episodes", "2", "--seed", "7", "--sumo-outputs", "--out", str(folder)
         )
         assert done.returncode == 0, done.stderr[-1500:]
@@ -36,13 +36,15 @@ def test_report_compare_and_replay(tmp_path):
             "1",
             "--steps-per-iteration",
             "300",
+            "--validation-episodes",
+            "2",
             "--out",
             str(run),
         ).returncode
         == 0
     )
     assert (
-        cli(
+        cli_in_process(
             "evaluate",
             "--checkpoint",
             str(run / "checkpoints" / "latest.pt"),
@@ -54,7 +56,7 @@ def test_report_compare_and_replay(tmp_path):
         == 0
     )
 
-    done = cli("report", str(random))
+    done = cli_in_process("report", str(random))
     assert done.returncode == 0, done.stderr[-1500:]
     for picture in ("paper_metrics.png", "speed_travel_time.png", "time_space.png", "conflict_map.png"):
         _not_empty(random / "report" / picture)
@@ -62,7 +64,7 @@ def test_report_compare_and_replay(tmp_path):
     assert "conflict_map.png" in markdown and "| random |" in markdown
     assert "| collisions / episode | timeouts / episode |" in markdown  # apart, in every summary
 
-    done = cli("report", str(run))
+    done = cli_in_process("report", str(run))
     assert done.returncode == 0, done.stderr[-1500:]
     _not_empty(run / "report" / "learning_curves.png")
     _not_empty(run / "report" / "paper_metrics.png")
@@ -71,19 +73,19 @@ def test_report_compare_and_replay(tmp_path):
     for name in ("seed0", "seed1"):
         (runs / name).mkdir(parents=True)
         (runs / name / "progress.csv").write_text((run / "progress.csv").read_text())
-    assert cli("report", str(runs)).returncode == 0
+    assert cli_in_process("report", str(runs)).returncode == 0
     _not_empty(runs / "report" / "learning_curves.png")
 
-    done = cli("compare", str(sumo), str(random), "--out", str(tmp_path / "compare"))
+    done = cli_in_process("compare", str(sumo), str(random), "--out", str(tmp_path / "compare"))
     assert done.returncode == 0, done.stderr[-1500:]
     table = pd.read_csv(tmp_path / "compare" / "comparison.csv")
     assert list(table["policy"]) == ["sumo", "random"] and (table["episodes"] == 2).all()
     _not_empty(tmp_path / "compare" / "comparison.png")
 
-    done = cli("replay", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--seed", "7")
+    done = cli_in_process("replay", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--seed", "7")
     assert done.returncode == 0 and "success_rate=" in done.stdout, done.stderr[-1500:]
     if not os.environ.get("DISPLAY"):
-        done = cli("replay", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--gui")
+        done = cli_in_process("replay", "--checkpoint", str(run / "checkpoints" / "latest.pt"), "--gui")
         assert done.returncode == 2 and "no display" in done.stderr
 
 

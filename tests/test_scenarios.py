@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import cli, constant, crossing_copy, episode_metrics_of
+from conftest import cli, cli_in_process, constant, crossing_copy, episode_metrics_of
 from test_cli import _one_line_error
 
 from sfdpo_sumo import make_env
@@ -98,6 +98,8 @@ def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
         "1",
         "--steps-per-iteration",
         "400",
+        "--validation-episodes",
+        "2",
         "--out",
         str(out),
     )
@@ -106,7 +108,9 @@ def test_shipped_scenario_trains_and_evaluates(tmp_path, scenario):
         (["--checkpoint", str(out / "checkpoints" / "latest.pt")], "learned"),
         (["--policy", "sumo"], "sumo"),
     ):
-        done = cli("evaluate", *policy_args, "--scenario", scenario, "--episodes", "1", "--out", str(tmp_path / folder))
+        done = cli_in_process(
+            "evaluate", *policy_args, "--scenario", scenario, "--episodes", "1", "--out", str(tmp_path / folder)
+        )
         assert done.returncode == 0, done.stderr[-1500:]
         vehicles = pd.read_csv(tmp_path / folder / "vehicles.csv")
         assert set(vehicles["kind"]) == {"av", "hv"}
@@ -133,12 +137,16 @@ def test_bare_network_from_outside_trains_2000_steps_and_evaluates(tmp_path, mak
         "2",
         "--steps-per-iteration",
         "1000",
+        "--validation-episodes",
+        "2",
         "--out",
         str(out),
     )
     assert done.returncode == 0, done.stderr[-1500:]
     assert pd.read_csv(out / "progress.csv")["env_steps"].iloc[-1] >= 2000
-    done = cli("evaluate", "--policy", "sumo", "--scenario", net, "--episodes", "2", "--out", str(tmp_path / "eval"))
+    done = cli_in_process(
+        "evaluate", "--policy", "sumo", "--scenario", net, "--episodes", "2", "--out", str(tmp_path / "eval")
+    )
     assert done.returncode == 0, done.stderr[-1500:]
     episodes = pd.read_csv(tmp_path / "eval" / "episodes.csv")
     assert (episodes["n_av"] > 0).all() and (episodes["n_hv"] > 0).all()
@@ -382,7 +390,7 @@ def test_add_an_intersection_as_the_readme_says(tmp_path):
     )
     assert cli("networks", str(folder)).returncode == 0
     (folder / "crossing.rou.xml").unlink()
-    done = cli(
+    done = cli_in_process(
         "evaluate", "--policy", "sumo", "--scenario", str(folder), "--episodes", "1", "--out", str(tmp_path / "eval")
     )
     assert done.returncode == 0, done.stderr[-1500:]
@@ -568,8 +576,13 @@ def test_lane_yield_lets_the_av_behind_fall_back_for_two_avs_each_in_the_others_
             entry[row] = dist + (pos_left_turner - pos)
         in_junction, is_av = view.in_junction.copy(), view.is_av.copy()
         in_junction[rows], is_av[rows] = False, True
+        # The view's road codes follow: J1_J2's code where a vehicle is on it, else one no road has.
+        road_code, on_it = view.road_code.copy(), view.road_code[np.array(state.road) == "J1_J2"]
+        road_code[rows] = on_it[0] if len(on_it) else view.road_code.max() + 1
         staged_state = replace(state, road=road, lane_index=lane, lane_pos=lane_pos, speed=speed)
-        staged_view = view._replace(lane_mask=mask, dist_to_entry=entry, in_junction=in_junction, is_av=is_av)
+        staged_view = view._replace(
+            road_code=road_code, lane_mask=mask, dist_to_entry=entry, in_junction=in_junction, is_av=is_av
+        )
         acceleration = np.array([1.0, 1.0])
         braked = lane_yield(acceleration, rows, staged_state, staged_view, LANE_YIELD_BRAKING * decel)
         return acceleration.tolist(), braked

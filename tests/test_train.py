@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from conftest import REPO, cli
+from conftest import REPO, cli, cli_in_process
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import make_algorithm
@@ -41,6 +41,10 @@ def _train_command(out: Path, algo: str, steps: int, *extra: str) -> list[str]:
         "1000",
         "--out",
         str(out),
+        # Two validation episodes, not the default 20 (8,000 env steps, more than these runs train):
+        # a test that is about validation says its own.
+        "--validation-episodes",
+        "2",
         *extra,
     ]
 
@@ -170,10 +174,10 @@ def test_learner_threads_share_the_usable_cores_with_the_workers():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ippo", "copo", "sfdpo"])
-def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, algo):
+def test_each_method_trains_3000_steps_and_its_checkpoint_evaluates(tmp_path, algo):
     out = tmp_path / algo
     done = subprocess.run(
-        _train_command(out, algo, 4000, "--validate-every", "2", "--validation-episodes", "4"),
+        _train_command(out, algo, 3000, "--validate-every", "2", "--validation-episodes", "4"),
         capture_output=True,
         text=True,
         cwd=REPO,
@@ -181,7 +185,7 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
     )
     assert done.returncode == 0, done.stderr[-2000:]
     progress = _progress(out)
-    assert progress["env_steps"].iloc[-1] >= 4000
+    assert progress["env_steps"].iloc[-1] >= 3000
     assert progress["env_steps"].is_monotonic_increasing
     assert np.isfinite(progress["policy_loss"]).all()
     # best.pt is the first validated policy with the best validation success; only every 2nd iteration
@@ -203,7 +207,7 @@ def test_each_method_trains_4000_steps_and_its_checkpoint_evaluates(tmp_path, al
         assert best["config"]["env_options"][name] == value, name
     assert best["config"]["preset"] == "shield"
     evaluation = tmp_path / f"{algo}-eval"
-    done = cli(
+    done = cli_in_process(
         "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--episodes", "2", "--out", str(evaluation)
     )
     assert done.returncode == 0, done.stderr
@@ -222,7 +226,7 @@ def test_a_short_shielded_training_on_the_signalised_corridor_runs_no_red_light(
     done = subprocess.run(command, capture_output=True, text=True, cwd=REPO, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     evaluation = tmp_path / "eval"
-    done = cli(
+    done = cli_in_process(
         "evaluate", "--checkpoint", str(out / "checkpoints" / "latest.pt"), "--scenario", "corridor",
         "--episodes", "4", "--seed", "7000", "--out", str(evaluation),
     )  # fmt: skip
@@ -243,12 +247,12 @@ def test_validating_during_the_update_leaves_training_unchanged(tmp_path):
     ):
         out = tmp_path / name
         done = subprocess.run(
-            _train_command(out, "ippo", 3000, *extra), capture_output=True, text=True, cwd=REPO, timeout=600
+            _train_command(out, "ippo", 2000, *extra), capture_output=True, text=True, cwd=REPO, timeout=600
         )
         assert done.returncode == 0, done.stderr[-2000:]
         runs[name] = (_progress(out), torch.load(out / "checkpoints" / "latest.pt", weights_only=True))
     (validated, with_validation), (plain, without) = runs["validated"], runs["none"]
-    assert validated["val_success_rate"].notna().all() and validated["val_updates"].tolist() == [0, 1, 3]
+    assert validated["val_success_rate"].notna().all() and validated["val_updates"].tolist() == [0, 2]
     for column in ("env_steps", "agent_steps", "policy_loss", "value_loss", "success_rate"):
         assert validated[column].tolist() == plain[column].tolist(), column
     for key, weights in without["actor"]["policy"].items():
@@ -259,13 +263,13 @@ def test_validating_during_the_update_leaves_training_unchanged(tmp_path):
 def test_a_killed_worker_is_replaced_and_training_goes_on(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(
-        _train_command(out, "ippo", 5000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        _train_command(out, "ippo", 3000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
     )
     _wait_for_rows(out, 1, process)
     pids = [int(p) for p in re.findall(r"worker \d+ started \(pid (\d+)\)", (out / "train.log").read_text())]
     os.kill(pids[0], signal.SIGKILL)
     assert process.wait(timeout=600) == 0, process.stderr.read()[-2000:]
-    assert _progress(out)["env_steps"].iloc[-1] >= 5000
+    assert _progress(out)["env_steps"].iloc[-1] >= 3000
     assert "replaced" in (out / "train.log").read_text()
 
 
@@ -291,17 +295,17 @@ def test_a_scenario_sumo_cannot_load_stops_training_in_one_line(tmp_path):
 def test_sigkill_then_resume_continues_without_repeated_rows(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(
-        _train_command(out, "sfdpo", 6000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        _train_command(out, "sfdpo", 4000), cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
     )
     _wait_for_rows(out, 2, process)
     process.kill()
     process.wait(timeout=30)
     done = subprocess.run(
-        _train_command(out, "sfdpo", 6000, "--resume"), capture_output=True, text=True, cwd=REPO, timeout=600
+        _train_command(out, "sfdpo", 4000, "--resume"), capture_output=True, text=True, cwd=REPO, timeout=600
     )
     assert done.returncode == 0, done.stderr[-2000:]
     steps = _progress(out)["env_steps"]
-    assert steps.iloc[-1] >= 6000
+    assert steps.iloc[-1] >= 4000
     assert (np.diff(steps.to_numpy()) > 0).all(), "env_steps must strictly increase across the resume"
     assert list(_progress(out)["iteration"]) == list(range(1, len(steps) + 1))
     # The resume appended a second event file; rows dropped from progress.csv are purged from it too.

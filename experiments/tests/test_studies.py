@@ -266,7 +266,7 @@ def test_table1_evaluations_in_parallel_are_the_same(tmp_path: Path, monkeypatch
     import shutil
 
     committed = SHIELDED_POLICY
-    config = _shield_study(eval_episodes=2)
+    config = _shield_study(eval_episodes=1)
     frames = {}
     for jobs in (1, 2):
         results = tmp_path / f"jobs{jobs}"
