@@ -201,7 +201,7 @@ def lane_yield(
     for i in np.flatnonzero(off_route).tolist():
         r, own_lane = rows[i], int(lane[i])
         target = _next_lane(int(mask[i]), own_lane)
-        here = np.array([road == state.road[r] for road in state.road])
+        here = view.road_code == view.road_code[r]  # the same edge (or internal lane) this step
         window = ALONGSIDE + LANE_YIELD_HEADWAY * np.maximum(state.speed, state.speed[r])
         in_the_way = here & (state.lane_index == target) & (np.abs(state.lane_pos - state.lane_pos[r]) < window)
         others = np.flatnonzero(in_the_way).tolist()

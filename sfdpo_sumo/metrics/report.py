@@ -68,7 +68,7 @@ def distributions(vehicles: pd.DataFrame, out: Path) -> Path:
     axes[0].set(title="mean speed per vehicle", xlabel="m/s", ylabel="vehicles")
     axes[1].set(title="travel time of arrived vehicles", xlabel="s", ylabel="vehicles")
     for axis in axes:
-        axis.legend()
+        axis.legend(loc="upper right")  # a fixed corner: matplotlib's "best" search is slow over many bars
         axis.grid(alpha=0.3)
     figure.tight_layout()
     path = out / "speed_travel_time.png"
