@@ -47,14 +47,16 @@ def evaluate_all(
     jobs: int = 1,
     methods: list[str] | None = None,
     seeds: list[int] | None = None,
-) -> None:
+) -> list[Path]:
     """Every committed `policy` file (of `methods` and `seeds` only, if given) and SUMO's driver on the
     held-out seeds (skip_evaluated: only what has no evaluation yet), `jobs` evaluations at a time: each
     is one process with its own SUMO, and its results depend on its seeds alone, not on what runs
-    beside it."""
+    beside it. Returns the folders this process evaluated."""
     commands = evaluation_commands(config, eval_seed, policy, methods, seeds)
     if skip_evaluated:
         commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]
+
+    ran: list[Path] = []
 
     def claimed(command: list[str], runner: Callable[[list[str]], Any]) -> Any:
         """Run one evaluation unless another process of the study is running it (None then)."""
@@ -66,20 +68,23 @@ def evaluate_all(
         try:
             if skip_evaluated and evaluated(out, config["eval_episodes"]):
                 return None  # it finished while this process waited
-            return runner(command)
+            result = runner(command)
+            ran.append(out)
+            return result
         finally:
             release(lock)
 
     if jobs <= 1:
         for command in commands:
             claimed(command, lambda c: sh(*c))
-        return
+        return ran
     # In parallel the evaluations' progress bars would interleave: one line per finished one instead.
     run_parallel(
         commands,
         jobs,
         lambda c: claimed(c, lambda c: subprocess.run(cli(*c), cwd=REPO, capture_output=True, text=True)),
     )
+    return ran
 
 
 def evaluation_commands(

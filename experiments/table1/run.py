@@ -266,7 +266,7 @@ def main() -> None:
             for seed in args.seeds or config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
     if not args.tabulate:
-        evaluate_all(
+        evaluated_here = evaluate_all(
             config,
             eval_seed,
             policy,
@@ -275,6 +275,10 @@ def main() -> None:
             methods=args.methods if args.eval else None,
             seeds=args.seeds if args.eval else None,
         )
+        for out in evaluated_here if args.commit else ():  # control rows and SUMO's driver: no run commits them
+            if subprocess.run(["git", "status", "--porcelain", "--", str(out)], cwd=REPO, capture_output=True).stdout:
+                where = out.relative_to(study.RESULTS / config["scenario"])
+                commit_folder(out, f"Table 1 ({config['scenario']}): {where} evaluated")
     table = tabulate(config, policy, eval_seed)
     write_manifest(study.RESULTS, study.RESULTS / "manifest.csv")  # every committed run's settings and files, hashed
     print(

@@ -340,13 +340,14 @@ def test_table1_leaves_a_run_that_another_process_holds_to_it(tmp_path: Path, mo
         training.write_text(str(other.pid))
         evaluating = results / "crossing" / "ippo-shield" / "1" / "eval-final.lock"  # seed 1: it evaluates it
         evaluating.write_text(str(other.pid))
-        table1.evaluate_all(config, 5000, "final", skip_evaluated=True)
+        evaluated_here = table1.evaluate_all(config, 5000, "final", skip_evaluated=True)
     finally:
         other.kill()
         other.wait()
     assert not (results / "crossing" / "ippo-shield" / "0" / "eval-final").exists()
     assert not (results / "crossing" / "ippo-shield" / "1" / "eval-final").exists()
     assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
+    assert evaluated_here == [results / "crossing" / "sumo" / "eval"]  # what `--commit` commits
     assert evaluating.read_text() == str(other.pid), "another process's claim stays as it was"
 
 
