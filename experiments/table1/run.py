@@ -287,4 +287,11 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:  # the trainer has saved its checkpoint by now
+        print(
+            "interrupted: run the same command again to go on (committed runs are skipped, one in training resumes)",
+            file=sys.stderr,
+        )
+        sys.exit(130)
