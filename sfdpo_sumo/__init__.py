@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -11,6 +12,10 @@ if TYPE_CHECKING:
     from sfdpo_sumo.env.driving_env import SumoDrivingEnv
 
 configure_numba_cache()  # before anything imports numba
+# Idle OpenMP threads sleep instead of spinning: where the cores are shared (an evaluation beside a
+# training run, two evaluations side by side) spinning made torch's forward passes about 4 times
+# slower. The thread count, and so every result, stays as it was. OpenMP reads it when torch loads.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 __version__ = "0.1.0"
 
