@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 
 from sfdpo_sumo import make_env
 from sfdpo_sumo.algos import make_algorithm
@@ -16,7 +17,7 @@ from sfdpo_sumo.metrics.plots import learning_curves
 from sfdpo_sumo.policies import RandomPolicy
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE
 from sfdpo_sumo.train.checkpoint import load_checkpoint, save_checkpoint
-from sfdpo_sumo.train.checkpoint_policy import CheckpointPolicy
+from sfdpo_sumo.train.checkpoint_policy import ACTING_THREADS, CheckpointPolicy
 
 
 def test_bench_replay_reproduces_the_recorded_traffic() -> None:
@@ -98,7 +99,11 @@ def test_a_checkpoint_acts_with_its_mean_action(tmp_path) -> None:
     path = tmp_path / "checkpoints" / "latest.pt"
     save_checkpoint(path, {"config": {"algo": "copo"}, "obs_dim": obs_size, "actor": algorithm.actor_state_dict()})
     assert not path.with_suffix(".pt.tmp").exists()
+    machine_threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # as on a one-core machine: acting still takes the pinned count
     policy = CheckpointPolicy(path, seed=0)
+    assert torch.get_num_threads() == ACTING_THREADS
+    torch.set_num_threads(machine_threads)
     policy.begin_episode(5)
     first = policy.act(observations)
     policy.begin_episode(5)

@@ -5,17 +5,24 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from sfdpo_sumo.algos import make_algorithm
 from sfdpo_sumo.retired import UNRECORDED
 from sfdpo_sumo.scenario import FEATURES, N_OBJECTIVE, PINNED_SETTINGS
 from sfdpo_sumo.train.checkpoint import load_checkpoint
 
+# torch threads for acting: the thread count changes a forward pass's last bits, and so an
+# episode's course, so it is pinned rather than left at the machine's cores. Two: what every committed
+# evaluation was made with (torch's default on the 2-core machine the studies ran on).
+ACTING_THREADS = 2
+
 
 class CheckpointPolicy:
     av_control = "learner"
 
     def __init__(self, path: Path, seed: int = 0) -> None:
+        torch.set_num_threads(ACTING_THREADS)
         state = load_checkpoint(path)
         config = state["config"]
         self.name = config["algo"]
