@@ -184,6 +184,7 @@ def final_eval_seed(args: argparse.Namespace, config: dict) -> int:
                 "--final evaluates a main study (config.toml, config-allav.toml, config-dense.toml) on the test set; "
                 "give it no --eval-seed, and no side study's config"
             )
+        study.refuse_unfinished(config, protocol_policy(config), args.config)
         return TEST_FIRST
     eval_seed = args.eval_seed if args.eval_seed is not None else config["eval_seed"]
     refuse_test_seeds(eval_seed, config["eval_episodes"], "Table 1's runner without --final")

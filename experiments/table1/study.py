@@ -86,6 +86,31 @@ def run_folder(config: dict, name: str, seed: int) -> Path:
     return REPO / "runs" / "table1" / config["scenario"] / f"{name}-s{seed}"
 
 
+def missing_runs(config: dict, policy: str) -> list[str]:
+    """The rows' runs whose `policy` file is not committed ("ippo seed 3"), a control row's through
+    the row that holds its policies: what the final tabulation would leave out."""
+    scenario = RESULTS / config["scenario"]
+    return [
+        f"{name} seed {seed}"
+        for name in config["methods"]
+        for seed in config["seeds"]
+        if not (scenario / policy_source(config, name) / str(seed) / f"{policy}_policy.pt").exists()
+    ]
+
+
+def refuse_unfinished(config: dict, policy: str, config_path: Path) -> None:
+    """Stop, in one line, where a row lacks runs: the test set is read once, for the finished table,
+    not row by row as the runs land."""
+    missing = missing_runs(config, policy)
+    if missing:
+        listed = ", ".join(missing[:4]) + (", ..." if len(missing) > 4 else "")
+        raise SystemExit(
+            f"error: --final reads the frozen test set once, for the finished table, and {config['scenario']} "
+            f"lacks {len(missing)} of its runs ({listed}); train them first "
+            f"(python experiments/table1/run.py --config {shown(config_path)})"
+        )
+
+
 def evaluated(out: Path, episodes: int) -> bool:
     """Whether `out` holds a whole evaluation: `evaluate` appends episodes.csv episode by episode, so
     a killed one leaves fewer rows."""

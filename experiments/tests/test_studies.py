@@ -306,6 +306,20 @@ def _committed_policy_as(methods: dict, tmp_path: Path, monkeypatch) -> tuple[di
     return config, results
 
 
+def test_table1_reads_the_test_set_only_once_every_row_has_its_runs(tmp_path: Path, monkeypatch) -> None:
+    """--final refuses, in one line, a study whose rows lack runs (a control row's through the row
+    that holds its policies): the test set is read once, for the finished table."""
+    import argparse
+
+    config, _ = _committed_policy_as({"ippo-shield": {"algo": "ippo"}}, tmp_path, monkeypatch)
+    config["methods"]["control"] = {"algo": "ippo", "policy_of": "ippo-shield"}
+    final = argparse.Namespace(final=True, eval_seed=None, config=Path("config-x.toml"))
+    assert table1.final_eval_seed(final, config) == 60000  # seed 0 of each row is committed
+    config["seeds"] = [0, 1]
+    with pytest.raises(SystemExit, match=r"lacks 2 of its runs \(ippo-shield seed 1, control seed 1\)"):
+        table1.final_eval_seed(final, config)
+
+
 def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypatch) -> None:
     """`--eval --methods M`: M's runs and SUMO's driver are evaluated, the other methods' left as they are."""
     methods = {"ippo-shield": {"algo": "ippo"}, "other": {"algo": "ippo"}}
