@@ -124,7 +124,7 @@ def test_two_avs_standing_on_crossing_paths_make_a_standoff_while_traffic_crosse
     finally:
         env.close()
     assert routes == {"av_0": ("W_in", "straight"), "av_1": ("N_in", "straight")}
-    assert metrics["standoffs"] == 1 and metrics["deadlocks"] == 0
+    assert metrics["standoffs"] == metrics["av_standoffs"] == 1 and metrics["deadlocks"] == 0
     assert sorted(events[0].vehicles) == ["av_0", "av_1"] and events[0].end is None  # it never resolved
 
 

@@ -58,7 +58,7 @@ def test_a_standoff_needs_its_right_of_way_holder_to_wait_for_nothing_moving():
     assert triples, "the crossing has a vehicle that gives way to one that gives way to a third"
     b, a, c = triples[0]
 
-    def events(foe_distance: float, foe_speed: float, queued: bool) -> list:
+    def events(foe_distance: float, foe_speed: float, queued: bool, avs: tuple[bool, ...] = (True,) * 4) -> list:
         detector = StandoffDetector(conflicts, must_yield, len(network.junction_ids))
         detector.reset()
         ids = ["b", "a", "c", "behind"]
@@ -79,10 +79,15 @@ def test_a_standoff_needs_its_right_of_way_holder_to_wait_for_nothing_moving():
                 lanes,
                 np.zeros(4, dtype=np.int64),
                 positions,
+                np.array(avs),
             )
+        assert detector.av_count == sum(event.avs > 0 for event in detector.events)
         return detector.events
 
     standoff = events(foe_distance=200.0, foe_speed=14.0, queued=True)
     assert len(standoff) == 1 and sorted(standoff[0].vehicles) == ["a", "b"]  # "behind" queues
+    assert standoff[0].avs == 2
+    # Among SUMO's drivers alone (b and a HVs): still a standoff, but none of the AVs' (av_standoffs).
+    assert [event.avs for event in events(200.0, 14.0, True, avs=(False, False, True, True))] == [0]
     assert not events(foe_distance=60.0, foe_speed=14.0, queued=True)  # a waits for c
     assert len(events(foe_distance=60.0, foe_speed=0.0, queued=False)) == 1  # c stands: a waits for nothing moving

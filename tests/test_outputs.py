@@ -112,5 +112,7 @@ def test_an_evaluation_into_an_old_folder_writes_every_column_of_today(tmp_path)
     )
     assert done.returncode == 0, done.stderr[-1500:]
     episodes = pd.read_csv(old)
-    assert {"persona_disparity", "av_hv_disparity", "standoffs", "red_light_violations"} <= set(episodes.columns)
+    assert {"persona_disparity", "av_hv_disparity", "standoffs", "av_standoffs", "red_light_violations"} <= set(
+        episodes.columns
+    )
     assert len(episodes) == 1

@@ -31,7 +31,7 @@ ROW_METRICS = (
     "persona_disparity",
     "av_hv_disparity",
     "disparity_ratio",
-    "standoffs",
+    "av_standoffs",  # standoffs that hold an AV: those among SUMO's drivers alone are not the AVs' doing
     "deadlocks",
     "collisions",
     "timeouts",
@@ -40,7 +40,7 @@ ROW_METRICS = (
     "mean_travel_time_hv",
 )
 # What a comparison of two rows shows, and which way is better.
-COMPARED = {"success_rate": True, "collisions": False, "persona_disparity": False, "standoffs": False}
+COMPARED = {"success_rate": True, "collisions": False, "persona_disparity": False, "av_standoffs": False}
 
 
 def tabulate(config: dict, policy: str | None = None, eval_seed: int | None = None) -> pd.DataFrame:
@@ -228,7 +228,7 @@ def _markdown(
         "names disparity); docs/outputs.md.",
         "",
         "| method | success rate (%) | vs SUMO | paper | persona disparity | AV/HV | speed disparity | paper "
-        "| standoffs / episode | deadlocks / episode | paper | collisions / episode | timeouts / episode "
+        "| AV standoffs / episode | deadlocks / episode | paper | collisions / episode | timeouts / episode "
         "| red-light runs / episode | AV travel time (s) | HV travel time (s) | training wall time (s) |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -248,7 +248,7 @@ def _markdown(
             _cell(row, "av_hv_disparity", 2),
             _cell(row, "disparity_ratio", 2),
             _paper(row, "disparity_ratio"),
-            _cell(row, "standoffs", 2),
+            _cell(row, "av_standoffs", 2),
             _cell(row, "deadlocks", 2),
             _paper(row, "deadlocks"),
             _cell(row, "collisions", 2),
@@ -278,7 +278,7 @@ def _comparison_lines(comparisons: pd.DataFrame) -> list[str]:
         "",
         "The first row's IQM less the second's (success in points), and the probability of improvement: "
         "that a run of the first is better than a run of the second (higher success; fewer collisions and "
-        'standoffs; lower persona disparity). "Ahead": the difference\'s interval excludes 0.',
+        'AV standoffs; lower persona disparity). "Ahead": the difference\'s interval excludes 0.',
         "",
         "| " + " | ".join(header) + " |",
         "|" + "---|" * len(header),
@@ -303,7 +303,7 @@ REGIME_METRICS = (
     ("success (%)", "success_rate", 1, 100),
     ("persona disparity", "persona_disparity", 2, 1),
     ("speed disparity", "disparity_ratio", 2, 1),
-    ("standoffs", "standoffs", 2, 1),
+    ("AV standoffs", "av_standoffs", 2, 1),
     ("deadlocks", "deadlocks", 2, 1),
     ("collisions", "collisions", 2, 1),
 )

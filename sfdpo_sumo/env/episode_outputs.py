@@ -40,6 +40,7 @@ class EpisodeOutputs:
             self.kernel.time,
             self.shield.interventions,
             self.junctions.standoffs.count,
+            self.junctions.standoffs.av_count,
         )
 
     def _require_episode(self, what: str) -> None:

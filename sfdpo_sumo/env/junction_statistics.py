@@ -117,6 +117,7 @@ class JunctionTally:
             state.road,
             state.lane_index,
             state.lane_pos,
+            view.is_av,
         )
 
     def records(self, time: float) -> list[dict]:

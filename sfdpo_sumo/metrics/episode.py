@@ -5,7 +5,8 @@ metrics; every column in docs/outputs.md).
 - disparity_ratio: highest over lowest AV mean speed (distance driven / time in network). An AV that
   never moved would make it infinite; mean speeds are floored at 0.1 m/s (SUMO's standing
   threshold), so such an episode reads as a large, finite ratio.
-- deadlocks: events counted by sim.deadlock.DeadlockDetector; standoffs by sim.standoff.StandoffDetector.
+- deadlocks: events counted by sim.deadlock.DeadlockDetector; standoffs by sim.standoff.StandoffDetector,
+  av_standoffs those of them that hold an AV.
 - persona_disparity: the highest over the lowest persona's mean travel-time index (travel time / the
   route's free-flow time) of its arrived AVs: 1.0 when every persona is as fast, whatever the routes.
 - av_hv_disparity: the AVs' mean travel-time index over the HVs' on the same movements (from and to
@@ -40,6 +41,7 @@ def episode_metrics(
     sim_time: float,
     shield_interventions: int = 0,
     standoffs: int = 0,
+    av_standoffs: int = 0,
 ) -> dict[str, float]:
     avs = [r for r in records if r["kind"] == "av"]
     hvs = [r for r in records if r["kind"] == "hv"]
@@ -67,6 +69,7 @@ def episode_metrics(
         "sim_time": float(sim_time),
         "shield_interventions": int(shield_interventions),
         "standoffs": int(standoffs),
+        "av_standoffs": int(av_standoffs),
         "persona_disparity": persona_disparity(arrived_avs),
         "av_hv_disparity": av_hv_disparity(arrived_avs, [r for r in hvs if r["outcome"] == "arrived"]),
     }

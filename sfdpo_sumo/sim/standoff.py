@@ -27,6 +27,7 @@ class StandoffEvent:
     start: float
     vehicles: list[str]
     end: float | None = None
+    avs: int = 0  # how many of its vehicles are AVs when it first holds
 
 
 @dataclass
@@ -51,6 +52,11 @@ class StandoffDetector:
     def count(self) -> int:
         return len(self.events)
 
+    @property
+    def av_count(self) -> int:
+        """The events that hold an AV: those among SUMO's drivers alone are not the AVs' doing."""
+        return sum(event.avs > 0 for event in self.events)
+
     def update(
         self,
         time: float,
@@ -65,10 +71,12 @@ class StandoffDetector:
         roads: list[str],
         lane_index: np.ndarray,
         lane_pos: np.ndarray,
+        is_av: np.ndarray,
     ) -> None:
         """standing_for: s each vehicle has stood, a wait held by its light not counted (env/traffic.py);
         stuck_per_junction: per junction, the vehicles stuck near it (JunctionTally's count); roads,
-        lane_index, lane_pos: where each vehicle is (its edge, lane and position on the lane)."""
+        lane_index, lane_pos: where each vehicle is (its edge, lane and position on the lane); is_av:
+        which vehicles are AVs."""
         if not self._open and max(stuck_per_junction.tolist(), default=0) < 2:
             return  # the usual step: no junction has two vehicles stuck at it
         near = (dist_to_entry <= self.radius) | in_junction
@@ -85,7 +93,7 @@ class StandoffDetector:
                 active[junction] = candidates[members].tolist()
         for junction, rows in active.items():
             if junction not in self._open:
-                event = StandoffEvent(junction, time, [ids[i] for i in rows])
+                event = StandoffEvent(junction, time, [ids[i] for i in rows], avs=int(is_av[rows].sum()))
                 self._open[junction] = event
                 self.events.append(event)
         for junction in [j for j in self._open if j not in active]:
