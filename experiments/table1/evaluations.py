@@ -47,11 +47,13 @@ def evaluate_all(
     jobs: int = 1,
     methods: list[str] | None = None,
     seeds: list[int] | None = None,
+    on_done: Callable[[Path], None] | None = None,
 ) -> list[Path]:
     """Every committed `policy` file (of `methods` and `seeds` only, if given) and SUMO's driver on the
     held-out seeds (skip_evaluated: only what has no evaluation yet), `jobs` evaluations at a time: each
     is one process with its own SUMO, and its results depend on its seeds alone, not on what runs
-    beside it. Returns the folders this process evaluated."""
+    beside it. on_done(folder): after each evaluation that succeeded (the runner's commit, so a long
+    re-evaluation keeps what it finished). Returns the folders this process evaluated."""
     commands = evaluation_commands(config, eval_seed, policy, methods, seeds)
     if skip_evaluated:
         commands = [c for c in commands if not evaluated(Path(c[-1]), config["eval_episodes"])]
@@ -70,6 +72,8 @@ def evaluate_all(
                 return None  # it finished while this process waited
             result = runner(command)
             ran.append(out)
+            if on_done is not None and getattr(result, "returncode", 0) == 0:
+                on_done(out)
             return result
         finally:
             release(lock)

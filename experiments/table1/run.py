@@ -1,4 +1,4 @@
-"""Reproduce Table 1 on the crossing: train each method on 3 seeds, evaluate each run's policy (the
+"""Reproduce Table 1 on the crossing: train each method on 5 seeds, evaluate each run's policy (the
 config's `policy`: the end of training, or the trainer's best.pt) on held-out traffic, add the sumo
 policy as reference, and write experiments/results/table1.{csv,md,png}.
 
@@ -11,15 +11,14 @@ policy as reference, and write experiments/results/table1.{csv,md,png}.
     python experiments/table1/run.py --methods ippo copo       # train only these (then evaluate, tabulate all)
     python experiments/table1/run.py --methods copo --seeds 2 1   # ... and only these seeds: split a study
     python experiments/table1/run.py --config experiments/table1/config-allav.toml   # another scenario
-    python experiments/table1/run.py --regimes   # both regimes' tables side by side (after both studies)
+    python experiments/table1/run.py --regimes   # the three regimes' tables side by side
     python experiments/table1/run.py --final     # the final tabulation, on the frozen test set (seed_sets.py)
 
 Runs whose results are committed under experiments/results/<scenario>/<method>/<seed>/ are skipped, so
 the study can be spread over several sittings; each finished run is written there at once (the policy
-the table shows, progress.csv, its evaluation with the big CSVs gzipped; experiments/results/
-manifest.csv lists it). The
-config's scenario names the table: table1.* for the crossing, table1-<scenario>.* for another; the
-other policy's tables and other seeds' add -best / -final and -seed<N> (table1-best-seed9000.md).
+the table shows, progress.csv, its evaluation with the big CSVs gzipped; listed in experiments/results/
+manifest.csv). The config's scenario names the table: table1.* for the crossing, table1-<scenario>.*
+for another; the other policy's and other seeds' add -best / -final and -seed<N> (table1-best-seed9000.md).
 
 A method trains with its defaults unless experiments/table1/configs/<algo>.toml exists (the tuning
 study's best settings, experiments/tuning/run.py): its [algo_config] is merged under the study's
@@ -100,6 +99,12 @@ def train_run(config: dict, name: str, method: dict, seed: int, commit: bool = F
             _train_and_evaluate(config, name, method, seed, folder, run, commit)
     finally:
         release(run)
+
+
+def commit_evaluation(out: Path, scenario: str) -> None:
+    """Commit an evaluation no run commits (control rows, SUMO's driver, --eval), where it changed."""
+    if subprocess.run(["git", "status", "--porcelain", "--", str(out)], cwd=REPO, capture_output=True).stdout:
+        commit_folder(out, f"Table 1 ({scenario}): {out.relative_to(study.RESULTS / scenario)} evaluated")
 
 
 def commit_folder(folder: Path, message: str, tries: int = 5) -> None:
@@ -267,7 +272,7 @@ def main() -> None:
             for seed in args.seeds or config["seeds"]:
                 train_run(config, name, method, seed, commit=args.commit)
     if not args.tabulate:
-        evaluated_here = evaluate_all(
+        evaluate_all(
             config,
             eval_seed,
             policy,
@@ -275,11 +280,8 @@ def main() -> None:
             jobs=args.jobs,
             methods=args.methods if args.eval else None,
             seeds=args.seeds if args.eval else None,
+            on_done=(lambda out: commit_evaluation(out, config["scenario"])) if args.commit else None,
         )
-        for out in evaluated_here if args.commit else ():  # control rows and SUMO's driver: no run commits them
-            if subprocess.run(["git", "status", "--porcelain", "--", str(out)], cwd=REPO, capture_output=True).stdout:
-                where = out.relative_to(study.RESULTS / config["scenario"])
-                commit_folder(out, f"Table 1 ({config['scenario']}): {where} evaluated")
     table = tabulate(config, policy, eval_seed)
     write_manifest(study.RESULTS, study.RESULTS / "manifest.csv")  # every committed run's settings and files, hashed
     print(

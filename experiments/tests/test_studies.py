@@ -324,7 +324,12 @@ def test_table1_re_evaluates_only_the_methods_asked_for(tmp_path: Path, monkeypa
     """`--eval --methods M`: M's runs and SUMO's driver are evaluated, the other methods' left as they are."""
     methods = {"ippo-shield": {"algo": "ippo"}, "other": {"algo": "ippo"}}
     config, results = _committed_policy_as(methods, tmp_path, monkeypatch)
-    table1.evaluate_all(config, 5000, "final", methods=["ippo-shield"])
+    finished: list[Path] = []  # on_done: the runner commits each evaluation as it finishes
+    table1.evaluate_all(config, 5000, "final", methods=["ippo-shield"], on_done=finished.append)
+    assert finished == [
+        results / "crossing" / "ippo-shield" / "0" / "eval-final",
+        results / "crossing" / "sumo" / "eval",
+    ]
     assert len(pd.read_csv(results / "crossing" / "ippo-shield" / "0" / "eval-final" / "episodes.csv")) == 1
     assert len(pd.read_csv(results / "crossing" / "sumo" / "eval" / "episodes.csv")) == 1
     assert not (results / "crossing" / "other" / "0" / "eval-final").exists()
